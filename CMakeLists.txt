@@ -1,0 +1,53 @@
+# ToF imaging simulator and inverse solvers.
+# Modules (one target each, dependencies point one way):
+#   tof::conventions  header-only constants shared by simulator and solvers
+#   tof::solvers      Eigen + TBB only; never sees Embree, glTF or files
+#   tof::scene        glTF -> plain scene description (tinygltf, GLM)
+#   tof::render       Embree path tracer (Embree behind render/embree_scene.{h,cpp})
+#   tof::sensor       lock-in correlation of rendered phasors
+#   tof::io           npy / json / exr writers with atomic renames
+#   tof (executable)  thin CLI in tools/tof
+cmake_minimum_required(VERSION 3.20)
+project(tof LANGUAGES CXX VERSION 0.1.0)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(TOF_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(TOF_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(TOF_SOLVERS_ONLY "Build only the solvers library and its tests (no Embree/glTF/OIIO)" OFF)
+
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+# Warnings for every project target.
+add_library(tof_warnings INTERFACE)
+target_compile_options(tof_warnings INTERFACE -Wall -Wextra -Wpedantic -Wno-unused-parameter)
+if(TOF_SANITIZE)
+  target_compile_options(tof_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  target_link_options(tof_warnings INTERFACE -fsanitize=address,undefined)
+endif()
+
+# The commit is recorded in every meta.json.
+execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                OUTPUT_VARIABLE TOF_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT TOF_GIT_COMMIT)
+  set(TOF_GIT_COMMIT "unknown")
+endif()
+
+add_subdirectory(common)
+add_subdirectory(solvers)
+if(NOT TOF_SOLVERS_ONLY)
+  add_subdirectory(sim)
+  add_subdirectory(tools)
+endif()
+
+if(TOF_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,146 @@
+// Reading a settings object from JSON with errors that say where: every failure is a
+// JsonError whose what() reads "rig.json: /emitter/baseline_m: expected an array of 3
+// numbers, got a string". Unknown keys are errors too (a misspelt key must not be ignored).
+//
+// Usage:
+//   tof::json::Fields f(j, "rig.json");          // j must be an object
+//   f.get("spp", settings.spp);                  // optional: leaves the default when absent
+//   f.require("frequencies_hz", settings.freqs); // required
+//   if (auto e = f.object("emitter")) { e->get(...); e->finish(); }
+//   f.finish();                                  // throws on keys nobody read
+#pragma once
+
+#include <cmath>
+#include <optional>
+#include <set>
+#include <stdexcept>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace tof::json {
+
+class JsonError : public std::runtime_error {
+ public:
+  JsonError(const std::string& file, const std::string& pointer, const std::string& message)
+      : std::runtime_error(file + ": " + (pointer.empty() ? "/" : pointer) + ": " + message), pointer_(pointer) {}
+  const std::string& pointer() const { return pointer_; }
+
+ private:
+  std::string pointer_;
+};
+
+// JSON Pointer escaping of one reference token (RFC 6901).
+inline std::string escape_token(const std::string& key) {
+  std::string out;
+  for (char c : key) {
+    if (c == '~') out += "~0";
+    else if (c == '/') out += "~1";
+    else out += c;
+  }
+  return out;
+}
+
+inline std::string type_name(const nlohmann::json& j) { return j.type_name(); }
+
+// Converts one value, throwing JsonError at `pointer` when it has the wrong type.
+template <class T>
+void convert(const nlohmann::json& j, T& out, const std::string& file, const std::string& pointer) {
+  if constexpr (std::is_same_v<T, bool>) {
+    if (!j.is_boolean()) throw JsonError(file, pointer, "expected true or false, got " + type_name(j));
+    out = j.get<bool>();
+  } else if constexpr (std::is_integral_v<T>) {
+    if (!j.is_number_integer() && !(j.is_number_float() && std::floor(j.get<double>()) == j.get<double>()))
+      throw JsonError(file, pointer, "expected an integer, got " + (j.is_number() ? j.dump() : type_name(j)));
+    if constexpr (std::is_unsigned_v<T>) {
+      if (j.is_number_integer() && !j.is_number_unsigned() && j.get<long long>() < 0)
+        throw JsonError(file, pointer, "expected a non-negative integer, got " + j.dump());
+    }
+    out = j.is_number_float() ? static_cast<T>(j.get<double>()) : j.get<T>();
+  } else if constexpr (std::is_floating_point_v<T>) {
+    if (!j.is_number()) throw JsonError(file, pointer, "expected a number, got " + type_name(j));
+    out = j.get<T>();
+  } else if constexpr (std::is_same_v<T, std::string>) {
+    if (!j.is_string()) throw JsonError(file, pointer, "expected a string, got " + type_name(j));
+    out = j.get<std::string>();
+  } else {
+    // std::vector<U>
+    if (!j.is_array()) throw JsonError(file, pointer, "expected an array, got " + type_name(j));
+    out.clear();
+    out.resize(j.size());
+    for (std::size_t i = 0; i < j.size(); ++i) convert(j[i], out[i], file, pointer + "/" + std::to_string(i));
+  }
+}
+
+class Fields {
+ public:
+  Fields(const nlohmann::json& j, std::string file, std::string pointer = "")
+      : j_(j), file_(std::move(file)), pointer_(std::move(pointer)) {
+    if (!j_.is_object()) throw JsonError(file_, pointer_, "expected an object, got " + type_name(j_));
+  }
+
+  bool has(const std::string& key) const { return j_.contains(key); }
+  std::string pointer(const std::string& key) const { return pointer_ + "/" + escape_token(key); }
+  const std::string& file() const { return file_; }
+  const std::string& pointer() const { return pointer_; }
+
+  // Optional field: `out` keeps its value when the key is absent (or null).
+  template <class T>
+  bool get(const std::string& key, T& out) {
+    seen_.insert(key);
+    auto it = j_.find(key);
+    if (it == j_.end() || it->is_null()) return false;
+    convert(*it, out, file_, pointer(key));
+    return true;
+  }
+
+  template <class T>
+  void require(const std::string& key, T& out) {
+    if (!get(key, out)) throw JsonError(file_, pointer(key), "required field is missing");
+  }
+
+  // A nested object, or nullopt when absent.
+  std::optional<Fields> object(const std::string& key) {
+    seen_.insert(key);
+    auto it = j_.find(key);
+    if (it == j_.end() || it->is_null()) return std::nullopt;
+    return Fields(*it, file_, pointer(key));
+  }
+
+  // The raw value (for polymorphic fields), marked as read.
+  const nlohmann::json* raw(const std::string& key) {
+    seen_.insert(key);
+    auto it = j_.find(key);
+    return it == j_.end() ? nullptr : &*it;
+  }
+
+  // Throws at the first key that no get/require/object/raw call asked for.
+  void finish() const {
+    for (auto it = j_.begin(); it != j_.end(); ++it)
+      if (!seen_.count(it.key())) throw JsonError(file_, pointer(it.key()), "unknown key");
+  }
+
+  [[noreturn]] void fail(const std::string& key, const std::string& message) const {
+    throw JsonError(file_, key.empty() ? pointer_ : pointer(key), message);
+  }
+
+ private:
+  const nlohmann::json& j_;
+  std::string file_;
+  std::string pointer_;
+  std::set<std::string> seen_;
+};
+
+// Parses a JSON document from text, turning syntax errors into JsonError naming the file
+// and the byte offset.
+inline nlohmann::json parse(const std::string& text, const std::string& file) {
+  try {
+    return nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw JsonError(file, "", std::string("not valid JSON: ") + e.what());
+  }
+}
+
+}  // namespace tof::json

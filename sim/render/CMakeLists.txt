@@ -1,0 +1,17 @@
+# tof::render: the Embree transient path tracer. Embree is private to embree_scene.cpp.
+find_package(embree 3 REQUIRED)
+find_package(TBB REQUIRED)
+find_package(nlohmann_json REQUIRED)
+
+add_library(tof_render
+  embree_scene.cpp
+  bsdf.cpp
+  render.cpp
+  settings_json.cpp
+  bench.cpp
+)
+add_library(tof::render ALIAS tof_render)
+target_include_directories(tof_render PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(tof_render
+  PUBLIC tof::scene tof::conventions nlohmann_json::nlohmann_json
+  PRIVATE embree TBB::tbb tof_warnings)

@@ -1,0 +1,140 @@
+// Public API of the transient path tracer. Embree stays inside embree_scene.{h,cpp};
+// this header only sees the plain scene description.
+//
+// Units: path lengths in metres (optical, emitter -> ... -> camera), times in seconds,
+// radiance in W m^-2 sr^-1 for an emitter of intensity in W/sr. Every accumulated
+// quantity is per pixel, averaged over the pixel footprint (box filter).
+#pragma once
+
+#include <complex>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "sim/scene/scene.h"
+
+namespace tof::render {
+
+// Path classes kept apart so that ground truth is always known: the direct reflection h_D and
+// the inter-reflections h_I of the scene response (thesis ch. 1, Example IV). Order = channel order
+// in every output array. Later issues append classes (specular chains, bounce counts,
+// subsurface, fluorescence); Total stays first.
+enum class Channel : int { Total = 0, Direct = 1, Indirect = 2 };
+inline constexpr int kNumChannels = 3;
+const char* channel_name(Channel c);  // "total", "direct", "inter_reflection"
+
+// Where the time histogram puts its bins. Unset fields (start_m < 0, bin_width_m <= 0,
+// bins <= 0) take defaults from the range of path lengths the scene's bounds allow for the
+// traced depth (transient_axis below, docs/rendering.md). To give the axis in seconds,
+// multiply by kSpeedOfLight (tof/conventions.h).
+struct TransientSettings {
+  bool enabled = false;
+  double start_m = -1;      // path length of the first bin's left edge, metres (>= 0 when set)
+  double bin_width_m = -1;  // metres of optical path length per bin
+  int bins = 0;
+};
+
+// Default histogram rule: bins of c * 10 ps (~3 mm) of path length, widened so that at most
+// kMaxDefaultBins cover the path lengths the scene bounds allow.
+inline constexpr int kMaxDefaultBins = 1024;
+inline constexpr int kMaxBins = 1 << 20;  // validation limit on an explicit bin count
+
+// Reflection model applied to every material.
+enum class BrdfModel {
+  Gltf,        // glTF 2.0 metallic-roughness (diffuse + GGX), the default
+  Lambertian,  // base_color / pi only (validation against radiosity closed forms)
+};
+
+// How the ToF emitter is made when the scene has no tof_emitter light: a source at the
+// camera centre offset by `baseline_m` (camera frame, metres), shining along the view axis.
+struct CameraEmitterSettings {
+  glm::dvec3 baseline_m{0.0};
+  double intensity_w_sr = 1.0;
+  double cone_half_angle = 1.5707963267948966;  // radians
+  scene::Emitter::Profile profile = scene::Emitter::Profile::Uniform;
+  double exponent = 1.0;
+};
+
+struct RenderSettings {
+  int width = 160;
+  int height = 120;
+  int spp = 64;
+  std::uint64_t seed = 1;
+  int threads = 0;           // 0 = all hardware threads; results do not depend on it
+  int max_bounces = 6;       // scattering events per path (1 = direct only)
+  int rr_start = 3;          // Russian roulette from this many bounces on
+  std::vector<double> frequencies_hz;  // exact phasors at these frequencies (may be empty)
+  bool steady = true;
+  TransientSettings transient;
+  int tile_size = 16;
+  BrdfModel brdf = BrdfModel::Gltf;
+};
+
+// Throws std::invalid_argument naming the first bad field ("spp must be > 0, got 0").
+void validate(const RenderSettings& settings);
+
+// The histogram axis actually used.
+struct TransientAxis {
+  double start_m = 0;
+  double bin_width_m = 0;
+  int bins = 0;
+};
+
+// Per-pixel ground truth of the camera ray through the pixel centre. A pixel whose ray
+// misses all geometry holds 0 in every float field and -1 in the ids (docs/formats.md).
+struct GroundTruth {
+  std::vector<float> distance;    // (H,W) camera centre to first hit along the ray, m
+  std::vector<float> depth;       // (H,W) z-depth in camera space, m
+  std::vector<float> range;       // (H,W) L/2 of the one-bounce path via the visible surface, m
+  std::vector<float> normal;      // (H,W,3) world-space shading normal facing the camera
+  std::vector<float> base_color;  // (H,W,3) linear rgb at the hit
+  std::vector<std::int32_t> object_id;    // (H,W) node index, -1 = miss
+  std::vector<std::int32_t> material_id;  // (H,W) material index, -1 = miss or default
+};
+
+struct RenderStats {
+  std::uint64_t camera_rays = 0;
+  std::uint64_t shadow_rays = 0;
+  std::uint64_t extension_rays = 0;
+  std::uint64_t samples = 0;                    // camera samples traced (W * H * spp)
+  std::uint64_t transient_out_of_range = 0;     // contributions outside the histogram axis
+  double transient_out_of_range_weight = 0;     // their summed weight / spp (all pixels)
+  double seconds = 0;
+};
+
+struct RenderResult {
+  int width = 0, height = 0;
+  std::vector<double> frequencies_hz;
+  std::vector<std::complex<float>> phasors;  // (C,F,H,W): sum of w exp(-j 2 pi f L / c)
+  std::vector<float> steady;                 // (C,H,W)
+  TransientAxis axis;
+  std::vector<float> transient;              // (C,H,W,T), empty unless enabled
+  GroundTruth gt;
+  scene::Camera camera;    // the camera used
+  scene::Emitter emitter;  // the emitter used
+  RenderStats stats;
+};
+
+// The histogram axis used for `settings.transient` (defaults filled in as documented above):
+// minimum path length = distance(camera, bounds) + distance(emitter, bounds); maximum =
+// farthest-corner(camera) + farthest-corner(emitter) + (max_bounces - 1) * diagonal.
+TransientAxis transient_axis(const scene::Bounds& bounds, const glm::dvec3& camera_position,
+                             const glm::dvec3& emitter_position, const RenderSettings& settings);
+
+// Called with (pixels done, pixels total) from any thread; must be thread-safe and cheap.
+using ProgressFn = std::function<void(std::int64_t, std::int64_t)>;
+
+// The emitter used when the scene has none: at the camera centre plus the baseline (camera
+// frame), pointing along the camera's view axis (-Z of camera space).
+scene::Emitter make_camera_emitter(const scene::Camera& camera, const CameraEmitterSettings& s);
+
+// Renders `scene` seen by `camera`, lit by `emitter`. Throws std::invalid_argument on bad
+// settings. Deterministic: the same settings.seed gives bit-identical results for any
+// settings.threads.
+RenderResult render(const scene::Scene& scene, const scene::Camera& camera,
+                    const scene::Emitter& emitter, const RenderSettings& settings,
+                    const ProgressFn& progress = {});
+
+}  // namespace tof::render

@@ -1,0 +1,12 @@
+find_package(TinyGLTF REQUIRED)
+find_package(glm REQUIRED)
+find_package(nlohmann_json REQUIRED)
+
+add_library(tof_scene
+  scene.cpp
+  gltf_prepass.cpp
+  gltf_loader.cpp
+)
+add_library(tof::scene ALIAS tof_scene)
+target_include_directories(tof_scene PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(tof_scene PUBLIC glm::glm PRIVATE TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json tof_warnings)

@@ -1,0 +1,750 @@
+// glTF 2.0 -> scene::Scene. Parsing by tinygltf (Debian shared library); every index, range
+// and value the scene depends on is validated here again (see gltf_prepass.h for the checks
+// made before tinygltf runs). References: glTF 2.0 specification (Khronos, 2021), sections
+// 3.5 (nodes), 3.6 (binary data), 3.7 (meshes), 3.9 (materials), 3.10 (cameras);
+// KHR_lights_punctual.
+#include "sim/scene/gltf_loader.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <map>
+
+#include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtc/quaternion.hpp>
+#include <glm/gtc/type_ptr.hpp>
+#include <tiny_gltf.h>
+
+#include "sim/scene/gltf_prepass.h"
+
+namespace tof::scene {
+
+namespace {
+
+using detail::RawGltf;
+
+// Largest element count accepted for an accessor without a bufferView (all zeros), so that a
+// hostile count cannot allocate unbounded memory.
+constexpr std::uint64_t kMaxImplicitCount = std::uint64_t(1) << 24;
+
+std::string idx(const std::string& base, size_t i) { return base + "/" + std::to_string(i); }
+
+int component_size(int component_type) {
+  switch (component_type) {
+    case TINYGLTF_COMPONENT_TYPE_BYTE:
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return 1;
+    case TINYGLTF_COMPONENT_TYPE_SHORT:
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: return 2;
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT:
+    case TINYGLTF_COMPONENT_TYPE_FLOAT: return 4;
+    default: return 0;  // INT and DOUBLE are not valid glTF 2.0 accessor component types
+  }
+}
+
+int num_components(int type) {
+  switch (type) {
+    case TINYGLTF_TYPE_SCALAR: return 1;
+    case TINYGLTF_TYPE_VEC2: return 2;
+    case TINYGLTF_TYPE_VEC3: return 3;
+    case TINYGLTF_TYPE_VEC4: return 4;
+    case TINYGLTF_TYPE_MAT2: return 4;
+    case TINYGLTF_TYPE_MAT3: return 9;
+    case TINYGLTF_TYPE_MAT4: return 16;
+    default: return 0;
+  }
+}
+
+const char* type_name(int type) {
+  switch (type) {
+    case TINYGLTF_TYPE_SCALAR: return "SCALAR";
+    case TINYGLTF_TYPE_VEC2: return "VEC2";
+    case TINYGLTF_TYPE_VEC3: return "VEC3";
+    case TINYGLTF_TYPE_VEC4: return "VEC4";
+    default: return "a matrix type";
+  }
+}
+
+const char* component_name(int c) {
+  switch (c) {
+    case TINYGLTF_COMPONENT_TYPE_BYTE: return "BYTE";
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return "UNSIGNED_BYTE";
+    case TINYGLTF_COMPONENT_TYPE_SHORT: return "SHORT";
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: return "UNSIGNED_SHORT";
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: return "UNSIGNED_INT";
+    case TINYGLTF_COMPONENT_TYPE_FLOAT: return "FLOAT";
+    default: return "an invalid component type";
+  }
+}
+
+// One decoded component; `normalized` maps integers to [0, 1] / [-1, 1] (glTF 2.0 sec. 3.11).
+double decode(const unsigned char* p, int component_type, bool normalized) {
+  switch (component_type) {
+    case TINYGLTF_COMPONENT_TYPE_FLOAT: {
+      float f;
+      std::memcpy(&f, p, 4);
+      return f;
+    }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return normalized ? p[0] / 255.0 : p[0];
+    case TINYGLTF_COMPONENT_TYPE_BYTE: {
+      const double v = static_cast<std::int8_t>(p[0]);
+      return normalized ? std::max(v / 127.0, -1.0) : v;
+    }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
+      std::uint16_t v;
+      std::memcpy(&v, p, 2);
+      return normalized ? v / 65535.0 : v;
+    }
+    case TINYGLTF_COMPONENT_TYPE_SHORT: {
+      std::int16_t v;
+      std::memcpy(&v, p, 2);
+      return normalized ? std::max(v / 32767.0, -1.0) : v;
+    }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: {
+      std::uint32_t v;
+      std::memcpy(&v, p, 4);
+      return normalized ? v / 4294967295.0 : v;
+    }
+    default: return 0.0;
+  }
+}
+
+// An accessor's elements, count * ncomp values, row-major.
+struct AccessorData {
+  size_t count = 0;
+  int ncomp = 0;
+  std::vector<double> v;
+};
+
+class Loader {
+ public:
+  Loader(std::string path, const tinygltf::Model& m, Scene& s) : path_(std::move(path)), m_(m), s_(s) {}
+
+  void run();
+
+ private:
+  [[noreturn]] void fail(const std::string& pointer, const std::string& msg) const {
+    throw SceneError({path_, pointer}, msg);
+  }
+  void warn(const std::string& pointer, const std::string& msg) {
+    s_.warnings.push_back(SourceLoc{path_, pointer}.str() + ": " + msg);
+  }
+
+  // Byte span [offset, offset + stride * (count - 1) + elem) of a buffer view, validated.
+  const unsigned char* view_span(int view, std::uint64_t offset, std::uint64_t stride_or_0,
+                                 std::uint64_t elem, std::uint64_t count,
+                                 const std::string& user_ptr, std::uint64_t* stride_out) const;
+  AccessorData read_accessor(int index, const std::string& user_ptr) const;
+  void check_accessor_format(int index, const std::string& user_ptr,
+                             const std::vector<int>& types, const std::vector<int>& components,
+                             bool require_normalized_ints, const char* what) const;
+
+  void traverse_scene();
+  void add_primitive(int node, const glm::dmat4& world, int mesh, int prim);
+  void add_camera(int node, const glm::dmat4& world);
+  void add_light(int node, const glm::dmat4& world, int light);
+  void convert_materials();
+  int texture_for(const tinygltf::TextureInfo& info, bool srgb, const std::string& ptr);
+  glm::dmat4 local_matrix(int node) const;
+
+  std::string path_;
+  const tinygltf::Model& m_;
+  Scene& s_;
+  std::map<std::pair<int, bool>, int> texture_cache_;  // (glTF image, sRGB) -> Scene::textures
+  std::string scene_ptr_;
+};
+
+void Loader::check_accessor_format(int index, const std::string& user_ptr,
+                                   const std::vector<int>& types,
+                                   const std::vector<int>& components,
+                                   bool require_normalized_ints, const char* what) const {
+  if (index < 0 || static_cast<size_t>(index) >= m_.accessors.size())
+    fail(user_ptr, "accessor index " + std::to_string(index) + " out of range (" +
+                       std::to_string(m_.accessors.size()) + " accessors)");
+  const tinygltf::Accessor& a = m_.accessors[static_cast<size_t>(index)];
+  const std::string ptr = idx("/accessors", static_cast<size_t>(index));
+  if (std::find(types.begin(), types.end(), a.type) == types.end())
+    fail(ptr, std::string(what) + " accessor has type " + type_name(a.type) + ", expected " +
+                  type_name(types.front()));
+  if (std::find(components.begin(), components.end(), a.componentType) == components.end())
+    fail(ptr, std::string(what) + " accessor has componentType " +
+                  component_name(a.componentType) + " (" + std::to_string(a.componentType) +
+                  "), not allowed here");
+  if (require_normalized_ints && a.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT && !a.normalized)
+    fail(ptr, std::string(what) + " accessor with integer components must be normalized");
+}
+
+const unsigned char* Loader::view_span(int view, std::uint64_t offset, std::uint64_t stride_or_0,
+                                       std::uint64_t elem, std::uint64_t count,
+                                       const std::string& user_ptr,
+                                       std::uint64_t* stride_out) const {
+  if (view < 0 || static_cast<size_t>(view) >= m_.bufferViews.size())
+    fail(user_ptr + "/bufferView", "bufferView index " + std::to_string(view) + " out of range");
+  const tinygltf::BufferView& bv = m_.bufferViews[static_cast<size_t>(view)];
+  const std::string vptr = idx("/bufferViews", static_cast<size_t>(view));
+  if (bv.buffer < 0 || static_cast<size_t>(bv.buffer) >= m_.buffers.size())
+    fail(vptr + "/buffer", "buffer index out of range");
+  const tinygltf::Buffer& buf = m_.buffers[static_cast<size_t>(bv.buffer)];
+  if (bv.byteOffset > buf.data.size() || bv.byteLength > buf.data.size() - bv.byteOffset)
+    fail(vptr, "byte range exceeds buffer " + std::to_string(bv.buffer) + " (" +
+                   std::to_string(buf.data.size()) + " bytes)");
+  const std::uint64_t stride = stride_or_0 ? stride_or_0 : elem;
+  if (stride < elem)
+    fail(vptr + "/byteStride", "byteStride " + std::to_string(stride) + " is smaller than the " +
+                                   std::to_string(elem) + "-byte element of " + user_ptr);
+  // Required extent: byteOffset + stride * (count - 1) + element size <= byteLength
+  // (glTF 2.0 sec. 3.6.2.4). Overflow-safe: count and stride are checked against the view first.
+  const std::uint64_t len = bv.byteLength;
+  bool ok = count >= 1 && offset <= len && elem <= len - offset;
+  if (ok && count > 1) ok = (count - 1) <= (len - offset - elem) / stride;
+  if (!ok) {
+    const long double need = static_cast<long double>(offset) +
+                             static_cast<long double>(stride) * (count ? count - 1 : 0) + elem;
+    fail(user_ptr, "needs " + std::to_string(static_cast<unsigned long long>(need)) +
+                       " bytes (byteOffset " + std::to_string(offset) + ", stride " +
+                       std::to_string(stride) + ", count " + std::to_string(count) +
+                       ") but bufferView " + std::to_string(view) + " has byteLength " +
+                       std::to_string(len));
+  }
+  *stride_out = stride;
+  return buf.data.data() + bv.byteOffset + offset;
+}
+
+AccessorData Loader::read_accessor(int index, const std::string& user_ptr) const {
+  if (index < 0 || static_cast<size_t>(index) >= m_.accessors.size())
+    fail(user_ptr, "accessor index " + std::to_string(index) + " out of range");
+  const tinygltf::Accessor& a = m_.accessors[static_cast<size_t>(index)];
+  const std::string ptr = idx("/accessors", static_cast<size_t>(index));
+  const int csize = component_size(a.componentType);
+  const int ncomp = num_components(a.type);
+  if (csize == 0) fail(ptr + "/componentType", "invalid componentType " + std::to_string(a.componentType));
+  if (ncomp == 0) fail(ptr + "/type", "invalid type");
+  if (a.count < 1) fail(ptr + "/count", "count must be >= 1");
+  AccessorData out;
+  out.count = a.count;
+  out.ncomp = ncomp;
+  const std::uint64_t elem = static_cast<std::uint64_t>(csize) * ncomp;
+  if (a.bufferView >= 0) {
+    if (static_cast<size_t>(a.bufferView) >= m_.bufferViews.size())
+      fail(ptr + "/bufferView", "bufferView index " + std::to_string(a.bufferView) + " out of range");
+    std::uint64_t stride = 0;
+    const unsigned char* base =
+        view_span(a.bufferView, a.byteOffset,
+                  m_.bufferViews[static_cast<size_t>(a.bufferView)].byteStride, elem, a.count,
+                  ptr, &stride);
+    out.v.resize(a.count * static_cast<size_t>(ncomp));
+    // Matrix columns are 4-byte aligned (sec. 3.6.2.4); only MAT2/MAT3 of 1- or 2-byte
+    // components have padding, which this loader never reads for geometry.
+    for (size_t e = 0; e < a.count; ++e)
+      for (int c = 0; c < ncomp; ++c)
+        out.v[e * ncomp + c] = decode(base + e * stride + static_cast<size_t>(c) * csize,
+                                      a.componentType, a.normalized);
+  } else {
+    if (!a.sparse.isSparse && a.count > kMaxImplicitCount)
+      fail(ptr + "/count", "accessor without bufferView has count " + std::to_string(a.count));
+    if (a.count > kMaxImplicitCount * 16) fail(ptr + "/count", "count too large");
+    out.v.assign(a.count * static_cast<size_t>(ncomp), 0.0);  // sec. 3.6.2.3: zeros
+  }
+  if (a.sparse.isSparse) {
+    // Sparse substitution (sec. 3.6.2.3): values[k] replaces element indices[k].
+    const std::string sptr = ptr + "/sparse";
+    if (a.sparse.count < 1 || static_cast<size_t>(a.sparse.count) > a.count)
+      fail(sptr + "/count", "sparse count " + std::to_string(a.sparse.count) + " not in [1, " +
+                                std::to_string(a.count) + "]");
+    const int ict = a.sparse.indices.componentType;
+    if (ict != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE && ict != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
+        ict != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
+      fail(sptr + "/indices/componentType", "must be UNSIGNED_BYTE, UNSIGNED_SHORT or UNSIGNED_INT");
+    if (a.sparse.indices.byteOffset < 0 || a.sparse.values.byteOffset < 0)
+      fail(sptr, "negative byteOffset");
+    const auto n = static_cast<std::uint64_t>(a.sparse.count);
+    std::uint64_t istride = 0, vstride = 0;
+    const unsigned char* ib =
+        view_span(a.sparse.indices.bufferView, static_cast<std::uint64_t>(a.sparse.indices.byteOffset),
+                  0, static_cast<std::uint64_t>(component_size(ict)), n, sptr + "/indices", &istride);
+    const unsigned char* vb =
+        view_span(a.sparse.values.bufferView, static_cast<std::uint64_t>(a.sparse.values.byteOffset),
+                  0, elem, n, sptr + "/values", &vstride);
+    for (std::uint64_t k = 0; k < n; ++k) {
+      const auto target = static_cast<std::uint64_t>(decode(ib + k * istride, ict, false));
+      if (target >= a.count)
+        fail(sptr + "/indices", "sparse index " + std::to_string(target) + " >= count " +
+                                    std::to_string(a.count));
+      for (int c = 0; c < ncomp; ++c)
+        out.v[target * ncomp + c] =
+            decode(vb + k * vstride + static_cast<size_t>(c) * csize, a.componentType, a.normalized);
+    }
+  }
+  return out;
+}
+
+glm::dmat4 Loader::local_matrix(int node) const {
+  const tinygltf::Node& n = m_.nodes[static_cast<size_t>(node)];
+  const std::string ptr = idx("/nodes", static_cast<size_t>(node));
+  auto finite = [](const std::vector<double>& v) {
+    return std::all_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); });
+  };
+  if (!n.matrix.empty()) {
+    if (n.matrix.size() != 16) fail(ptr + "/matrix", "must have 16 numbers");
+    if (!finite(n.matrix)) fail(ptr + "/matrix", "non-finite value");
+    return glm::make_mat4(n.matrix.data());  // column-major, as glTF stores it
+  }
+  glm::dmat4 t(1.0), r(1.0), sc(1.0);
+  if (!n.translation.empty()) {
+    if (n.translation.size() != 3 || !finite(n.translation))
+      fail(ptr + "/translation", "must be 3 finite numbers");
+    t = glm::translate(glm::dmat4(1.0), glm::make_vec3(n.translation.data()));
+  }
+  if (!n.rotation.empty()) {
+    if (n.rotation.size() != 4 || !finite(n.rotation))
+      fail(ptr + "/rotation", "must be 4 finite numbers");
+    // glTF quaternions are (x, y, z, w); glm::dquat's constructor takes (w, x, y, z).
+    glm::dquat q(n.rotation[3], n.rotation[0], n.rotation[1], n.rotation[2]);
+    const double len = glm::length(q);
+    if (!(len > 1e-12)) fail(ptr + "/rotation", "zero-length quaternion");
+    r = glm::mat4_cast(q / len);
+  }
+  if (!n.scale.empty()) {
+    if (n.scale.size() != 3 || !finite(n.scale)) fail(ptr + "/scale", "must be 3 finite numbers");
+    sc = glm::scale(glm::dmat4(1.0), glm::make_vec3(n.scale.data()));
+  }
+  return t * r * sc;  // M = T * R * S (sec. 3.5.3)
+}
+
+void Loader::traverse_scene() {
+  std::vector<int> roots;
+  if (m_.defaultScene >= 0 || !m_.scenes.empty()) {
+    const int si = m_.defaultScene >= 0 ? m_.defaultScene : 0;
+    if (static_cast<size_t>(si) >= m_.scenes.size())
+      fail("/scene", "scene index " + std::to_string(si) + " out of range (" +
+                         std::to_string(m_.scenes.size()) + " scenes)");
+    roots = m_.scenes[static_cast<size_t>(si)].nodes;
+    scene_ptr_ = idx("/scenes", static_cast<size_t>(si));
+  } else {
+    // No scenes: every node that is nobody's child is a root.
+    std::vector<char> is_child(m_.nodes.size(), 0);
+    for (const auto& n : m_.nodes)
+      for (int c : n.children)
+        if (c >= 0 && static_cast<size_t>(c) < m_.nodes.size()) is_child[static_cast<size_t>(c)] = 1;
+    for (size_t i = 0; i < m_.nodes.size(); ++i)
+      if (!is_child[i]) roots.push_back(static_cast<int>(i));
+  }
+  for (size_t r = 0; r < roots.size(); ++r)
+    if (roots[r] < 0 || static_cast<size_t>(roots[r]) >= m_.nodes.size())
+      fail(idx(scene_ptr_ + "/nodes", r), "node index " + std::to_string(roots[r]) + " out of range");
+
+  // Pre-order depth-first traversal with an explicit stack (no recursion limit); each node may
+  // be reached once (glTF requires the node graph to be a forest, sec. 3.5.1).
+  std::vector<char> visited(m_.nodes.size(), 0);
+  struct Item { int node; glm::dmat4 parent; std::string ptr; };
+  std::vector<Item> stack;
+  for (size_t r = roots.size(); r-- > 0;)
+    stack.push_back({roots[r], glm::dmat4(1.0), idx(scene_ptr_ + "/nodes", r)});
+  while (!stack.empty()) {
+    Item it = std::move(stack.back());
+    stack.pop_back();
+    const auto ni = static_cast<size_t>(it.node);
+    if (visited[ni]) fail(it.ptr, "node " + std::to_string(ni) + " is reached twice (cycle or shared child)");
+    visited[ni] = 1;
+    const tinygltf::Node& n = m_.nodes[ni];
+    const glm::dmat4 world = it.parent * local_matrix(it.node);
+    const std::string nptr = idx("/nodes", ni);
+    if (n.mesh >= 0) {
+      if (static_cast<size_t>(n.mesh) >= m_.meshes.size()) fail(nptr + "/mesh", "mesh index out of range");
+      if (n.skin >= 0) warn(nptr + "/skin", "skinning ignored (bind pose rendered)");
+      const auto& mesh = m_.meshes[static_cast<size_t>(n.mesh)];
+      for (size_t p = 0; p < mesh.primitives.size(); ++p) add_primitive(it.node, world, n.mesh, static_cast<int>(p));
+    }
+    if (n.camera >= 0) add_camera(it.node, world);
+    auto lit = n.extensions.find("KHR_lights_punctual");
+    if (lit != n.extensions.end()) {
+      const tinygltf::Value& lv = lit->second.Get("light");
+      if (!lv.IsInt()) fail(nptr + "/extensions/KHR_lights_punctual/light", "expected an integer");
+      add_light(it.node, world, lv.Get<int>());
+    }
+    for (size_t c = n.children.size(); c-- > 0;) {
+      const int ch = n.children[c];
+      if (ch < 0 || static_cast<size_t>(ch) >= m_.nodes.size())
+        fail(idx(nptr + "/children", c), "node index " + std::to_string(ch) + " out of range");
+      stack.push_back({ch, world, idx(nptr + "/children", c)});
+    }
+  }
+}
+
+void Loader::add_primitive(int node, const glm::dmat4& world, int mesh_index, int prim_index) {
+  const tinygltf::Mesh& gm = m_.meshes[static_cast<size_t>(mesh_index)];
+  const tinygltf::Primitive& p = gm.primitives[static_cast<size_t>(prim_index)];
+  const std::string pptr = idx(idx("/meshes", static_cast<size_t>(mesh_index)) + "/primitives",
+                               static_cast<size_t>(prim_index));
+  const int mode = p.mode < 0 ? TINYGLTF_MODE_TRIANGLES : p.mode;
+  if (mode != TINYGLTF_MODE_TRIANGLES && mode != TINYGLTF_MODE_TRIANGLE_STRIP &&
+      mode != TINYGLTF_MODE_TRIANGLE_FAN) {
+    static const char* names[] = {"POINTS", "LINES", "LINE_LOOP", "LINE_STRIP"};
+    const std::string name = mode >= 0 && mode < 4 ? names[mode] : "unknown";
+    fail(pptr + "/mode", "primitive mode " + std::to_string(mode) + " (" + name +
+                             ") is not supported: only TRIANGLES (4), TRIANGLE_STRIP (5) and "
+                             "TRIANGLE_FAN (6) describe surfaces");
+  }
+  if (!p.targets.empty()) warn(pptr + "/targets", "morph targets ignored");
+  auto pos_it = p.attributes.find("POSITION");
+  if (pos_it == p.attributes.end()) fail(pptr + "/attributes", "missing POSITION attribute");
+  const int pos_acc = pos_it->second;
+  const std::string pos_user = pptr + "/attributes/POSITION";
+  check_accessor_format(pos_acc, pos_user, {TINYGLTF_TYPE_VEC3}, {TINYGLTF_COMPONENT_TYPE_FLOAT}, false, "POSITION");
+  const AccessorData pos = read_accessor(pos_acc, pos_user);
+  const size_t nv = pos.count;
+  for (size_t k = 0; k < pos.v.size(); ++k)
+    if (!std::isfinite(pos.v[k]))
+      fail(idx("/accessors", static_cast<size_t>(pos_acc)),
+           "non-finite POSITION component at element " + std::to_string(k / 3));
+
+  // Triangles in file order (sec. 3.7.2.1 for strips and fans).
+  std::vector<std::uint64_t> ids;
+  std::string ids_ptr = idx("/accessors", static_cast<size_t>(pos_acc));
+  if (p.indices >= 0) {
+    check_accessor_format(p.indices, pptr + "/indices", {TINYGLTF_TYPE_SCALAR},
+                          {TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT,
+                           TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT},
+                          false, "index");
+    if (m_.accessors[static_cast<size_t>(p.indices)].normalized)
+      fail(idx("/accessors", static_cast<size_t>(p.indices)) + "/normalized", "index accessor must not be normalized");
+    const AccessorData ia = read_accessor(p.indices, pptr + "/indices");
+    ids_ptr = idx("/accessors", static_cast<size_t>(p.indices));
+    ids.resize(ia.count);
+    for (size_t k = 0; k < ia.count; ++k) {
+      ids[k] = static_cast<std::uint64_t>(ia.v[k]);
+      if (ids[k] >= nv)
+        fail(ids_ptr, "index " + std::to_string(ids[k]) + " at element " + std::to_string(k) +
+                          " is out of range (POSITION has " + std::to_string(nv) + " vertices)");
+    }
+  } else {
+    ids.resize(nv);
+    for (size_t k = 0; k < nv; ++k) ids[k] = k;
+  }
+  std::vector<glm::uvec3> tris;
+  if (mode == TINYGLTF_MODE_TRIANGLES) {
+    if (ids.size() % 3 != 0)
+      fail(ids_ptr + "/count", "TRIANGLES needs a multiple of 3 vertices, got " + std::to_string(ids.size()));
+    for (size_t k = 0; k + 2 < ids.size(); k += 3)
+      tris.emplace_back(ids[k], ids[k + 1], ids[k + 2]);
+  } else if (mode == TINYGLTF_MODE_TRIANGLE_STRIP) {
+    // Triangle i = (v_i, v_{i+1+i%2}, v_{i+2-i%2}).
+    for (size_t k = 0; k + 2 < ids.size(); ++k)
+      tris.emplace_back(ids[k], ids[k + 1 + k % 2], ids[k + 2 - k % 2]);
+  } else {
+    // Fan triangle i = (v_{i+1}, v_{i+2}, v_0).
+    for (size_t k = 0; k + 2 < ids.size(); ++k) tris.emplace_back(ids[k + 1], ids[k + 2], ids[0]);
+  }
+
+  const glm::dmat3 lin(world);
+  const double det = glm::determinant(lin);
+  if (!(std::abs(det) > 1e-300) || !std::isfinite(det)) {
+    warn(pptr, "node " + std::to_string(node) + " has a singular world transform; primitive skipped");
+    return;
+  }
+  const glm::dmat3 normal_matrix = glm::transpose(glm::inverse(lin));  // n' = (M^-1)^T n
+  if (det < 0)  // a mirroring transform reverses the winding; restore counter-clockwise fronts
+    for (auto& t : tris) std::swap(t.y, t.z);
+
+  Mesh out;
+  out.name = gm.name;
+  out.object_id = node;
+  out.loc = {path_, pptr};
+  out.triangles = std::move(tris);
+  out.positions.resize(nv);
+  for (size_t k = 0; k < nv; ++k) {
+    const glm::dvec4 w = world * glm::dvec4(pos.v[3 * k], pos.v[3 * k + 1], pos.v[3 * k + 2], 1.0);
+    out.positions[k] = glm::vec3(w);
+    if (!std::isfinite(out.positions[k].x) || !std::isfinite(out.positions[k].y) ||
+        !std::isfinite(out.positions[k].z))
+      fail(idx("/nodes", static_cast<size_t>(node)), "transformed position overflows float");
+  }
+
+  // Area-weighted vertex normals of the world-space mesh: sum of (b - a) x (c - a), normalised.
+  std::vector<glm::dvec3> gen;
+  auto generated = [&]() -> const std::vector<glm::dvec3>& {
+    if (gen.empty()) {
+      gen.assign(nv, glm::dvec3(0.0));
+      for (const auto& t : out.triangles) {
+        const glm::dvec3 a(out.positions[t.x]), b(out.positions[t.y]), c(out.positions[t.z]);
+        const glm::dvec3 n = glm::cross(b - a, c - a);
+        gen[t.x] += n;
+        gen[t.y] += n;
+        gen[t.z] += n;
+      }
+      for (auto& n : gen) {
+        const double l = glm::length(n);
+        n = l > 0 && std::isfinite(l) ? n / l : glm::dvec3(0.0, 0.0, 1.0);  // unused/degenerate vertex
+      }
+    }
+    return gen;
+  };
+  out.normals.resize(nv);
+  auto nrm_it = p.attributes.find("NORMAL");
+  if (nrm_it != p.attributes.end()) {
+    const std::string user = pptr + "/attributes/NORMAL";
+    check_accessor_format(nrm_it->second, user, {TINYGLTF_TYPE_VEC3}, {TINYGLTF_COMPONENT_TYPE_FLOAT}, false, "NORMAL");
+    const AccessorData na = read_accessor(nrm_it->second, user);
+    if (na.count != nv) fail(idx("/accessors", static_cast<size_t>(nrm_it->second)) + "/count", "NORMAL count differs from POSITION count");
+    for (size_t k = 0; k < nv; ++k) {
+      const glm::dvec3 n = normal_matrix * glm::dvec3(na.v[3 * k], na.v[3 * k + 1], na.v[3 * k + 2]);
+      const double l = glm::length(n);
+      if (!std::isfinite(l))
+        fail(idx("/accessors", static_cast<size_t>(nrm_it->second)), "non-finite NORMAL at element " + std::to_string(k));
+      out.normals[k] = glm::vec3(l > 1e-30 ? n / l : generated()[k]);
+    }
+  } else {
+    const auto& g = generated();
+    for (size_t k = 0; k < nv; ++k) out.normals[k] = glm::vec3(g[k]);
+  }
+
+  auto uv_it = p.attributes.find("TEXCOORD_0");
+  if (uv_it != p.attributes.end()) {
+    const std::string user = pptr + "/attributes/TEXCOORD_0";
+    check_accessor_format(uv_it->second, user, {TINYGLTF_TYPE_VEC2},
+                          {TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE,
+                           TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT},
+                          true, "TEXCOORD_0");
+    const AccessorData ua = read_accessor(uv_it->second, user);
+    if (ua.count != nv) fail(idx("/accessors", static_cast<size_t>(uv_it->second)) + "/count", "TEXCOORD_0 count differs from POSITION count");
+    out.uvs.resize(nv);
+    for (size_t k = 0; k < nv; ++k) {
+      out.uvs[k] = glm::vec2(static_cast<float>(ua.v[2 * k]), static_cast<float>(ua.v[2 * k + 1]));
+      if (!std::isfinite(out.uvs[k].x) || !std::isfinite(out.uvs[k].y))
+        fail(idx("/accessors", static_cast<size_t>(uv_it->second)), "non-finite TEXCOORD_0 at element " + std::to_string(k));
+    }
+  }
+
+  if (p.material >= 0 && static_cast<size_t>(p.material) >= m_.materials.size())
+    fail(pptr + "/material", "material index " + std::to_string(p.material) + " out of range");
+  out.material = p.material;  // -1: glTF default material
+  if (!out.triangles.empty()) s_.meshes.push_back(std::move(out));
+}
+
+void Loader::add_camera(int node, const glm::dmat4& world) {
+  const tinygltf::Node& n = m_.nodes[static_cast<size_t>(node)];
+  const std::string nptr = idx("/nodes", static_cast<size_t>(node));
+  if (static_cast<size_t>(n.camera) >= m_.cameras.size()) fail(nptr + "/camera", "camera index out of range");
+  const tinygltf::Camera& c = m_.cameras[static_cast<size_t>(n.camera)];
+  const std::string cptr = idx("/cameras", static_cast<size_t>(n.camera));
+  if (c.type != "perspective") {
+    warn(cptr, "camera of type '" + c.type + "' ignored (only perspective cameras are used)");
+    return;
+  }
+  if (s_.camera) return;  // the first perspective camera in traversal order wins
+  const auto& pc = c.perspective;
+  if (!(pc.yfov > 0 && pc.yfov < 3.14159265358979)) fail(cptr + "/perspective/yfov", "expected a number in (0, pi), got " + std::to_string(pc.yfov));
+  if (!(pc.aspectRatio >= 0 && std::isfinite(pc.aspectRatio))) fail(cptr + "/perspective/aspectRatio", "expected a positive number");
+  if (!(pc.znear > 0 && std::isfinite(pc.znear))) fail(cptr + "/perspective/znear", "expected a positive number");
+  // Camera frame: the world matrix with scale (and shear) removed by Gram-Schmidt on the
+  // columns, keeping -Z (the view direction) exact.
+  const glm::dvec3 cx(world[0]), cy(world[1]), cz(world[2]);
+  if (!(glm::length(cz) > 1e-12) || !(glm::length(glm::cross(cz, cx)) > 1e-12))
+    fail(nptr, "camera node has a degenerate world transform");
+  const glm::dvec3 z = glm::normalize(cz);
+  const glm::dvec3 x = glm::normalize(cx - glm::dot(cx, z) * z);
+  glm::dvec3 y = glm::cross(z, x);
+  if (glm::dot(y, cy) < 0) warn(nptr, "mirrored camera transform; the mirror is dropped");
+  Camera cam;
+  cam.camera_to_world = glm::dmat4(glm::dvec4(x, 0), glm::dvec4(y, 0), glm::dvec4(z, 0), world[3]);
+  cam.camera_to_world[3][3] = 1.0;
+  cam.yfov = pc.yfov;
+  cam.aspect_ratio = pc.aspectRatio;
+  cam.znear = pc.znear;
+  cam.loc = {path_, nptr};
+  s_.camera = cam;
+}
+
+void Loader::add_light(int node, const glm::dmat4& world, int light) {
+  const std::string nptr = idx("/nodes", static_cast<size_t>(node));
+  if (light < 0 || static_cast<size_t>(light) >= m_.lights.size())
+    fail(nptr + "/extensions/KHR_lights_punctual/light", "light index " + std::to_string(light) + " out of range");
+  const tinygltf::Light& L = m_.lights[static_cast<size_t>(light)];
+  const std::string lptr = idx("/extensions/KHR_lights_punctual/lights", static_cast<size_t>(light));
+  auto flagged = [](const tinygltf::Value& extras) {
+    if (!extras.IsObject() || !extras.Has("tof_emitter")) return false;
+    const tinygltf::Value& f = extras.Get("tof_emitter");
+    return f.IsBool() && f.Get<bool>();
+  };
+  if (!flagged(m_.nodes[static_cast<size_t>(node)].extras) && !flagged(L.extras)) return;
+  if (L.type == "directional")
+    fail(lptr, "a directional light cannot be the ToF emitter (tof_emitter needs a point or spot light)");
+  if (L.type != "point" && L.type != "spot") fail(lptr + "/type", "unknown light type '" + L.type + "'");
+  if (s_.emitter)
+    fail(nptr, "second light marked tof_emitter (the first is at " + s_.emitter->loc.pointer + ")");
+  Emitter e;
+  e.type = L.type == "spot" ? Emitter::Type::Spot : Emitter::Type::Point;
+  const glm::dvec4 p = world * glm::dvec4(0, 0, 0, 1);
+  e.position = glm::dvec3(p);
+  const glm::dvec3 d = glm::dmat3(world) * glm::dvec3(0, 0, -1);  // lights point along local -Z
+  if (!(glm::length(d) > 1e-12)) fail(nptr, "light node has a degenerate world transform");
+  e.direction = glm::normalize(d);
+  if (!(L.intensity >= 0 && std::isfinite(L.intensity))) fail(lptr + "/intensity", "expected a non-negative number");
+  e.intensity = L.intensity;
+  if (!L.color.empty()) {
+    if (L.color.size() != 3) fail(lptr + "/color", "expected 3 numbers");
+    for (double c : L.color)
+      if (!(c >= 0 && std::isfinite(c))) fail(lptr + "/color", "expected non-negative numbers");
+    e.color = glm::dvec3(L.color[0], L.color[1], L.color[2]);
+  }
+  if (e.type == Emitter::Type::Spot) {
+    const double in = L.spot.innerConeAngle, out = L.spot.outerConeAngle;
+    // KHR_lights_punctual: 0 <= inner < outer <= pi/2.
+    if (!(in >= 0 && in < out && out <= Emitter::kHalfPi + 1e-12))
+      fail(lptr + "/spot", "need 0 <= innerConeAngle < outerConeAngle <= pi/2, got " +
+                               std::to_string(in) + ", " + std::to_string(out));
+    e.profile = Emitter::Profile::KhrSpot;
+    e.inner_cone = in;
+    e.outer_cone = std::min(out, Emitter::kHalfPi);
+  }
+  if (L.range > 0) warn(lptr + "/range", "light range ignored (inverse-square falloff only)");
+  e.loc = {path_, nptr};
+  s_.emitter = e;
+}
+
+int Loader::texture_for(const tinygltf::TextureInfo& info, bool srgb, const std::string& ptr) {
+  if (info.index < 0) return -1;
+  if (static_cast<size_t>(info.index) >= m_.textures.size()) fail(ptr + "/index", "texture index out of range");
+  if (info.texCoord != 0) warn(ptr + "/texCoord", "only TEXCOORD_0 is read; texCoord " + std::to_string(info.texCoord) + " uses TEXCOORD_0");
+  if (info.extensions.count("KHR_texture_transform")) warn(ptr + "/extensions/KHR_texture_transform", "ignored");
+  const tinygltf::Texture& t = m_.textures[static_cast<size_t>(info.index)];
+  const std::string tptr = idx("/textures", static_cast<size_t>(info.index));
+  if (t.source < 0 || static_cast<size_t>(t.source) >= m_.images.size())
+    fail(tptr + "/source", "image index " + std::to_string(t.source) + " missing or out of range");
+  const auto key = std::make_pair(t.source, srgb);
+  if (auto it = texture_cache_.find(key); it != texture_cache_.end()) return it->second;
+  const tinygltf::Image& im = m_.images[static_cast<size_t>(t.source)];
+  const std::string iptr = idx("/images", static_cast<size_t>(t.source));
+  if (im.image.empty() || im.width <= 0 || im.height <= 0)
+    fail(iptr, "image could not be loaded or decoded" + (im.uri.empty() || im.uri.rfind("data:", 0) == 0 ? std::string() : " ('" + im.uri + "')"));
+  const int bytes = im.bits == 16 ? 2 : im.bits == 8 ? 1 : 0;
+  if (bytes == 0 || im.component < 1 || im.component > 4 ||
+      im.image.size() != static_cast<size_t>(im.width) * im.height * im.component * bytes)
+    fail(iptr, "unsupported decoded image layout (bits " + std::to_string(im.bits) + ", components " + std::to_string(im.component) + ")");
+  Texture tex;
+  tex.width = im.width;
+  tex.height = im.height;
+  tex.loc = {path_, iptr};
+  tex.rgba.assign(static_cast<size_t>(im.width) * im.height * 4, 1.0f);
+  auto srgb_to_linear = [](double c) {  // IEC 61966-2-1 sRGB EOTF
+    return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4);
+  };
+  const size_t npx = static_cast<size_t>(im.width) * im.height;
+  for (size_t px = 0; px < npx; ++px) {
+    double ch[4] = {0, 0, 0, 1};
+    for (int c = 0; c < im.component; ++c) {
+      const unsigned char* q = &im.image[(px * im.component + c) * bytes];
+      ch[c] = bytes == 1 ? q[0] / 255.0 : (q[0] | (q[1] << 8)) / 65535.0;
+    }
+    if (im.component <= 2) {  // grey (+ alpha)
+      if (im.component == 2) ch[3] = ch[1];
+      ch[1] = ch[2] = ch[0];
+    }
+    for (int c = 0; c < 4; ++c)
+      tex.rgba[px * 4 + c] = static_cast<float>(srgb && c < 3 ? srgb_to_linear(ch[c]) : ch[c]);
+  }
+  s_.textures.push_back(std::move(tex));
+  const int id = static_cast<int>(s_.textures.size()) - 1;
+  texture_cache_[key] = id;
+  return id;
+}
+
+void Loader::convert_materials() {
+  const auto& known = detail::supported_required_extensions();
+  for (size_t i = 0; i < m_.materials.size(); ++i) {
+    const tinygltf::Material& gm = m_.materials[i];
+    const std::string mptr = idx("/materials", i);
+    const auto& pbr = gm.pbrMetallicRoughness;
+    const std::string pptr = mptr + "/pbrMetallicRoughness";
+    Material mat;
+    mat.name = gm.name;
+    mat.loc = {path_, mptr};
+    auto unit = [&](double v, const std::string& ptr) {
+      if (!(v >= 0.0 && v <= 1.0))
+        fail(ptr, "expected a number in [0, 1], got " + std::to_string(v));
+      return static_cast<float>(v);
+    };
+    if (!pbr.baseColorFactor.empty()) {
+      if (pbr.baseColorFactor.size() != 4) fail(pptr + "/baseColorFactor", "expected 4 numbers");
+      for (int c = 0; c < 3; ++c)
+        mat.base_color[c] = unit(pbr.baseColorFactor[static_cast<size_t>(c)], idx(pptr + "/baseColorFactor", static_cast<size_t>(c)));
+      unit(pbr.baseColorFactor[3], pptr + "/baseColorFactor/3");
+    }
+    mat.metallic = unit(pbr.metallicFactor, pptr + "/metallicFactor");
+    mat.roughness = unit(pbr.roughnessFactor, pptr + "/roughnessFactor");
+    mat.base_color_texture = texture_for(pbr.baseColorTexture, true, pptr + "/baseColorTexture");
+    mat.base_color_texcoord = pbr.baseColorTexture.index >= 0 ? pbr.baseColorTexture.texCoord : 0;
+    mat.metallic_roughness_texture = texture_for(pbr.metallicRoughnessTexture, false, pptr + "/metallicRoughnessTexture");
+    mat.double_sided = gm.doubleSided;
+    if (gm.alphaMode != "OPAQUE") warn(mptr + "/alphaMode", "alpha ignored (treated as OPAQUE)");
+    for (const auto& [name, value] : gm.extensions) {
+      if (std::find(known.begin(), known.end(), name) != known.end()) mat.extensions.push_back(name);
+      else warn(mptr + "/extensions/" + name, "material extension ignored");
+    }
+    s_.materials.push_back(std::move(mat));
+  }
+}
+
+void Loader::run() {
+  s_.file = path_;
+  convert_materials();
+  traverse_scene();
+  size_t ntri = 0;
+  for (const auto& m : s_.meshes) ntri += m.triangles.size();
+  if (ntri == 0) fail(scene_ptr_, "no geometry: the scene has no triangles");
+  compute_bounds(s_);
+}
+
+// tinygltf image callback: decode with tinygltf's stb loader, but never fail the whole parse on
+// an undecodable image; the texture lookup reports it at /images/i if a material uses it.
+bool load_image(tinygltf::Image* image, const int image_idx, std::string* err, std::string* warn,
+                int req_w, int req_h, const unsigned char* bytes, int size, void*) {
+  std::string e, w;
+  if (!tinygltf::LoadImageData(image, image_idx, &e, &w, req_w, req_h, bytes, size, nullptr)) {
+    image->image.clear();
+    if (warn) *warn += "image[" + std::to_string(image_idx) + "] not decoded: " + e + "\n";
+  }
+  return true;
+}
+
+std::string one_line(std::string s) {
+  while (!s.empty() && (s.back() == '\n' || s.back() == ' ')) s.pop_back();
+  std::replace(s.begin(), s.end(), '\n', ';');
+  return s;
+}
+
+}  // namespace
+
+Scene load_gltf(const std::string& path) {
+  try {
+    RawGltf raw = detail::read_container(path);
+    const bool valid_json = detail::prevalidate(path, raw);
+    tinygltf::TinyGLTF ctx;
+    ctx.SetImageLoader(load_image, nullptr);
+    tinygltf::Model model;
+    std::string err, warn;
+    bool ok = false;
+    if (raw.is_glb) {
+      ok = ctx.LoadBinaryFromMemory(&model, &err, &warn, raw.bytes.data(),
+                                    static_cast<unsigned int>(raw.bytes.size()), raw.base_dir);
+    } else {
+      ok = ctx.LoadASCIIFromString(&model, &err, &warn, raw.json_text.data(),
+                                   static_cast<unsigned int>(raw.json_text.size()), raw.base_dir);
+    }
+    if (!ok || !valid_json) {
+      std::string msg = "tinygltf: " + (err.empty() ? std::string("invalid glTF JSON") : one_line(err));
+      if (!warn.empty()) msg += " (warnings: " + one_line(warn) + ")";
+      throw SceneError({path, ""}, msg);
+    }
+    Scene scene;
+    if (!warn.empty()) scene.warnings.push_back(path + ": tinygltf: " + one_line(warn));
+    Loader(path, model, scene).run();
+    return scene;
+  } catch (const SceneError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw SceneError({path, ""}, std::string("cannot load: ") + e.what());
+  }
+}
+
+}  // namespace tof::scene

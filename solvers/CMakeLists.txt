@@ -1,0 +1,19 @@
+# tof::solvers: inverse solvers over measurement arrays. Eigen and TBB only: no Embree,
+# tinygltf, OpenImageIO or file I/O, so it serves real camera data as well as renders.
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(TBB REQUIRED)
+add_library(tof_solvers
+  src/four_bucket.cpp
+  src/types.cpp
+  src/model.cpp
+  src/spectral.cpp
+  src/model_order.cpp
+  src/sparse.cpp
+  src/nls.cpp
+  src/crb.cpp
+  src/solve.cpp
+  src/slo.cpp
+)
+add_library(tof::solvers ALIAS tof_solvers)
+target_include_directories(tof_solvers PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(tof_solvers PUBLIC tof::conventions Eigen3::Eigen PRIVATE TBB::tbb tof_warnings)

@@ -1,0 +1,68 @@
+// Coded ToF: sparse linear operator identification (thesis ch. 4, sec. 4.3.3; ICASSP 2014).
+//
+// A pixel samples, n = 0..N-1 at t_n = n Ts,
+//   y_n = sum_k beta_k phi(n Ts - tau_k) + D,   phi(t) = sum_{|m|<=Omega} phi-hat_m exp(j m w0 t),
+// w0 = 2 pi / T, T the code period, tau_k = 2 r_k / c (thesis eq. 4.5, 4.9, 4.10). Then
+//   y = V_IDFT D_phi b,  b_m = sum_k beta_k exp(-j m w0 tau_k)          (eq. 4.11, 4.13)
+// and b_m is exactly the phasor model M(f) at f = m / T. The solver
+//   1. computes b = D_{1/phi} V_IDFT^+ y (eq. 4.12; least squares, needs N >= 2 Omega + 1),
+//   2. estimates the poles of b_m (prony, mpencil, esprit, cadzow) or runs nls on b, or
+//   3. (omp, lasso) works on the time-domain Toeplitz dictionary [phi(n Ts - t_g)]_{n,g} of the
+//      same samples (the thesis' problem P1, eq. 4.7) with grid t_g = g Ts / oversampling,
+// and fits amplitudes by least squares on b. With an offset D (default) the m = 0 coefficient
+// is dropped (it holds D) and only m = 1..Omega is used (Omega >= 2K + 1); the Toeplitz
+// dictionary and y are then made zero-mean, which removes D exactly. Ranges are wrapped to
+// [0, c T / 2). Amplitudes are complex (beta_k real for a real code: imaginary parts ~ noise).
+#pragma once
+
+#include <complex>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "tof/solvers/solve.h"
+#include "tof/solvers/sparse.h"
+#include "tof/solvers/types.h"
+
+namespace tof::solvers {
+
+struct CorrelationCode {
+  double period_s = 0;         // T
+  double sample_period_s = 0;  // Ts
+  std::vector<std::complex<double>> phi_hat;  // phi-hat_m for m = -Omega..Omega (odd size)
+  bool offset = true;          // samples carry an unknown constant D
+};
+
+// Prepared coded-ToF solver (methods prony, mpencil, esprit, cadzow, nls on b; omp, lasso on the
+// Toeplitz dictionary; four-bucket is refused). solve() is const and thread-safe.
+class SloSolver {
+ public:
+  SloSolver(CorrelationCode code, int N, SolverSettings settings);
+  // Non-empty when unusable: bad period/sample period, even phi_hat size, |phi-hat_m| < 1e-9
+  // max |phi-hat| for a used m, N < 2 Omega + 1, an unsupported method, invalid settings.
+  const std::string& error() const { return error_; }
+  const RangeDictionary& dictionary() const { return dict_; }
+  // Fourier coefficients b_m (m = -Omega..Omega) of one pixel's samples (eq. 4.12).
+  Eigen::VectorXcd coefficients(std::span<const double> y) const;
+  // Same status rules as PixelSolver (solve.h); residual and condition refer to b.
+  PixelResult solve(std::span<const double> y) const;
+
+ private:
+  CorrelationCode code_;
+  int N_ = 0, omega_ = 0;
+  SolverSettings settings_;
+  Eigen::MatrixXcd pinv_;          // (2 Omega + 1) x N pseudo-inverse of V_IDFT
+  std::vector<double> freqs_;      // m / T of the coefficients used
+  RangeDictionary dict_;           // omp / lasso
+  std::optional<PixelSolver> inner_;  // pole methods and nls on b_m, m = 1..Omega
+  std::string error_;
+};
+
+// Batched over an (H, W, N) row-major float32 array; same Result layout as solve().
+Result solve_correlation(const float* data, int H, int W, int N, const CorrelationCode& code,
+                         const SolverSettings& settings);
+
+}  // namespace tof::solvers

@@ -1,0 +1,238 @@
+#include "tof/solvers/slo.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <Eigen/QR>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include "tof/conventions.h"
+#include "tof/solvers/model.h"
+#include "tof/solvers/spectral.h"
+
+namespace tof::solvers {
+
+using Eigen::Index;
+
+SloSolver::SloSolver(CorrelationCode code, int N, SolverSettings settings)
+    : code_(std::move(code)), N_(N), settings_(settings) {
+  error_ = validate(settings_);
+  if (!error_.empty()) return;
+  const double T = code_.period_s, ts = code_.sample_period_s;
+  if (!(T > 0) || !(ts > 0) || !std::isfinite(T) || !std::isfinite(ts)) {
+    error_ = "code: period and sample period must be finite and > 0";
+    return;
+  }
+  if (code_.phi_hat.size() % 2 != 1) {
+    error_ = "code: phi_hat must hold 2 Omega + 1 coefficients (m = -Omega..Omega)";
+    return;
+  }
+  omega_ = static_cast<int>(code_.phi_hat.size() / 2);
+  if (N_ < 2 * omega_ + 1) {
+    error_ = "samples: N = " + std::to_string(N_) + " < 2 Omega + 1 = " + std::to_string(2 * omega_ + 1) +
+             " (thesis eq. 4.12)";
+    return;
+  }
+  const Method m = settings_.method;
+  if (m == Method::FourBucket) {
+    error_ = "method: four-bucket does not apply to correlation samples";
+    return;
+  }
+  double pmax = 0;
+  for (const auto& p : code_.phi_hat) pmax = std::max(pmax, std::abs(p));
+  for (int k = 1; k <= omega_; ++k)
+    if (!(std::abs(code_.phi_hat[static_cast<std::size_t>(omega_ + k)]) > 1e-9 * pmax)) {
+      error_ = "code: phi_hat_" + std::to_string(k) + " is zero (cannot divide, eq. 4.12)";
+      return;
+    }
+  // V_IDFT(n, m) = exp(j m w0 n Ts), m = -Omega..Omega (eq. 4.11); its least-squares inverse.
+  const double w0 = kTwoPi / T;
+  Eigen::MatrixXcd v(N_, 2 * omega_ + 1);
+  for (int n = 0; n < N_; ++n)
+    for (int mm = -omega_; mm <= omega_; ++mm) v(n, mm + omega_) = std::polar(1.0, w0 * mm * n * ts);
+  pinv_ = v.completeOrthogonalDecomposition().pseudoInverse();
+  for (int k = 1; k <= omega_; ++k) freqs_.push_back(k / T);
+  if (m != Method::Omp && m != Method::Lasso) {
+    SolverSettings inner = settings_;
+    inner.noise_sigma = -1;  // b's noise is coloured by 1 / phi-hat_m: no white-noise sigma
+    inner_.emplace(freqs_, inner);
+    if (!inner_->error().empty()) error_ = inner_->error();
+    return;
+  }
+
+  if (m == Method::Omp || m == Method::Lasso) {
+    // Toeplitz dictionary [phi(n Ts - t_g)] on t_g = g Ts / oversampling over one period.
+    const double dt = ts / settings_.oversampling;
+    const double tmax = settings_.range_max >= 0 ? std::min(T, 2.0 * settings_.range_max / kSpeedOfLight) : T;
+    const double tmin = 2.0 * settings_.range_min / kSpeedOfLight;
+    for (double t = tmin; t < tmax && dict_.ranges.size() < 200000; t += dt) dict_.ranges.push_back(0.5 * kSpeedOfLight * t);
+    dict_.step = 0.5 * kSpeedOfLight * dt;
+    if (dict_.ranges.empty()) {
+      error_ = "range grid: empty for range_min/range_max";
+      return;
+    }
+    const Index G = static_cast<Index>(dict_.ranges.size());
+    dict_.psi.resize(N_, G);
+    for (Index g = 0; g < G; ++g) {
+      const double tg = 2.0 * dict_.ranges[static_cast<std::size_t>(g)] / kSpeedOfLight;
+      for (int n = 0; n < N_; ++n) {
+        std::complex<double> s = 0;
+        for (int mm = -omega_; mm <= omega_; ++mm)
+          s += code_.phi_hat[static_cast<std::size_t>(mm + omega_)] * std::polar(1.0, w0 * mm * (n * ts - tg));
+        dict_.psi(n, g) = s;  // eq. 4.9
+      }
+      if (code_.offset) dict_.psi.col(g).array() -= dict_.psi.col(g).mean();
+      const double nrm = dict_.psi.col(g).norm();
+      if (nrm > 0) dict_.psi.col(g) /= nrm;
+    }
+    Eigen::VectorXcd x = Eigen::VectorXcd::Ones(G).normalized();
+    double lam = 0;
+    for (int it = 0; it < 200; ++it) {
+      Eigen::VectorXcd w = dict_.psi.adjoint() * (dict_.psi * x);
+      const double nw = w.norm();
+      if (!(nw > 0)) break;
+      x = w / nw;
+      const bool done = std::abs(nw - lam) <= 1e-12 * nw;
+      lam = nw;
+      if (done) break;
+    }
+    dict_.lipschitz = 1.01 * lam;
+  }
+}
+
+Eigen::VectorXcd SloSolver::coefficients(std::span<const double> y) const {
+  Eigen::VectorXcd yy(N_);
+  for (int n = 0; n < N_; ++n) yy(n) = y[static_cast<std::size_t>(n)];
+  Eigen::VectorXcd b = pinv_ * yy;
+  // eq. 4.12: b = D_{1/phi} V^+ y (m = 0 divided too when phi-hat_0 != 0).
+  for (int k = 0; k < b.size(); ++k) {
+    const auto p = code_.phi_hat[static_cast<std::size_t>(k)];
+    b(k) = std::abs(p) > 0 ? b(k) / p : std::complex<double>(0, 0);
+  }
+  return b;
+}
+
+PixelResult SloSolver::solve(std::span<const double> y) const {
+  PixelResult res;
+  res.status = Status::InvalidInput;
+  if (!error_.empty() || static_cast<int>(y.size()) != N_) return res;
+  for (double v : y)
+    if (!std::isfinite(v)) return res;
+  // Energy test in the sample domain (offset removed when present).
+  double mean = 0;
+  for (double v : y) mean += v / N_;
+  double e2 = 0;
+  for (double v : y) e2 += code_.offset ? (v - mean) * (v - mean) : v * v;
+  const double sigma = settings_.noise_sigma;
+  res.status = Status::BelowNoiseFloor;
+  if (!(e2 > 0)) return res;
+  if (sigma > 0 && e2 <= sigma * sigma * (N_ + 4.0 * std::sqrt(static_cast<double>(N_)))) return res;
+
+  const Eigen::VectorXcd b = coefficients(y);
+  const Eigen::VectorXcd bp = b.tail(omega_);  // m = 1..Omega
+  const Method m = settings_.method;
+  if (m != Method::Omp && m != Method::Lasso) {
+    // Pole estimation on b_m = M(m / T): the phasor solvers at frequencies m / T (eq. 4.13).
+    std::vector<std::complex<double>> bv(bp.data(), bp.data() + bp.size());
+    return inner_->solve(bv);
+  }
+  // OMP / LASSO on the Toeplitz dictionary of the samples (thesis problem P1, eq. 4.7).
+  Eigen::VectorXcd yy(N_);
+  for (int n = 0; n < N_; ++n) yy(n) = code_.offset ? y[static_cast<std::size_t>(n)] - mean : y[static_cast<std::size_t>(n)];
+  int K = settings_.K;
+  if (settings_.auto_K) {
+    K = std::min(settings_.K_max, (omega_ - 1) / 2);
+    if (sigma > 0 && m == Method::Omp)
+      K = std::max<int>(1, static_cast<int>(omp_ranges(dict_, yy, K, sigma * std::sqrt(N_ + 2.0 * std::sqrt(static_cast<double>(N_)))).size()));
+  }
+  res = PixelResult{};
+  if (K < 1 || omega_ < min_samples(K)) {
+    res.status = Status::InvalidInput;
+    return res;
+  }
+  std::vector<double> ranges;
+  if (m == Method::Omp) {
+    ranges = omp_ranges(dict_, yy, K, 0);
+  } else {
+    const double lmax = (dict_.psi.adjoint() * yy).cwiseAbs().maxCoeff();
+    double lambda = settings_.lasso_lambda;
+    if (!(lambda > 0)) {
+      double s = sigma;
+      if (!(s > 0)) {
+        PixelResult tmp;
+        const auto r0 = omp_ranges(dict_, yy, K, 0);
+        Eigen::MatrixXcd a(N_, static_cast<Index>(r0.size()));
+        for (std::size_t i = 0; i < r0.size(); ++i) {
+          const auto it = std::lower_bound(dict_.ranges.begin(), dict_.ranges.end(), r0[i]);
+          a.col(static_cast<Index>(i)) = dict_.psi.col(it - dict_.ranges.begin());
+        }
+        const Eigen::VectorXcd fit = a * a.colPivHouseholderQr().solve(yy);
+        s = (yy - fit).norm() / std::sqrt(std::max(1.0, N_ - 3.0 * K));
+      }
+      lambda = std::max(universal_lambda(s, static_cast<int>(dict_.ranges.size())), 1e-3 * lmax);
+    }
+    res.lambda = lambda;
+    if (!(lambda < lmax)) {
+      res.status = Status::BelowNoiseFloor;
+      return res;
+    }
+    ranges = lasso_peaks(dict_, lasso_fista(dict_, yy, lambda, settings_.max_iterations, settings_.tolerance), K);
+  }
+  if (ranges.empty()) {
+    res.status = Status::IllConditioned;
+    return res;
+  }
+  const double lambda = res.lambda;
+  fit_amplitudes(freqs_, bp, ranges, settings_.max_condition, res);
+  res.lambda = lambda;
+  if (res.status == Status::Ok && (static_cast<int>(ranges.size()) < K || (settings_.auto_K && K == settings_.K_max)))
+    res.status = Status::KUncertain;
+  return res;
+}
+
+Result solve_correlation(const float* data, int H, int W, int N, const CorrelationCode& code,
+                         const SolverSettings& settings) {
+  Result out;
+  if (!data || H <= 0 || W <= 0 || N <= 0) {
+    out.error = "measurement: null data or non-positive H, W, N";
+    return out;
+  }
+  const SloSolver solver(code, N, settings);
+  if (!solver.error().empty()) {
+    out.error = solver.error();
+    return out;
+  }
+  const int kmax = settings.auto_K ? settings.K_max : settings.K;
+  const std::size_t np = static_cast<std::size_t>(H) * static_cast<std::size_t>(W);
+  out.H = H;
+  out.W = W;
+  out.K_max = kmax;
+  out.k.assign(np, 0);
+  out.status.assign(np, Status::Ok);
+  out.ranges.assign(np * static_cast<std::size_t>(kmax), 0.0);
+  out.amplitudes.assign(np * static_cast<std::size_t>(kmax), std::complex<double>(0, 0));
+  out.residual.assign(np, 0.0);
+  out.condition.assign(np, 0.0);
+  out.lambda.assign(np, 0.0);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, np, 64), [&](const tbb::blocked_range<std::size_t>& br) {
+    std::vector<double> buf(static_cast<std::size_t>(N));
+    for (std::size_t p = br.begin(); p != br.end(); ++p) {
+      for (int i = 0; i < N; ++i) buf[static_cast<std::size_t>(i)] = data[p * static_cast<std::size_t>(N) + static_cast<std::size_t>(i)];
+      const PixelResult r = solver.solve(buf);
+      const int k = std::min(r.K, kmax);
+      out.k[p] = static_cast<std::uint8_t>(k);
+      out.status[p] = r.status;
+      for (int j = 0; j < k; ++j) {
+        out.ranges[p * kmax + j] = r.ranges[static_cast<std::size_t>(j)];
+        out.amplitudes[p * kmax + j] = r.amplitudes[static_cast<std::size_t>(j)];
+      }
+      out.residual[p] = r.residual;
+      out.condition[p] = r.condition;
+      out.lambda[p] = r.lambda;
+    }
+  });
+  return out;
+}
+
+}  // namespace tof::solvers

@@ -1,0 +1,245 @@
+#include "tof/solvers/solve.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include "tof/solvers/four_bucket.h"
+#include "tof/solvers/model.h"
+#include "tof/solvers/model_order.h"
+#include "tof/solvers/nls.h"
+#include "tof/solvers/spectral.h"
+
+namespace tof::solvers {
+
+using Eigen::Index;
+
+namespace {
+
+bool is_subspace(Method m) {
+  return m == Method::Prony || m == Method::MPencil || m == Method::Esprit || m == Method::Cadzow;
+}
+
+std::vector<double> poles_to_ranges(const std::vector<cd>& z, double df) {
+  std::vector<double> r;
+  for (cd p : z) r.push_back(pole_to_range(p, df));
+  return r;
+}
+
+PixelResult invalid() {
+  PixelResult r;
+  r.status = Status::InvalidInput;
+  return r;
+}
+
+}  // namespace
+
+PixelSolver::PixelSolver(std::vector<double> frequencies_hz, SolverSettings settings)
+    : f_(std::move(frequencies_hz)), settings_(settings) {
+  error_ = validate(settings_);
+  if (error_.empty() && !frequencies_valid(f_)) error_ = "frequencies_hz: expected a non-empty list of finite values > 0";
+  if (!error_.empty()) return;
+  const FrequencyGrid g = check_uniform(f_);
+  uniform_ = g.uniform;
+  f0_ = g.f0;
+  df_ = g.df;
+  const Method m = settings_.method;
+  if (m == Method::Omp || m == Method::Lasso || (m == Method::Nls && !uniform_)) {
+    const double rmax = settings_.range_max >= 0 ? settings_.range_max : default_range_max(f_);
+    dict_ = make_dictionary(f_, settings_.range_min, rmax, settings_.oversampling);
+    if (dict_.psi.size() == 0 && f_.size() >= 2)
+      error_ = "range grid: empty or above 200000 atoms for range_min/range_max/oversampling";
+  }
+}
+
+PixelResult PixelSolver::solve_k(const Eigen::VectorXcd& m, int K, double noise_var) const {
+  PixelResult res;
+  const SolverSettings& s = settings_;
+  std::vector<double> ranges;
+  switch (s.method) {
+    case Method::Prony: ranges = poles_to_ranges(prony_poles(m, K), df_); break;
+    case Method::MPencil: ranges = poles_to_ranges(mpencil_poles(m, K), df_); break;
+    case Method::Esprit: ranges = poles_to_ranges(esprit_poles(m, K), df_); break;
+    case Method::Cadzow:
+      ranges = poles_to_ranges(mpencil_poles(cadzow_denoise(m, K, s.max_iterations, 1e-3 * std::sqrt(s.tolerance)), K), df_);
+      break;
+    case Method::Omp: ranges = omp_ranges(dict_, m, K, 0); break;
+    case Method::Lasso: {
+      const double lmax = (dict_.psi.adjoint() * m).cwiseAbs().maxCoeff();
+      double lambda = s.lasso_lambda;
+      if (!(lambda > 0)) lambda = std::max(universal_lambda(std::sqrt(std::max(noise_var, 0.0)), static_cast<int>(dict_.ranges.size())), 1e-3 * lmax);
+      res.lambda = lambda;
+      if (!(lambda < lmax)) {  // x = 0 is the LASSO solution: nothing above the threshold
+        res.status = Status::BelowNoiseFloor;
+        return res;
+      }
+      ranges = lasso_peaks(dict_, lasso_fista(dict_, m, lambda, s.max_iterations, s.tolerance), K);
+      break;
+    }
+    case Method::Nls: {
+      const std::vector<double> start = uniform_ ? poles_to_ranges(mpencil_poles(m, K), df_) : omp_ranges(dict_, m, K, 0);
+      if (static_cast<int>(start.size()) == K) ranges = nls_refine(f_, m, start, s.max_iterations, s.tolerance).ranges;
+      break;
+    }
+    case Method::FourBucket: break;
+  }
+  const double lambda = res.lambda;
+  if (ranges.empty()) {
+    res.status = Status::IllConditioned;  // eigen/companion failure or no atom selected
+    return res;
+  }
+  for (double& r : ranges)
+    if (!std::isfinite(r)) {
+      res.status = Status::IllConditioned;
+      return res;
+    }
+  fit_amplitudes(f_, m, ranges, s.max_condition, res);
+  res.lambda = lambda;
+  if (static_cast<int>(ranges.size()) < K && res.status == Status::Ok) res.status = Status::KUncertain;
+  return res;
+}
+
+PixelResult PixelSolver::solve(std::span<const cd> data) const {
+  if (!error_.empty() || data.size() != f_.size()) return invalid();
+  const Index n = static_cast<Index>(data.size());
+  Eigen::VectorXcd m(n);
+  for (Index i = 0; i < n; ++i) {
+    const cd v = data[static_cast<std::size_t>(i)];
+    if (!std::isfinite(v.real()) || !std::isfinite(v.imag())) return invalid();
+    m(i) = v;
+  }
+  const SolverSettings& s = settings_;
+  const double sigma = s.noise_sigma;
+  const double e2 = m.squaredNorm();
+  PixelResult below;
+  below.status = Status::BelowNoiseFloor;
+  if (!(e2 > 0)) return below;
+  // Noise-only energy ||e||^2 / sigma^2 has mean N and std sqrt(N): 4 std above the mean.
+  if (sigma > 0 && e2 <= sigma * sigma * (n + 4.0 * std::sqrt(static_cast<double>(n)))) return below;
+
+  if (s.method == Method::FourBucket) {
+    PixelResult r;
+    const cd m0 = m(0);
+    r.K = 1;
+    r.ranges = {phase_to_range(phasor_phase(m0), f_[0])};
+    r.amplitudes = {cd(std::abs(m0), 0)};
+    r.condition = 1;
+    return r;
+  }
+  if (is_subspace(s.method) && !uniform_) return invalid();
+
+  // Model order.
+  int K = s.K;
+  bool uncertain = false;
+  double noise_var = sigma > 0 ? sigma * sigma : -1;
+  if (s.auto_K) {
+    if (uniform_) {
+      const OrderEstimate est = select_order(m, s.K_max, s.criterion, sigma, s.threshold_factor);
+      if (est.K < 1) return invalid();
+      K = est.K;
+      uncertain = est.at_limit && est.K == s.K_max;
+      if (noise_var < 0) noise_var = est.noise_variance;
+    } else {
+      K = std::min(s.K_max, static_cast<int>((n - 1) / 2));
+      if (K < 1) return invalid();
+      if (s.method == Method::Omp && sigma > 0) {
+        // Residual at the noise level: ||e||^2 ~ N sigma^2 (+2 std).
+        const double stop = sigma * std::sqrt(n + 2.0 * std::sqrt(static_cast<double>(n)));
+        K = std::max<int>(1, static_cast<int>(omp_ranges(dict_, m, K, stop).size()));
+      } else {
+        uncertain = true;
+      }
+    }
+  }
+  if (K < 1 || n < min_samples(K)) return invalid();
+  if (noise_var < 0 && s.method == Method::Lasso && !(s.lasso_lambda > 0)) {
+    // Unknown sigma, fixed K: the FB covariance's noise eigenvalues (uniform), else the residual
+    // of a K-atom OMP fit, estimate sigma^2 (used by the automatic LASSO weight).
+    if (uniform_) {
+      const std::vector<double> l = fb_covariance_eigenvalues(m, K);
+      double acc = 0;
+      for (std::size_t i = static_cast<std::size_t>(K); i < l.size(); ++i) acc += l[i];
+      noise_var = l.size() > static_cast<std::size_t>(K) ? acc / static_cast<double>(l.size() - K) : 0;
+    } else {
+      PixelResult tmp;
+      fit_amplitudes(f_, m, omp_ranges(dict_, m, K, 0), 1e300, tmp);
+      noise_var = tmp.residual * tmp.residual / std::max<double>(1, n - 3 * K);
+    }
+  }
+
+  PixelResult res = solve_k(m, K, noise_var);
+  if (res.status == Status::Ok) {
+    if (uncertain) res.status = Status::KUncertain;
+    // A return with (almost) no energy means fewer than K returns are present: below 3 sigma
+    // of its matched-filter output when sigma is known, else below 1e-6 of the strongest.
+    double amax = 0;
+    for (const cd& a : res.amplitudes) amax = std::max(amax, std::abs(a));
+    for (const cd& a : res.amplitudes) {
+      if (sigma > 0 && std::abs(a) * std::sqrt(static_cast<double>(n)) < 3.0 * sigma) res.status = Status::KUncertain;
+      if (std::abs(a) < 1e-6 * amax) res.status = Status::KUncertain;
+    }
+  }
+  if (res.status == Status::IllConditioned || res.status == Status::BelowNoiseFloor) {
+    // Keep the estimate (it is finite) but make sure nothing non-finite leaks.
+    for (double& r : res.ranges)
+      if (!std::isfinite(r)) r = 0;
+    for (cd& a : res.amplitudes)
+      if (!std::isfinite(a.real()) || !std::isfinite(a.imag())) a = 0;
+    if (!std::isfinite(res.residual)) res.residual = 0;
+  }
+  return res;
+}
+
+Result solve(const PhasorMeasurement& in, const SolverSettings& settings) {
+  Result out;
+  if (!in.data || in.H <= 0 || in.W <= 0 || in.F <= 0) {
+    out.error = "measurement: null data or non-positive H, W, F";
+    return out;
+  }
+  if (static_cast<int>(in.frequencies_hz.size()) != in.F) {
+    out.error = "measurement: frequencies_hz has " + std::to_string(in.frequencies_hz.size()) + " entries, F = " +
+                std::to_string(in.F);
+    return out;
+  }
+  const PixelSolver solver(in.frequencies_hz, settings);
+  if (!solver.error().empty()) {
+    out.error = solver.error();
+    return out;
+  }
+  const int kmax = settings.auto_K ? settings.K_max : settings.K;
+  const std::size_t np = static_cast<std::size_t>(in.H) * static_cast<std::size_t>(in.W);
+  out.H = in.H;
+  out.W = in.W;
+  out.K_max = kmax;
+  out.k.assign(np, 0);
+  out.status.assign(np, Status::Ok);
+  out.ranges.assign(np * static_cast<std::size_t>(kmax), 0.0);
+  out.amplitudes.assign(np * static_cast<std::size_t>(kmax), cd(0, 0));
+  out.residual.assign(np, 0.0);
+  out.condition.assign(np, 0.0);
+  out.lambda.assign(np, 0.0);
+  const std::size_t F = static_cast<std::size_t>(in.F);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, np, 64), [&](const tbb::blocked_range<std::size_t>& br) {
+    std::vector<cd> buf(F);
+    for (std::size_t p = br.begin(); p != br.end(); ++p) {
+      const std::complex<float>* src = in.data + p * F;
+      for (std::size_t i = 0; i < F; ++i) buf[i] = cd(src[i].real(), src[i].imag());
+      const PixelResult r = solver.solve(buf);
+      const int k = std::min(r.K, kmax);
+      out.k[p] = static_cast<std::uint8_t>(k);
+      out.status[p] = r.status;
+      for (int j = 0; j < k; ++j) {
+        out.ranges[p * kmax + j] = r.ranges[static_cast<std::size_t>(j)];
+        out.amplitudes[p * kmax + j] = r.amplitudes[static_cast<std::size_t>(j)];
+      }
+      out.residual[p] = r.residual;
+      out.condition[p] = r.condition;
+      out.lambda[p] = r.lambda;
+    }
+  });
+  return out;
+}
+
+}  // namespace tof::solvers

@@ -1,0 +1,100 @@
+#include "test_scenes.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <utility>
+
+#include <glm/gtc/matrix_transform.hpp>
+
+namespace tof::render::test {
+
+int add_material(scene::Scene& s, glm::vec3 base, float metallic, float roughness) {
+  scene::Material m;
+  m.base_color = base;
+  m.metallic = metallic;
+  m.roughness = roughness;
+  s.materials.push_back(m);
+  return static_cast<int>(s.materials.size()) - 1;
+}
+
+void add_quad(scene::Scene& s, glm::vec3 c, glm::vec3 a, glm::vec3 b, int material) {
+  scene::Mesh m;
+  m.positions = {c, c + a, c + a + b, c + b};
+  const glm::vec3 n = glm::normalize(glm::cross(a, b));
+  m.normals = {n, n, n, n};
+  m.uvs = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+  m.triangles = {{0, 1, 2}, {0, 2, 3}};
+  m.material = material;
+  m.object_id = static_cast<int>(s.meshes.size());
+  s.meshes.push_back(m);
+  scene::compute_bounds(s);
+}
+
+void add_inward_icosphere(scene::Scene& s, glm::vec3 centre, float r, int levels, int material) {
+  const float t = (1.0f + std::sqrt(5.0f)) / 2.0f;
+  std::vector<glm::vec3> v = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0},
+                              {0, -1, t}, {0, 1, t}, {0, -1, -t}, {0, 1, -t},
+                              {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
+  for (auto& p : v) p = glm::normalize(p);
+  std::vector<glm::uvec3> f = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
+                               {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
+                               {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
+                               {4, 9, 5},  {2, 4, 11}, {6, 2, 10},  {8, 6, 7},  {9, 8, 1}};
+  for (int l = 0; l < levels; ++l) {
+    std::map<std::pair<unsigned, unsigned>, unsigned> mid;
+    auto midpoint = [&](unsigned a, unsigned b) {
+      auto key = std::minmax(a, b);
+      auto it = mid.find(key);
+      if (it != mid.end()) return it->second;
+      v.push_back(glm::normalize(v[a] + v[b]));
+      const unsigned i = static_cast<unsigned>(v.size() - 1);
+      mid[key] = i;
+      return i;
+    };
+    std::vector<glm::uvec3> nf;
+    for (const auto& tri : f) {
+      const unsigned a = midpoint(tri.x, tri.y), b = midpoint(tri.y, tri.z), c = midpoint(tri.z, tri.x);
+      nf.push_back({tri.x, a, c});
+      nf.push_back({tri.y, b, a});
+      nf.push_back({tri.z, c, b});
+      nf.push_back({a, b, c});
+    }
+    f = std::move(nf);
+  }
+  scene::Mesh m;
+  for (const auto& p : v) {
+    m.positions.push_back(centre + r * p);
+    m.normals.push_back(-p);  // inward
+  }
+  for (const auto& tri : f) m.triangles.push_back({tri.x, tri.z, tri.y});  // flip winding
+  m.material = material;
+  m.object_id = static_cast<int>(s.meshes.size());
+  s.meshes.push_back(m);
+  scene::compute_bounds(s);
+}
+
+scene::Camera look_at(glm::dvec3 eye, glm::dvec3 target, double yfov) {
+  scene::Camera c;
+  c.camera_to_world = glm::inverse(glm::lookAt(eye, target, glm::dvec3(0, 1, 0)));
+  c.yfov = yfov;
+  return c;
+}
+
+scene::Emitter point_emitter(glm::dvec3 p, double intensity) {
+  scene::Emitter e;
+  e.type = scene::Emitter::Type::Point;
+  e.position = p;
+  e.intensity = intensity;
+  return e;
+}
+
+double mesh_area(const scene::Mesh& m) {
+  double a = 0;
+  for (const auto& t : m.triangles)
+    a += 0.5 * glm::length(glm::cross(glm::dvec3(m.positions[t.y] - m.positions[t.x]),
+                                      glm::dvec3(m.positions[t.z] - m.positions[t.x])));
+  return a;
+}
+
+}  // namespace tof::render::test

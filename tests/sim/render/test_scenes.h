@@ -1,0 +1,30 @@
+// Hand-built scenes for the render tests (no files, no loader).
+#pragma once
+
+#include <glm/glm.hpp>
+
+#include "sim/scene/scene.h"
+
+namespace tof::render::test {
+
+// Appends a material, returns its index.
+int add_material(scene::Scene& s, glm::vec3 base, float metallic, float roughness);
+
+// Appends a quad (two triangles) with corners c, c+a, c+a+b, c+b; front face normal
+// a x b. Flat vertex normals. object_id = mesh index.
+void add_quad(scene::Scene& s, glm::vec3 c, glm::vec3 a, glm::vec3 b, int material);
+
+// Appends an icosphere of radius r (subdivided `levels` times, vertices on the sphere),
+// triangles wound so that the front faces point inwards.
+void add_inward_icosphere(scene::Scene& s, glm::vec3 centre, float r, int levels, int material);
+
+// A camera at `eye` looking at `target` with +Y up (glm::lookAt inverted).
+scene::Camera look_at(glm::dvec3 eye, glm::dvec3 target, double yfov);
+
+// A point emitter of intensity I W/sr at p.
+scene::Emitter point_emitter(glm::dvec3 p, double intensity);
+
+// Total area of all triangles of mesh m.
+double mesh_area(const scene::Mesh& m);
+
+}  // namespace tof::render::test

@@ -1,0 +1,10 @@
+find_package(TBB REQUIRED)  # the determinism test pins the thread count
+add_executable(test_solvers
+  four_bucket_test.cpp
+  methods_test.cpp
+  crb_test.cpp
+  model_order_test.cpp
+  solve_test.cpp
+)
+target_link_libraries(test_solvers PRIVATE tof::solvers TBB::tbb GTest::gtest_main tof_warnings)
+gtest_discover_tests(test_solvers)

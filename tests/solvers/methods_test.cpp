@@ -1,0 +1,182 @@
+// One parameterized suite over every multi-return method (STYLE.md: TEST_P over every backend).
+// Data come from synth.h (the REFERENCE.md formula), never from the library's forward model.
+#include <cmath>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "synth.h"
+#include "tof/conventions.h"
+#include "tof/solvers/solve.h"
+
+namespace tof::solvers {
+namespace {
+
+using test::cd;
+
+struct MethodCase {
+  Method method;
+  bool grid;  // OMP/LASSO: accuracy limited by the range grid
+};
+
+std::string case_name(const testing::TestParamInfo<MethodCase>& i) {
+  std::string s(method_name(i.param.method));
+  for (char& c : s)
+    if (c == '-') c = '_';
+  return s;
+}
+
+class EveryMethod : public testing::TestWithParam<MethodCase> {
+ protected:
+  SolverSettings settings(int K) const {
+    SolverSettings s;
+    s.method = GetParam().method;
+    s.K = K;
+    s.K_max = std::max(K, 4);
+    return s;
+  }
+  // Tolerance on each range: 1e-6 m for the closed-form / NLS methods (task bound); for OMP
+  // and LASSO one grid step c / (2 eta N df) (an off-grid return sits within half a step of a
+  // node; neighbouring returns' sidelobes and LASSO's centroid may move the pick by up to a step).
+  double tolerance(const PixelSolver& ps) const { return GetParam().grid ? ps.dictionary().step : 1e-6; }
+};
+
+// 21 frequencies 20..220 MHz (df = 10 MHz, unambiguous range c / 2 df = 14.99 m, Rayleigh
+// resolution c / 2B = 0.75 m); off-grid ranges separated by more than 4 resolution cells.
+const std::vector<double> kF = test::uniform_frequencies(20e6, 10e6, 21);
+const std::vector<double> kR = {1.3037, 4.7121, 9.8713};
+const std::vector<cd> kA = {cd(1.0, 0), std::polar(0.6, 0.3), std::polar(0.45, -1.1)};
+
+TEST_P(EveryMethod, NoiselessKEquals1To3) {
+  for (int K = 1; K <= 3; ++K) {
+    const std::vector<double> r(kR.begin(), kR.begin() + K);
+    const std::vector<cd> a(kA.begin(), kA.begin() + K);
+    const PixelSolver ps(kF, settings(K));
+    ASSERT_EQ(ps.error(), "");
+    const PixelResult res = ps.solve(test::synth(kF, r, a));
+    ASSERT_EQ(res.K, K);
+    EXPECT_EQ(res.status, Status::Ok) << status_name(res.status);
+    for (int k = 0; k < K; ++k) {
+      EXPECT_NEAR(res.ranges[k], r[k], tolerance(ps)) << "K=" << K << " k=" << k;
+      // Amplitudes: exact for exact ranges; on the grid the LS amplitude of an atom a fraction
+      // of a resolution cell off keeps |a| within a few per cent.
+      // a range error d rotates the LS amplitude by ~ 4 pi f_mean d / c, so compare magnitudes.
+      if (GetParam().grid)
+        EXPECT_NEAR(std::abs(res.amplitudes[k]), std::abs(a[k]), 0.1 * std::abs(a[k]));
+      else
+        EXPECT_NEAR(std::abs(res.amplitudes[k] - a[k]), 0.0, 1e-6);
+    }
+    if (!GetParam().grid) {
+      EXPECT_LT(res.residual, 1e-6);
+    }
+  }
+}
+
+TEST_P(EveryMethod, ThesisChapter3SeventySevenFrequencies) {
+  // Thesis sec. 3.4: f_n = n * 0.7937 MHz, n = 1..77; sheets at 0.3 m and (left half) ~4 m,
+  // wall at 8.1 m, K = 3. Unambiguous range 188.9 m, resolution c / 2B = 2.49 m.
+  const std::vector<double> f = test::uniform_frequencies(0.7937e6, 0.7937e6, 77);
+  const std::vector<double> r = {0.3, 4.05, 8.1};
+  const std::vector<cd> a = {cd(0.5, 0), cd(0.3, 0), cd(0.8, 0)};
+  const PixelSolver ps(f, settings(3));
+  ASSERT_EQ(ps.error(), "");
+  const PixelResult res = ps.solve(test::synth(f, r, a));
+  ASSERT_EQ(res.K, 3);
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(res.ranges[k], r[k], tolerance(ps)) << k;
+}
+
+TEST_P(EveryMethod, ThesisChapter5TwentyFrequenciesNoisy) {
+  // Thesis sec. 5.4: 20 frequencies 52..72 MHz, K = 2 (acrylic sheet 0.15 m, wall ~ 30 m
+  // here so the pair is resolved: resolution c / 2B = 7.5 m), 40 dB per-frequency SNR.
+  const std::vector<double> f = test::uniform_frequencies(52e6, 20e6 / 19.0, 20);
+  const std::vector<double> r = {0.15, 30.0};
+  const std::vector<cd> a = {cd(0.4, 0), cd(1.0, 0)};
+  std::mt19937_64 rng(11);
+  SolverSettings s = settings(2);
+  s.noise_sigma = 0.01;
+  s.range_max = 60;  // OMP/LASSO grid over [0, 60) m instead of the 142 m unambiguous range
+  const PixelSolver ps(f, s);
+  ASSERT_EQ(ps.error(), "");
+  auto m = test::synth(f, r, a);
+  test::add_noise(m, s.noise_sigma, rng);
+  const PixelResult res = ps.solve(m);
+  ASSERT_EQ(res.K, 2);
+  EXPECT_EQ(res.status, Status::Ok) << status_name(res.status);
+  // CRB for these returns is ~0.03 m (crb.h); 0.3 m is 10 bounds, or the grid step for OMP/LASSO.
+  for (int k = 0; k < 2; ++k) EXPECT_NEAR(res.ranges[k], r[k], std::max(0.3, tolerance(ps))) << k;
+}
+
+TEST_P(EveryMethod, InvalidInputsGiveFlagsNotNaN) {
+  const PixelSolver ps(kF, settings(2));
+  auto m = test::synth(kF, {1.0, 5.0}, {cd(1, 0), cd(0.5, 0)});
+  auto bad = m;
+  bad[3] = cd(std::nan(""), 0);
+  PixelResult r = ps.solve(bad);
+  EXPECT_EQ(r.status, Status::InvalidInput);
+  EXPECT_EQ(r.K, 0);
+  bad[3] = cd(0, std::numeric_limits<double>::infinity());
+  EXPECT_EQ(ps.solve(bad).status, Status::InvalidInput);
+  // All zeros: no return at all.
+  r = ps.solve(std::vector<cd>(kF.size(), cd(0, 0)));
+  EXPECT_EQ(r.status, Status::BelowNoiseFloor);
+  EXPECT_EQ(r.K, 0);
+  // Wrong number of samples for the frequency list.
+  EXPECT_EQ(ps.solve(std::vector<cd>(3, cd(1, 0))).status, Status::InvalidInput);
+  // Fewer than 2K + 1 frequencies for K = 3 (thesis sec. 5.3.3): 5 < 7.
+  const std::vector<double> f5(kF.begin(), kF.begin() + 5);
+  const PixelSolver ps5(f5, settings(3));
+  r = ps5.solve(test::synth(f5, {1.0}, {cd(1, 0)}));
+  EXPECT_EQ(r.status, Status::InvalidInput);
+}
+
+TEST_P(EveryMethod, CoincidentReturnsAreFlaggedAndFinite) {
+  // Two returns 1 nm apart cannot be separated (Vandermonde columns equal to 1e-9): expect a
+  // flag (IllConditioned or KUncertain), and finite numbers. For OMP/LASSO the pair sits on a
+  // grid node, since off the grid a second atom legitimately fits the off-grid mismatch.
+  const PixelSolver ps(kF, settings(2));
+  const double r0 = GetParam().grid ? ps.dictionary().ranges[34] : 3.0;
+  const PixelResult r = ps.solve(test::synth(kF, {r0, r0 + 1e-9}, {cd(1, 0), cd(1, 0)}));
+  EXPECT_NE(r.status, Status::Ok) << "K=" << r.K << " r=" << r.ranges[0] << "," << r.ranges[1] << " |a|=" << std::abs(r.amplitudes[0]) << "," << std::abs(r.amplitudes[1]) << " cond=" << r.condition;
+  EXPECT_NE(r.status, Status::InvalidInput);
+  for (double v : r.ranges) EXPECT_TRUE(std::isfinite(v));
+  for (cd a : r.amplitudes) EXPECT_TRUE(std::isfinite(a.real()) && std::isfinite(a.imag()));
+  EXPECT_TRUE(std::isfinite(r.residual));
+}
+
+INSTANTIATE_TEST_SUITE_P(Solvers, EveryMethod,
+                         testing::Values(MethodCase{Method::Prony, false}, MethodCase{Method::MPencil, false},
+                                         MethodCase{Method::Esprit, false}, MethodCase{Method::Cadzow, false},
+                                         MethodCase{Method::Omp, true}, MethodCase{Method::Lasso, true},
+                                         MethodCase{Method::Nls, false}),
+                         case_name);
+
+TEST(Subspace, NonUniformFrequenciesAreInvalidForSubspaceButNotForOmpLassoNls) {
+  std::vector<double> f = kF;
+  f[7] += 1.7e6;  // breaks f_n = f0 + n df
+  const auto m = test::synth(f, {2.2, 7.9}, {cd(1, 0), cd(0.7, 0)});
+  for (Method meth : {Method::Prony, Method::MPencil, Method::Esprit, Method::Cadzow}) {
+    SolverSettings s;
+    s.method = meth;
+    s.K = 2;
+    EXPECT_EQ(PixelSolver(f, s).solve(m).status, Status::InvalidInput) << method_name(meth);
+  }
+  for (Method meth : {Method::Omp, Method::Lasso, Method::Nls}) {
+    SolverSettings s;
+    s.method = meth;
+    s.K = 2;
+    s.range_max = 15;
+    const PixelSolver ps(f, s);
+    ASSERT_EQ(ps.error(), "") << method_name(meth);
+    const PixelResult r = ps.solve(m);
+    ASSERT_EQ(r.K, 2) << method_name(meth);
+    // NLS started from OMP converges to the exact ranges; OMP/LASSO within a grid step.
+    const double tol = meth == Method::Nls ? 1e-6 : ps.dictionary().step;
+    EXPECT_NEAR(r.ranges[0], 2.2, tol) << method_name(meth);
+    EXPECT_NEAR(r.ranges[1], 7.9, tol) << method_name(meth);
+  }
+}
+
+}  // namespace
+}  // namespace tof::solvers

@@ -1,0 +1,68 @@
+"""Independent reader of a `tof render` folder (numpy, not our C++ reader): checks every array
+listed in docs/formats.md has the documented dtype and shape, and basic physical invariants.
+Usage: /usr/bin/python3 check_render_outputs.py DIR  (exit 0 = all checks passed)"""
+import json
+import os
+import sys
+
+import numpy as np
+
+d = sys.argv[1]
+meta = json.load(open(os.path.join(d, "meta.json")))
+H, W = meta["height"], meta["width"]
+F = len(meta["frequencies_hz"])
+C = len(meta["channels"])
+Q = len(meta["phase_offsets_rad"][0]) if F else 0
+assert meta["channels"][:3] == ["total", "direct", "inter_reflection"], meta["channels"]
+expected = {
+    "phasors.npy": (np.complex64, (C, F, H, W)),
+    "steady.npy": (np.float32, (C, H, W)),
+    "frames.npy": (np.float32, (F, Q, H, W)),
+    "amplitude_est.npy": (np.float32, (F, H, W)),
+    "phase_est.npy": (np.float32, (F, H, W)),
+    "range_est.npy": (np.float32, (F, H, W)),
+    "range_gt.npy": (np.float32, (H, W)),
+    "depth_gt.npy": (np.float32, (H, W)),
+    "distance_gt.npy": (np.float32, (H, W)),
+    "normal_gt.npy": (np.float32, (H, W, 3)),
+    "base_color_gt.npy": (np.float32, (H, W, 3)),
+    "object_id.npy": (np.int32, (H, W)),
+    "material_id.npy": (np.int32, (H, W)),
+}
+if meta["transient"] is not None:
+    expected["transient.npy"] = (np.float32, (C, H, W, meta["transient"]["bins"]))
+arrays = {}
+for name, (dtype, shape) in expected.items():
+    a = np.load(os.path.join(d, name))
+    assert a.dtype == dtype, (name, a.dtype, dtype)
+    assert a.shape == shape, (name, a.shape, shape)
+    assert np.isfinite(a).all(), name
+    arrays[name] = a
+
+# Total = direct + inter-reflection (docs/formats.md), within float rounding.
+ph, st = arrays["phasors.npy"], arrays["steady.npy"]
+assert np.allclose(ph[0], ph[1] + ph[2], rtol=1e-5, atol=1e-7 * max(1e-30, np.abs(ph[0]).max()))
+assert np.allclose(st[0], st[1] + st[2], rtol=1e-5, atol=1e-7 * max(1e-30, st[0].max()))
+# |H(f)| <= H(0) for a non-negative transient (triangle inequality).
+assert (np.abs(ph[0]) <= st[0][None] * (1 + 1e-5) + 1e-30).all()
+# Frames: c_q = D + A cos(theta_q - phi) with D = steady total (REFERENCE.md), recomputed here.
+fr = arrays["frames.npy"]
+for f in range(F):
+    for q in range(Q):
+        th = meta["phase_offsets_rad"][f][q]
+        want = st[0] + np.real(ph[0, f] * np.exp(1j * th))
+        assert np.allclose(fr[f, q], want, rtol=1e-5, atol=1e-6 * max(1e-30, st[0].max())), (f, q)
+# Histogram sums to the steady image (every path counted once).
+if "transient.npy" in arrays:
+    tr = arrays["transient.npy"].astype(np.float64).sum(axis=3)
+    assert np.allclose(tr, st, rtol=1e-4, atol=1e-6 * max(1e-30, st.max())), np.abs(tr - st).max()
+# Ground truth: depth <= distance, and hit pixels have unit normals.
+hit = arrays["range_gt.npy"] > 0
+assert (arrays["depth_gt.npy"][hit] <= arrays["distance_gt.npy"][hit] * (1 + 1e-6)).all()
+n = np.linalg.norm(arrays["normal_gt.npy"][hit], axis=1)
+assert np.allclose(n, 1, atol=1e-4)
+assert (arrays["object_id.npy"][~hit] == -1).all()
+# No temporary files left behind.
+left = [x for x in os.listdir(d) if ".tmp" in x]
+assert not left, left
+print("ok", d)

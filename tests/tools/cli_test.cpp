@@ -1,0 +1,138 @@
+// End-to-end runs of the `tof` executable: outputs read back by numpy (an independent
+// reader), range against ground truth, failures that leave nothing behind.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "tools/io/npy.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct CliRun {
+  int status = -1;
+  std::string output;  // stdout + stderr
+};
+
+CliRun run(const std::string& args) {
+  const std::string cmd = std::string(TOF_BIN) + " " + args + " 2>&1";
+  CliRun r;
+  FILE* p = ::popen(cmd.c_str(), "r");
+  if (!p) return r;
+  char buf[4096];
+  std::size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) r.output.append(buf, n);
+  const int st = ::pclose(p);
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return r;
+}
+
+fs::path temp_dir(const std::string& name) {
+  fs::path d = fs::temp_directory_path() / ("tof_cli_test_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  return d;
+}
+
+std::string scene(const std::string& name) { return std::string(TOF_SOURCE_DIR) + "/scenes/" + name; }
+
+bool have_numpy() { return std::system("/usr/bin/python3 -c 'import numpy' 2>/dev/null") == 0; }
+
+TEST(Cli, HelpEverywhere) {
+  for (const char* sub : {"", "render ", "eval "}) {
+    const CliRun r = run(std::string(sub) + "--help");
+    EXPECT_EQ(r.status, 0) << sub;
+    EXPECT_NE(r.output.find("Usage"), std::string::npos) << r.output;
+  }
+}
+
+TEST(Cli, RenderPlaneWritesTheDocumentedFiles) {
+  const fs::path out = temp_dir("plane");
+  const CliRun r = run("render " + scene("plane.gltf") + " --width 24 --height 16 --spp 4 --frequencies 20e6,30e6 --transient "
+                    "--seed 3 --out " + out.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  for (const char* f : {"meta.json", "phasors.npy", "steady.npy", "transient.npy", "frames.npy", "range_est.npy",
+                        "range_gt.npy", "depth_gt.npy", "distance_gt.npy", "steady.exr", "frames.exr", "range.exr",
+                        "phasors.exr"})
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  if (have_numpy()) {
+    const std::string check = "/usr/bin/python3 " + std::string(TOF_SOURCE_DIR) +
+                              "/tests/tools/check_render_outputs.py " + out.string();
+    EXPECT_EQ(std::system(check.c_str()), 0);
+  }
+  // A single plane has no inter-reflection, so the frames hold one return per pixel, spread
+  // over the pixel's footprint. The four-bucket phase of a sum of positively weighted phasors
+  // lies within the hull of their phases, so the estimate lies within the ranges the footprint
+  // covers: gt +- half the range step to the neighbouring pixel centres (we allow the full step).
+  const auto est = tof::io::read_npy((out / "range_est.npy").string()).as<float>();
+  const auto gt = tof::io::read_npy((out / "range_gt.npy").string()).as<float>();
+  const int W = 24, H = 16;
+  int checked = 0;
+  for (int y = 1; y + 1 < H; ++y)
+    for (int x = 1; x + 1 < W; ++x) {
+      const float g = gt[y * W + x];
+      float step = 0;
+      bool all_hit = g > 0;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const float n = gt[(y + dy) * W + x + dx];
+          all_hit = all_hit && n > 0;
+          step = std::max(step, std::abs(n - g));
+        }
+      if (!all_hit) continue;
+      ++checked;
+      EXPECT_NEAR(est[y * W + x], g, step + 1e-5f) << "pixel " << x << "," << y;
+    }
+  EXPECT_GT(checked, (W - 2) * (H - 2) / 2);
+  const CliRun e = run("eval " + out.string());
+  EXPECT_EQ(e.status, 0) << e.output;
+  EXPECT_NE(e.output.find("RMSE"), std::string::npos);
+  EXPECT_TRUE(fs::exists(out / "eval.csv"));
+  fs::remove_all(out);
+}
+
+TEST(Cli, SameSeedSameBytesAtAnyThreadCount) {
+  const fs::path a = temp_dir("t1"), b = temp_dir("t2");
+  const std::string common = "render " + scene("corner.gltf") + " --width 16 --height 12 --spp 4 --no-exr --seed 9 ";
+  ASSERT_EQ(run(common + "--threads 1 --out " + a.string()).status, 0);
+  ASSERT_EQ(run(common + "--threads 2 --out " + b.string()).status, 0);
+  for (const char* f : {"phasors.npy", "steady.npy", "frames.npy", "range_est.npy"}) {
+    std::ifstream fa(a / f, std::ios::binary), fb(b / f, std::ios::binary);
+    std::stringstream sa, sb;
+    sa << fa.rdbuf();
+    sb << fb.rdbuf();
+    EXPECT_EQ(sa.str(), sb.str()) << f;
+  }
+  fs::remove_all(a);
+  fs::remove_all(b);
+}
+
+TEST(Cli, BadSceneFailsCleanlyAndLeavesNothing) {
+  const fs::path d = temp_dir("bad");
+  fs::create_directories(d);
+  {
+    std::ofstream(d / "broken.gltf") << R"({"asset": {"version": "2.0"}, "meshes": [{"primitives": [{"attributes": {"POSITION": 7}}]}], "nodes": [{"mesh": 0}], "scenes": [{"nodes": [0]}]})";
+  }
+  const fs::path out = d / "out";
+  const CliRun r = run("render " + (d / "broken.gltf").string() + " --out " + out.string());
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("broken.gltf"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("/meshes/0/primitives/0"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out / "meta.json"));
+  // A bad rig names its JSON pointer.
+  { std::ofstream(d / "rig.json") << R"({"frequencies_hz": [2e7, "fast"]})"; }
+  const CliRun q = run("render " + scene("plane.gltf") + " --rig " + (d / "rig.json").string() + " --out " + out.string());
+  EXPECT_NE(q.status, 0);
+  EXPECT_NE(q.output.find("/frequencies_hz/1"), std::string::npos) << q.output;
+  EXPECT_FALSE(fs::exists(out / "meta.json"));
+  fs::remove_all(d);
+}
+
+}  // namespace

@@ -1,0 +1,154 @@
+// tools/io: .npy round trips (checked against numpy itself where available), atomic writes,
+// EXR round trips.
+#include <complex>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "tools/io/atomic_file.h"
+#include "tools/io/exr.h"
+#include "tools/io/npy.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path temp_dir(const std::string& name) {
+  fs::path d = fs::temp_directory_path() / ("tof_io_test_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+std::vector<std::string> files_in(const fs::path& d) {
+  std::vector<std::string> out;
+  for (const auto& e : fs::directory_iterator(d)) out.push_back(e.path().filename().string());
+  return out;
+}
+
+TEST(Npy, RoundTripAllTypes) {
+  const auto d = temp_dir("npy");
+  const std::vector<float> f{1.5f, -2.0f, 3.25f, 0.0f, 1e-30f, 7.0f};
+  const std::vector<std::complex<float>> c{{1, 2}, {-3, 4}};
+  const std::vector<std::int32_t> i{-1, 0, 2147483647};
+  const std::vector<std::uint8_t> u{0, 255, 7};
+  tof::io::write_npy((d / "f.npy").string(), {2, 3}, f);
+  tof::io::write_npy((d / "c.npy").string(), {2}, c);
+  tof::io::write_npy((d / "i.npy").string(), {3}, i);
+  tof::io::write_npy((d / "u.npy").string(), {1, 3}, u);
+  const auto a = tof::io::read_npy((d / "f.npy").string());
+  EXPECT_EQ(a.descr, "<f4");
+  EXPECT_EQ(a.shape, (std::vector<std::size_t>{2, 3}));
+  EXPECT_EQ(a.as<float>(), f);
+  EXPECT_EQ(tof::io::read_npy((d / "c.npy").string()).as<std::complex<float>>(), c);
+  EXPECT_EQ(tof::io::read_npy((d / "i.npy").string()).as<std::int32_t>(), i);
+  EXPECT_EQ(tof::io::read_npy((d / "u.npy").string()).as<std::uint8_t>(), u);
+  EXPECT_THROW(tof::io::read_npy((d / "f.npy").string()).as<double>(), std::runtime_error);
+  // The header is padded so the data starts at a multiple of 64 bytes (npy format 1.0).
+  EXPECT_EQ(fs::file_size(d / "f.npy") % 64, (6 * 4) % 64);
+  fs::remove_all(d);
+}
+
+TEST(Npy, NumpyReadsWhatWeWrite) {
+  // Independent implementation: numpy.load (Debian's python3-numpy, installed by tools/setup.sh).
+  if (std::system("/usr/bin/python3 -c 'import numpy' 2>/dev/null") != 0) GTEST_SKIP() << "no /usr/bin/python3 numpy";
+  const auto d = temp_dir("numpy");
+  std::vector<std::complex<float>> c;
+  for (int k = 0; k < 24; ++k) c.push_back({0.5f * k, -1.0f * k});
+  tof::io::write_npy((d / "c.npy").string(), {2, 3, 4}, c);
+  const std::string py = "import numpy as n; a=n.load('" + (d / "c.npy").string() +
+                         "'); assert a.dtype==n.complex64 and a.shape==(2,3,4), (a.dtype,a.shape); "
+                         "k=n.arange(24).reshape(2,3,4); assert (a.real==0.5*k).all() and (a.imag==-k).all()";
+  EXPECT_EQ(std::system(("/usr/bin/python3 -c \"" + py + "\"").c_str()), 0);
+  // And we read what numpy writes, including its own header layout.
+  const std::string wr = "import numpy as n; n.save('" + (d / "w.npy").string() +
+                         "', n.arange(6, dtype=n.float32).reshape(3,2)*0.25)";
+  ASSERT_EQ(std::system(("/usr/bin/python3 -c \"" + wr + "\"").c_str()), 0);
+  const auto a = tof::io::read_npy((d / "w.npy").string());
+  EXPECT_EQ(a.shape, (std::vector<std::size_t>{3, 2}));
+  EXPECT_EQ(a.as<float>(), (std::vector<float>{0, 0.25f, 0.5f, 0.75f, 1.0f, 1.25f}));
+  fs::remove_all(d);
+}
+
+TEST(Npy, MalformedFilesNameTheFile) {
+  const auto d = temp_dir("bad");
+  const std::string p = (d / "bad.npy").string();
+  std::ofstream(p) << "not numpy";
+  try {
+    tof::io::read_npy(p);
+    FAIL() << "no error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(p), std::string::npos) << e.what();
+  }
+  // Truncated data.
+  tof::io::write_npy(p, {100}, std::vector<float>(100, 1.0f));
+  fs::resize_file(p, fs::file_size(p) - 8);
+  EXPECT_THROW(tof::io::read_npy(p), std::runtime_error);
+  // Shape and data size must agree when writing.
+  EXPECT_THROW(tof::io::write_npy((d / "x.npy").string(), {3}, std::vector<float>(2)), std::runtime_error);
+  EXPECT_FALSE(fs::exists(d / "x.npy"));
+  fs::remove_all(d);
+}
+
+TEST(AtomicFile, LeavesOnlyTheFinalFile) {
+  const auto d = temp_dir("atomic");
+  const std::string p = (d / "meta.json").string();
+  tof::io::write_file_atomic(p, "{}\n");
+  EXPECT_EQ(files_in(d), std::vector<std::string>{"meta.json"});
+  std::ifstream in(p);
+  std::string s;
+  std::getline(in, s);
+  EXPECT_EQ(s, "{}");
+  // The temporary name is in the same folder (atomic rename) and keeps the extension.
+  const std::string t = tof::io::temporary_name((d / "a.exr").string());
+  EXPECT_EQ(fs::path(t).parent_path(), d);
+  EXPECT_EQ(fs::path(t).extension(), ".exr");
+  EXPECT_NE(fs::path(t).filename(), "a.exr");
+  fs::remove_all(d);
+}
+
+TEST(AtomicFile, FailureLeavesNothing) {
+  const auto d = temp_dir("fail");
+  // A folder that does not exist: the write fails and names the file.
+  const std::string p = (d / "missing" / "x.json").string();
+  try {
+    tof::io::write_file_atomic(p, "x");
+    FAIL() << "no error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(p), std::string::npos);
+  }
+  EXPECT_TRUE(files_in(d).empty());
+  fs::remove_all(d);
+}
+
+TEST(Exr, RoundTripNamedChannels) {
+  const auto d = temp_dir("exr");
+  const int W = 5, H = 3;
+  std::vector<float> planar(2 * W * H);
+  for (std::size_t i = 0; i < planar.size(); ++i) planar[i] = 0.125f * static_cast<float>(i) - 1.0f;
+  const std::string p = (d / "img.exr").string();
+  tof::io::write_exr(p, W, H, {"total", "direct"}, planar);
+  EXPECT_EQ(files_in(d), std::vector<std::string>{"img.exr"});
+  int w = 0, h = 0;
+  std::vector<std::string> names;
+  const auto back = tof::io::read_exr(p, w, h, names);
+  EXPECT_EQ(w, W);
+  EXPECT_EQ(h, H);
+  // OpenEXR stores channels sorted by name; compare plane by plane through the names.
+  ASSERT_EQ(names.size(), 2u);
+  for (std::size_t c = 0; c < 2; ++c) {
+    const std::size_t src = names[c] == "total" ? 0 : names[c] == "direct" ? 1 : 99;
+    ASSERT_LT(src, 2u) << names[c];
+    for (int i = 0; i < W * H; ++i) EXPECT_EQ(back[c * W * H + i], planar[src * W * H + i]);  // zip is lossless
+  }
+  EXPECT_THROW(tof::io::write_exr((d / "bad.exr").string(), W, H, {"a"}, planar), std::runtime_error);
+  EXPECT_FALSE(fs::exists(d / "bad.exr"));
+  fs::remove_all(d);
+}
+
+}  // namespace

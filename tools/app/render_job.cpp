@@ -1,0 +1,229 @@
+#include "tools/app/render_job.h"
+
+#include <cmath>
+#include <filesystem>
+#include <stdexcept>
+
+#include <nlohmann/json.hpp>
+
+#include "sim/scene/gltf_loader.h"
+#include "sim/sensor/lockin.h"
+#include "tof/conventions.h"
+#include "tof/solvers/four_bucket.h"
+#include "tools/io/atomic_file.h"
+#include "tools/io/exr.h"
+#include "tools/io/npy.h"
+
+#ifndef TOF_GIT_COMMIT
+#define TOF_GIT_COMMIT "unknown"
+#endif
+
+namespace tof::app {
+namespace {
+
+using Shape = std::vector<std::size_t>;
+namespace fs = std::filesystem;
+
+nlohmann::json mat4_rows(const glm::dmat4& m) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (int r = 0; r < 4; ++r) rows.push_back({m[0][r], m[1][r], m[2][r], m[3][r]});  // glm is column-major
+  return rows;
+}
+
+nlohmann::json vec3(const glm::dvec3& v) { return {v.x, v.y, v.z}; }
+
+const char* emitter_profile(scene::Emitter::Profile p) {
+  switch (p) {
+    case scene::Emitter::Profile::Uniform: return "uniform";
+    case scene::Emitter::Profile::KhrSpot: return "khr_spot";
+    case scene::Emitter::Profile::CosinePower: return "cosine_power";
+  }
+  return "uniform";
+}
+
+struct Estimates {
+  std::vector<float> amplitude, phase, range;  // (F,H,W)
+};
+
+// Four-bucket (N-bucket) estimate per frequency and pixel from the frames (thesis eq. 3.4).
+Estimates estimate(const sensor::Frames& fr, const std::vector<double>& freqs) {
+  Estimates e;
+  const std::size_t npix = static_cast<std::size_t>(fr.height) * fr.width;
+  const std::size_t n = freqs.size() * npix;
+  e.amplitude.resize(n);
+  e.phase.resize(n);
+  e.range.resize(n);
+  std::vector<double> samples(fr.steps);
+  for (std::size_t f = 0; f < freqs.size(); ++f) {
+    for (std::size_t i = 0; i < npix; ++i) {
+      for (int q = 0; q < fr.steps; ++q) samples[q] = fr.samples[(f * fr.steps + q) * npix + i];
+      const auto r = solvers::n_bucket(samples, fr.offsets[f], freqs[f]);
+      e.amplitude[f * npix + i] = static_cast<float>(r.amplitude);
+      e.phase[f * npix + i] = static_cast<float>(r.phase);
+      e.range[f * npix + i] = static_cast<float>(r.range);
+    }
+  }
+  return e;
+}
+
+}  // namespace
+
+RenderJobSummary run_render_job(const RenderJob& job, const render::ProgressFn& progress) {
+  validate(job.rig);
+  const scene::Scene scene = scene::load_gltf(job.scene_path);
+
+  RenderJobSummary summary;
+  scene::Camera camera;
+  if (job.camera_override) {
+    camera = make_camera(*job.camera_override, "command line");
+    summary.camera_source = "command line";
+  } else if (scene.camera) {
+    camera = *scene.camera;
+    summary.camera_source = "scene " + scene.camera->loc.pointer;
+  } else if (job.rig.camera) {
+    camera = make_camera(*job.rig.camera, job.rig.file.empty() ? "rig" : job.rig.file);
+    summary.camera_source = "rig " + job.rig.file;
+  } else {
+    throw std::runtime_error(job.scene_path +
+                             ": the default scene has no perspective camera node; give one in the rig "
+                             "(/camera) or with --camera-position/--camera-target");
+  }
+  scene::Emitter emitter;
+  if (scene.emitter) {
+    emitter = *scene.emitter;
+    summary.emitter_source = "scene " + scene.emitter->loc.pointer;
+  } else {
+    emitter = render::make_camera_emitter(camera, job.rig.emitter);
+    summary.emitter_source = "camera + baseline";
+  }
+
+  render::RenderSettings rs = render_settings(job.rig);
+  rs.seed = job.seed;
+  rs.threads = job.threads;
+  rs.transient = job.transient;
+  const render::RenderResult res = render::render(scene, camera, emitter, rs, progress);
+  const int W = res.width, H = res.height;
+  const std::size_t F = res.frequencies_hz.size(), C = render::kNumChannels;
+  const std::size_t npix = static_cast<std::size_t>(W) * H;
+  summary.stats = res.stats;
+  summary.width = W;
+  summary.height = H;
+
+  // The camera sees the total channel.
+  const sensor::Frames frames = sensor::correlate(res.phasors.data(), res.steady.data(), static_cast<int>(F), H, W,
+                                                  job.rig.lockin);
+  const Estimates est = estimate(frames, res.frequencies_hz);
+
+  io::ensure_directory(job.out_dir);
+  auto path = [&](const char* name) { return (fs::path(job.out_dir) / name).string(); };
+  const std::size_t Hs = H, Ws = W, Q = frames.steps;
+  nlohmann::json arrays;
+  auto npy = [&](const char* name, const Shape& shape, const auto& data, const char* axes, const char* unit) {
+    io::write_npy(path(name), shape, data);
+    arrays[name] = {{"shape", shape}, {"axes", axes}, {"unit", unit}};
+  };
+  npy("phasors.npy", Shape{C, F, Hs, Ws}, res.phasors, "C,F,H,W", "W m^-2 sr^-1 per W sr^-1 (complex)");
+  npy("steady.npy", Shape{C, Hs, Ws}, res.steady, "C,H,W", "W m^-2 sr^-1 per W sr^-1");
+  if (!res.transient.empty())
+    npy("transient.npy", Shape{C, Hs, Ws, static_cast<std::size_t>(res.axis.bins)}, res.transient, "C,H,W,T",
+        "W m^-2 sr^-1 per W sr^-1 per bin");
+  npy("frames.npy", Shape{F, Q, Hs, Ws}, frames.samples, "F,Q,H,W", "kappa = 1 (radiance units)");
+  npy("amplitude_est.npy", Shape{F, Hs, Ws}, est.amplitude, "F,H,W", "radiance units");
+  npy("phase_est.npy", Shape{F, Hs, Ws}, est.phase, "F,H,W", "rad, [0, 2 pi)");
+  npy("range_est.npy", Shape{F, Hs, Ws}, est.range, "F,H,W", "m, wrapped to [0, c/2f)");
+  npy("range_gt.npy", Shape{Hs, Ws}, res.gt.range, "H,W", "m");
+  npy("depth_gt.npy", Shape{Hs, Ws}, res.gt.depth, "H,W", "m");
+  npy("distance_gt.npy", Shape{Hs, Ws}, res.gt.distance, "H,W", "m");
+  npy("normal_gt.npy", Shape{Hs, Ws, 3}, res.gt.normal, "H,W,3", "unit vector, world");
+  npy("base_color_gt.npy", Shape{Hs, Ws, 3}, res.gt.base_color, "H,W,3", "linear rgb");
+  npy("object_id.npy", Shape{Hs, Ws}, res.gt.object_id, "H,W", "glTF node index, -1 = miss");
+  npy("material_id.npy", Shape{Hs, Ws}, res.gt.material_id, "H,W", "glTF material index, -1 = miss/default");
+
+  std::vector<std::string> channels;
+  for (int c = 0; c < render::kNumChannels; ++c) channels.push_back(render::channel_name(static_cast<render::Channel>(c)));
+  if (job.write_exr) {
+    io::write_exr(path("steady.exr"), W, H, channels, res.steady);
+    std::vector<std::string> names;
+    for (std::size_t f = 0; f < F; ++f)
+      for (std::size_t q = 0; q < Q; ++q) names.push_back("f" + std::to_string(f) + ".q" + std::to_string(q));
+    if (F > 0) io::write_exr(path("frames.exr"), W, H, names, frames.samples);
+    // range.exr: range_est per frequency, then the three ground-truth distances.
+    std::vector<float> planes(est.range);
+    names.clear();
+    for (std::size_t f = 0; f < F; ++f) names.push_back("range_est.f" + std::to_string(f));
+    for (const auto* gt : {&res.gt.range, &res.gt.depth, &res.gt.distance}) planes.insert(planes.end(), gt->begin(), gt->end());
+    names.insert(names.end(), {"range_gt", "depth_gt", "distance_gt"});
+    io::write_exr(path("range.exr"), W, H, names, planes);
+    // phasors.exr: re/im per channel and frequency.
+    if (F > 0) {
+      std::vector<float> ph(2 * C * F * npix);
+      names.clear();
+      for (std::size_t c = 0; c < C; ++c)
+        for (std::size_t f = 0; f < F; ++f) {
+          for (const char* part : {"re", "im"}) names.push_back(channels[c] + ".f" + std::to_string(f) + "." + part);
+          const std::size_t base = (c * F + f) * npix, out = 2 * (c * F + f) * npix;
+          for (std::size_t i = 0; i < npix; ++i) {
+            ph[out + i] = res.phasors[base + i].real();
+            ph[out + npix + i] = res.phasors[base + i].imag();
+          }
+        }
+      io::write_exr(path("phasors.exr"), W, H, names, ph);
+    }
+  }
+
+  // meta.json last: its presence marks a complete run.
+  const double fy = 0.5 * H / std::tan(0.5 * res.camera.yfov);
+  nlohmann::json meta;
+  meta["format"] = "tof-render";
+  meta["format_version"] = 1;
+  meta["commit"] = TOF_GIT_COMMIT;
+  meta["scene"] = job.scene_path;
+  meta["rig"] = rig_to_json(job.rig);
+  meta["width"] = W;
+  meta["height"] = H;
+  meta["image_origin"] = "row 0 = top, column 0 = left, as the camera sees it";
+  meta["intrinsics"] = {{"fx", fy}, {"fy", fy}, {"cx", 0.5 * W}, {"cy", 0.5 * H}, {"yfov_rad", res.camera.yfov},
+                        {"model", "pinhole; pixel (col, row) centre at (col + 0.5, row + 0.5)"}};
+  meta["camera_to_world"] = mat4_rows(res.camera.camera_to_world);
+  meta["camera_convention"] = "camera looks along its -Z, +Y up, +X right (glTF)";
+  meta["camera_source"] = summary.camera_source;
+  const auto& em = res.emitter;
+  meta["emitter"] = {{"type", em.type == scene::Emitter::Type::Spot ? "spot" : "point"},
+                     {"position_m", vec3(em.position)},
+                     {"direction", vec3(em.direction)},
+                     {"intensity_w_sr", em.intensity},
+                     {"profile", emitter_profile(em.profile)},
+                     {"inner_cone_rad", em.inner_cone},
+                     {"outer_cone_rad", em.outer_cone},
+                     {"exponent", em.exponent},
+                     {"source", summary.emitter_source}};
+  meta["frequencies_hz"] = res.frequencies_hz;
+  meta["phase_offsets_rad"] = frames.offsets;
+  meta["channels"] = channels;
+  meta["sensor"] = {{"model", "lock-in, c_q = kappa (D + A cos(theta_q - phi)), kappa = 1, no noise"},
+                    {"frames_channel", "total"}};
+  meta["phasor_convention"] = "H(f) = sum w exp(-j 2 pi f L / c); phase phi = -arg H; range = c phi / (4 pi f)";
+  meta["speed_of_light_m_s"] = kSpeedOfLight;
+  if (!res.transient.empty()) {
+    meta["transient"] = {{"start_m", res.axis.start_m},
+                         {"bin_width_m", res.axis.bin_width_m},
+                         {"bins", res.axis.bins},
+                         {"start_s", res.axis.start_m / kSpeedOfLight},
+                         {"bin_width_s", res.axis.bin_width_m / kSpeedOfLight},
+                         {"axis", "optical path length L of bin t covers [start + t w, start + (t+1) w)"}};
+  } else {
+    meta["transient"] = nullptr;
+  }
+  meta["spp"] = rs.spp;
+  meta["seed"] = rs.seed;
+  meta["max_bounces"] = rs.max_bounces;
+  meta["arrays"] = arrays;
+  meta["stats"] = {{"seconds", res.stats.seconds},
+                   {"camera_rays", res.stats.camera_rays},
+                   {"shadow_rays", res.stats.shadow_rays},
+                   {"extension_rays", res.stats.extension_rays}};
+  io::write_file_atomic(path("meta.json"), meta.dump(2) + "\n");
+  return summary;
+}
+
+}  // namespace tof::app

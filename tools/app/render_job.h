@@ -1,0 +1,36 @@
+// `tof render`: load a glTF scene, render it for a rig, correlate lock-in frames, estimate
+// four-bucket range and write every output of docs/formats.md into one folder.
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include "sim/render/render.h"
+#include "tools/app/rig.h"
+
+namespace tof::app {
+
+struct RenderJob {
+  std::string scene_path;
+  std::string out_dir;
+  Rig rig;                                  // already validated, CLI overrides applied
+  std::uint64_t seed = 1;
+  int threads = 0;
+  render::TransientSettings transient;      // enabled = --transient
+  std::optional<CameraSpec> camera_override;  // --camera-* options: beats the scene's camera
+  bool write_exr = true;
+};
+
+struct RenderJobSummary {
+  render::RenderStats stats;
+  int width = 0, height = 0;
+  std::string camera_source;   // "scene /nodes/3", "rig", "command line"
+  std::string emitter_source;  // "scene /nodes/5" or "camera (baseline ...)"
+};
+
+// Runs the job. Throws scene::SceneError / std::runtime_error / std::invalid_argument with a
+// message naming the file at fault; every output is written to a temporary name and renamed
+// when complete, meta.json last, so a folder with meta.json is a finished run.
+RenderJobSummary run_render_job(const RenderJob& job, const render::ProgressFn& progress);
+
+}  // namespace tof::app

@@ -1,0 +1,167 @@
+#include "tools/app/rig.h"
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include <glm/gtc/matrix_transform.hpp>
+#include <nlohmann/json.hpp>
+
+#include "tof/json_fields.h"
+
+namespace tof::app {
+namespace {
+
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+
+glm::dvec3 vec3_field(json::Fields& f, const std::string& key, glm::dvec3 def) {
+  std::vector<double> v;
+  if (!f.get(key, v)) return def;
+  if (v.size() != 3) f.fail(key, "expected an array of 3 numbers, got " + std::to_string(v.size()));
+  return {v[0], v[1], v[2]};
+}
+
+const char* profile_name(scene::Emitter::Profile p) {
+  switch (p) {
+    case scene::Emitter::Profile::Uniform: return "uniform";
+    case scene::Emitter::Profile::KhrSpot: return "khr_spot";
+    case scene::Emitter::Profile::CosinePower: return "cosine_power";
+  }
+  return "uniform";
+}
+
+std::string where(const Rig& rig, const std::string& pointer) {
+  return (rig.file.empty() ? std::string("rig") : rig.file) + ": " + pointer + ": ";
+}
+
+}  // namespace
+
+scene::Camera make_camera(const CameraSpec& spec, const std::string& origin) {
+  const glm::dvec3 forward = spec.target - spec.position;
+  if (glm::length(forward) <= 0 || glm::length(glm::cross(forward, spec.up)) <= 1e-12 * glm::length(forward))
+    throw std::invalid_argument(origin + ": camera target must differ from position and not lie along up");
+  scene::Camera cam;
+  // lookAt gives world->camera (camera looks along -Z); its inverse is camera_to_world.
+  cam.camera_to_world = glm::inverse(glm::lookAt(spec.position, spec.target, spec.up));
+  cam.yfov = spec.yfov_deg * kDeg;
+  cam.aspect_ratio = 0;
+  cam.loc = {origin, "/camera"};
+  return cam;
+}
+
+void validate(const Rig& rig) {
+  auto bad = [&](const std::string& ptr, const std::string& msg) {
+    throw std::invalid_argument(where(rig, ptr) + msg);
+  };
+  if (rig.width <= 0 || rig.width > 16384) bad("/width", "expected an integer in [1, 16384]");
+  if (rig.height <= 0 || rig.height > 16384) bad("/height", "expected an integer in [1, 16384]");
+  for (std::size_t i = 0; i < rig.frequencies_hz.size(); ++i)
+    if (!(rig.frequencies_hz[i] > 0) || !std::isfinite(rig.frequencies_hz[i]))
+      bad("/frequencies_hz/" + std::to_string(i), "expected a positive frequency in Hz");
+  try {
+    sensor::validate(rig.lockin, rig.frequencies_hz.size());
+  } catch (const std::invalid_argument& e) {
+    bad("/", e.what());
+  }
+  if (rig.spp <= 0) bad("/render/spp", "expected a positive integer");
+  if (rig.max_bounces < 1) bad("/render/max_bounces", "expected an integer >= 1");
+  if (rig.rr_start < 1) bad("/render/rr_start", "expected an integer >= 1");
+  const auto& e = rig.emitter;
+  if (!(e.intensity_w_sr >= 0) || !std::isfinite(e.intensity_w_sr)) bad("/emitter/intensity_w_sr", "expected a number >= 0");
+  if (!(e.cone_half_angle > 0) || e.cone_half_angle > 3.14159265358979323846)
+    bad("/emitter/cone_half_angle_deg", "expected an angle in (0, 180] degrees");
+  if (!std::isfinite(e.baseline_m.x + e.baseline_m.y + e.baseline_m.z)) bad("/emitter/baseline_m", "expected finite numbers");
+  if (rig.camera && !(rig.camera->yfov_deg > 0 && rig.camera->yfov_deg < 180))
+    bad("/camera/yfov_deg", "expected an angle in (0, 180) degrees");
+}
+
+Rig rig_from_json(const nlohmann::json& j, const std::string& file) {
+  Rig rig;
+  rig.file = file;
+  json::Fields f(j, file);
+  f.get("name", rig.name);
+  f.get("width", rig.width);
+  f.get("height", rig.height);
+  f.get("frequencies_hz", rig.frequencies_hz);
+  f.get("phase_steps", rig.lockin.phase_steps);
+  f.get("phase_offsets_rad", rig.lockin.phase_offsets);
+  if (auto r = f.object("render")) {
+    r->get("spp", rig.spp);
+    r->get("max_bounces", rig.max_bounces);
+    r->get("rr_start", rig.rr_start);
+    r->finish();
+  }
+  if (auto e = f.object("emitter")) {
+    rig.emitter.baseline_m = vec3_field(*e, "baseline_m", rig.emitter.baseline_m);
+    e->get("intensity_w_sr", rig.emitter.intensity_w_sr);
+    double cone_deg = rig.emitter.cone_half_angle / kDeg;
+    e->get("cone_half_angle_deg", cone_deg);
+    rig.emitter.cone_half_angle = cone_deg * kDeg;
+    std::string profile = profile_name(rig.emitter.profile);
+    e->get("profile", profile);
+    if (profile == "uniform") rig.emitter.profile = scene::Emitter::Profile::Uniform;
+    else if (profile == "cosine_power") rig.emitter.profile = scene::Emitter::Profile::CosinePower;
+    else e->fail("profile", "expected \"uniform\" or \"cosine_power\", got \"" + profile + "\"");
+    e->get("exponent", rig.emitter.exponent);
+    e->finish();
+  }
+  if (auto c = f.object("camera")) {
+    CameraSpec spec;
+    spec.position = vec3_field(*c, "position", spec.position);
+    spec.target = vec3_field(*c, "target", spec.target);
+    spec.up = vec3_field(*c, "up", spec.up);
+    c->get("yfov_deg", spec.yfov_deg);
+    c->finish();
+    rig.camera = spec;
+  }
+  f.finish();
+  validate(rig);
+  return rig;
+}
+
+Rig load_rig(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error(path + ": cannot open rig file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return rig_from_json(json::parse(ss.str(), path), path);
+}
+
+nlohmann::json rig_to_json(const Rig& rig) {
+  nlohmann::json j;
+  j["name"] = rig.name;
+  j["width"] = rig.width;
+  j["height"] = rig.height;
+  j["frequencies_hz"] = rig.frequencies_hz;
+  j["phase_steps"] = rig.lockin.phase_steps;
+  if (!rig.lockin.phase_offsets.empty()) j["phase_offsets_rad"] = rig.lockin.phase_offsets;
+  j["render"] = {{"spp", rig.spp}, {"max_bounces", rig.max_bounces}, {"rr_start", rig.rr_start}};
+  const auto& e = rig.emitter;
+  j["emitter"] = {{"baseline_m", {e.baseline_m.x, e.baseline_m.y, e.baseline_m.z}},
+                  {"intensity_w_sr", e.intensity_w_sr},
+                  {"cone_half_angle_deg", e.cone_half_angle / kDeg},
+                  {"profile", profile_name(e.profile)},
+                  {"exponent", e.exponent}};
+  if (rig.camera) {
+    const auto& c = *rig.camera;
+    j["camera"] = {{"position", {c.position.x, c.position.y, c.position.z}},
+                   {"target", {c.target.x, c.target.y, c.target.z}},
+                   {"up", {c.up.x, c.up.y, c.up.z}},
+                   {"yfov_deg", c.yfov_deg}};
+  }
+  return j;
+}
+
+render::RenderSettings render_settings(const Rig& rig) {
+  render::RenderSettings s;
+  s.width = rig.width;
+  s.height = rig.height;
+  s.spp = rig.spp;
+  s.max_bounces = rig.max_bounces;
+  s.rr_start = rig.rr_start;
+  s.frequencies_hz = rig.frequencies_hz;
+  return s;
+}
+
+}  // namespace tof::app

@@ -1,0 +1,53 @@
+// A sensor rig: what a camera is (resolution, modulation frequencies, phase steps, its
+// illuminator) and how to render for it, as one JSON file in scenes/rigs/ (docs/formats.md).
+// Parsing and validation live here, in one place; the CLI only applies overrides.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json_fwd.hpp>
+
+#include "sim/render/render.h"
+#include "sim/sensor/lockin.h"
+
+namespace tof::app {
+
+// A camera given by position, look-at target and up vector (world space, metres) and the
+// vertical field of view; used when the scene has no perspective camera node.
+struct CameraSpec {
+  glm::dvec3 position{0.0, 0.0, 0.0};
+  glm::dvec3 target{0.0, 0.0, -1.0};
+  glm::dvec3 up{0.0, 1.0, 0.0};
+  double yfov_deg = 50.0;
+};
+
+scene::Camera make_camera(const CameraSpec& spec, const std::string& origin);
+
+struct Rig {
+  std::string name = "default";
+  std::string file;  // where it was loaded from ("" = built-in defaults)
+  int width = 160;
+  int height = 120;
+  std::vector<double> frequencies_hz{20e6, 50e6};
+  sensor::LockInSettings lockin;
+  render::CameraEmitterSettings emitter;
+  std::optional<CameraSpec> camera;  // used only when the scene has no camera
+  int spp = 64;
+  int max_bounces = 6;
+  int rr_start = 3;
+};
+
+// Throws std::invalid_argument naming the field ("rig.json: /frequencies_hz/1: ...").
+void validate(const Rig& rig);
+
+// Reads and validates a rig file. Errors name the file and the JSON pointer.
+Rig load_rig(const std::string& path);
+Rig rig_from_json(const nlohmann::json& j, const std::string& file);
+nlohmann::json rig_to_json(const Rig& rig);
+
+// The render settings the rig asks for (no transient; the CLI adds that).
+render::RenderSettings render_settings(const Rig& rig);
+
+}  // namespace tof::app
