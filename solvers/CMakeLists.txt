@@ -13,6 +13,7 @@ add_library(tof_solvers
   src/crb.cpp
   src/solve.cpp
   src/slo.cpp
+  src/fli.cpp
 )
 add_library(tof::solvers ALIAS tof_solvers)
 target_include_directories(tof_solvers PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

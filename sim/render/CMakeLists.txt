@@ -13,5 +13,5 @@ add_library(tof_render
 add_library(tof::render ALIAS tof_render)
 target_include_directories(tof_render PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(tof_render
-  PUBLIC tof::scene tof::conventions nlohmann_json::nlohmann_json
+  PUBLIC tof::scene tof::conventions tof::json
   PRIVATE embree TBB::tbb tof_warnings)

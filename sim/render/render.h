@@ -95,7 +95,7 @@ struct GroundTruth {
 };
 
 struct RenderStats {
-  std::uint64_t camera_rays = 0;
+  std::uint64_t camera_rays = 0;                // jittered samples + one ground-truth ray per pixel
   std::uint64_t shadow_rays = 0;
   std::uint64_t extension_rays = 0;
   std::uint64_t samples = 0;                    // camera samples traced (W * H * spp)
@@ -130,9 +130,12 @@ using ProgressFn = std::function<void(std::int64_t, std::int64_t)>;
 // frame), pointing along the camera's view axis (-Z of camera space).
 scene::Emitter make_camera_emitter(const scene::Camera& camera, const CameraEmitterSettings& s);
 
-// Renders `scene` seen by `camera`, lit by `emitter`. Throws std::invalid_argument on bad
-// settings. Deterministic: the same settings.seed gives bit-identical results for any
-// settings.threads.
+// Renders `scene` seen by `camera`, lit by `emitter` (estimator, channels, units, face-side
+// convention: docs/rendering.md). The histogram's default axis uses the bounds of the mesh
+// vertices (recomputed; scene.bounds is not read). Throws std::invalid_argument on bad settings,
+// camera or emitter, std::runtime_error ("embree: ...") on bad geometry or an Embree error.
+// Deterministic: the same settings.seed gives bit-identical results for any settings.threads
+// and tile_size. `progress` is called once per finished tile.
 RenderResult render(const scene::Scene& scene, const scene::Camera& camera,
                     const scene::Emitter& emitter, const RenderSettings& settings,
                     const ProgressFn& progress = {});

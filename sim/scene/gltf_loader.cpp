@@ -24,9 +24,9 @@ namespace {
 
 using detail::RawGltf;
 
-// Largest element count accepted for an accessor without a bufferView (all zeros), so that a
-// hostile count cannot allocate unbounded memory.
-constexpr std::uint64_t kMaxImplicitCount = std::uint64_t(1) << 24;
+// Largest number of values (count * components) accepted for an accessor without a bufferView
+// (all zeros, possibly sparse), so that a hostile count cannot allocate unbounded memory.
+constexpr std::uint64_t kMaxImplicitValues = std::uint64_t(1) << 24;
 
 std::string idx(const std::string& base, size_t i) { return base + "/" + std::to_string(i); }
 
@@ -240,9 +240,9 @@ AccessorData Loader::read_accessor(int index, const std::string& user_ptr) const
         out.v[e * ncomp + c] = decode(base + e * stride + static_cast<size_t>(c) * csize,
                                       a.componentType, a.normalized);
   } else {
-    if (!a.sparse.isSparse && a.count > kMaxImplicitCount)
-      fail(ptr + "/count", "accessor without bufferView has count " + std::to_string(a.count));
-    if (a.count > kMaxImplicitCount * 16) fail(ptr + "/count", "count too large");
+    if (a.count > kMaxImplicitValues / static_cast<std::uint64_t>(ncomp))
+      fail(ptr + "/count", "accessor without bufferView has count " + std::to_string(a.count) +
+                               " (at most " + std::to_string(kMaxImplicitValues / ncomp) + " supported)");
     out.v.assign(a.count * static_cast<size_t>(ncomp), 0.0);  // sec. 3.6.2.3: zeros
   }
   if (a.sparse.isSparse) {

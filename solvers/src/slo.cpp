@@ -52,7 +52,17 @@ SloSolver::SloSolver(CorrelationCode code, int N, SolverSettings settings)
   for (int n = 0; n < N_; ++n)
     for (int mm = -omega_; mm <= omega_; ++mm) v(n, mm + omega_) = std::polar(1.0, w0 * mm * n * ts);
   pinv_ = v.completeOrthogonalDecomposition().pseudoInverse();
-  for (int k = 1; k <= omega_; ++k) freqs_.push_back(k / T);
+  double pmax1 = 0;
+  for (int k = 1; k <= omega_; ++k) pmax1 = std::max(pmax1, std::abs(code_.phi_hat[static_cast<std::size_t>(omega_ + k)]));
+  used_ = 0;
+  while (used_ < omega_ &&
+         std::abs(code_.phi_hat[static_cast<std::size_t>(omega_ + used_ + 1)]) >= code_.min_phi_ratio * pmax1)
+    ++used_;
+  for (int k = 1; k <= used_; ++k) freqs_.push_back(k / T);
+  if (used_ < 1) {
+    error_ = "code: no coefficient phi_hat_m (m >= 1) above min_phi_ratio";
+    return;
+  }
   if (m != Method::Omp && m != Method::Lasso) {
     SolverSettings inner = settings_;
     inner.noise_sigma = -1;  // b's noise is coloured by 1 / phi-hat_m: no white-noise sigma
@@ -130,7 +140,7 @@ PixelResult SloSolver::solve(std::span<const double> y) const {
   if (sigma > 0 && e2 <= sigma * sigma * (N_ + 4.0 * std::sqrt(static_cast<double>(N_)))) return res;
 
   const Eigen::VectorXcd b = coefficients(y);
-  const Eigen::VectorXcd bp = b.tail(omega_);  // m = 1..Omega
+  const Eigen::VectorXcd bp = b.segment(omega_ + 1, used_);  // m = 1..M'
   const Method m = settings_.method;
   if (m != Method::Omp && m != Method::Lasso) {
     // Pole estimation on b_m = M(m / T): the phasor solvers at frequencies m / T (eq. 4.13).
@@ -142,12 +152,12 @@ PixelResult SloSolver::solve(std::span<const double> y) const {
   for (int n = 0; n < N_; ++n) yy(n) = code_.offset ? y[static_cast<std::size_t>(n)] - mean : y[static_cast<std::size_t>(n)];
   int K = settings_.K;
   if (settings_.auto_K) {
-    K = std::min(settings_.K_max, (omega_ - 1) / 2);
+    K = std::min(settings_.K_max, (used_ - 1) / 2);
     if (sigma > 0 && m == Method::Omp)
       K = std::max<int>(1, static_cast<int>(omp_ranges(dict_, yy, K, sigma * std::sqrt(N_ + 2.0 * std::sqrt(static_cast<double>(N_)))).size()));
   }
   res = PixelResult{};
-  if (K < 1 || omega_ < min_samples(K)) {
+  if (K < 1 || used_ < min_samples(K)) {
     res.status = Status::InvalidInput;
     return res;
   }

@@ -90,7 +90,7 @@ std::vector<cd> esprit_poles(const Eigen::VectorXcd& x, int K) {
 Eigen::VectorXcd cadzow_denoise(const Eigen::VectorXcd& x, int K, int max_iterations, double tol) {
   if (!usable(x, K)) return x;
   const Index n = x.size(), L = n / 2, m = n - L;
-  Eigen::VectorXcd y = x;
+  Eigen::VectorXcd y = x, prev = x;
   Eigen::MatrixXcd h(L + 1, m);
   for (int it = 0; it < max_iterations; ++it) {
     for (Index i = 0; i <= L; ++i)
@@ -110,6 +110,10 @@ Eigen::VectorXcd cadzow_denoise(const Eigen::VectorXcd& x, int K, int max_iterat
         count(i + j) += 1;
       }
     for (Index k = 0; k < n; ++k) y(k) /= count(k);
+    // Converged: the projections no longer move the sequence (1e-6 relative).
+    const double change = (y - prev).norm();
+    prev = y;
+    if (change <= 1e-6 * y.norm()) break;
   }
   return y;
 }

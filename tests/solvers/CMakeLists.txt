@@ -5,6 +5,8 @@ add_executable(test_solvers
   crb_test.cpp
   model_order_test.cpp
   solve_test.cpp
+  slo_test.cpp
+  fli_test.cpp
 )
 target_link_libraries(test_solvers PRIVATE tof::solvers TBB::tbb GTest::gtest_main tof_warnings)
 gtest_discover_tests(test_solvers)

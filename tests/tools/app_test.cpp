@@ -27,7 +27,7 @@ std::string error_of(const std::string& json_text) {
 
 TEST(Rig, DefaultsAndRoundTrip) {
   const auto rig = rig_from_json(nlohmann::json::parse(R"({"width": 32, "frequencies_hz": [1e7, 3e7],
-      "emitter": {"baseline_m": [0.1, 0, 0], "cone_half_angle_deg": 30}})"), "r.json");
+      "emitter": {"baseline_m": [0.1, 0, 0], "cone_half_angle": 0.5235987755982988}})"), "r.json");
   EXPECT_EQ(rig.width, 32);
   EXPECT_EQ(rig.height, 120);  // default
   EXPECT_EQ(rig.frequencies_hz, (std::vector<double>{1e7, 3e7}));
@@ -37,7 +37,7 @@ TEST(Rig, DefaultsAndRoundTrip) {
 }
 
 TEST(Rig, ErrorsNameTheJsonPointer) {
-  EXPECT_NE(error_of(R"({"widht": 3})").find("r.json: /widht: unknown key"), std::string::npos);
+  EXPECT_NE(error_of(R"({"widht": 3})").find("r.json: /widht: unknown key (known: "), std::string::npos);
   EXPECT_NE(error_of(R"({"width": "wide"})").find("r.json: /width: expected an integer"), std::string::npos);
   EXPECT_NE(error_of(R"({"frequencies_hz": [1e7, -5]})").find("/frequencies_hz/1"), std::string::npos);
   EXPECT_NE(error_of(R"({"emitter": {"baseline_m": [1, 2]}})").find("/emitter/baseline_m"), std::string::npos);
@@ -45,6 +45,9 @@ TEST(Rig, ErrorsNameTheJsonPointer) {
   EXPECT_NE(error_of(R"({"render": {"spp": 0}})").find("/render/spp"), std::string::npos);
   EXPECT_NE(error_of(R"({"phase_steps": 2})").find("phase_steps"), std::string::npos);
   EXPECT_NE(error_of(R"({"camera": {"yfov_deg": 190}})").find("/camera/yfov_deg"), std::string::npos);
+  EXPECT_NE(error_of(R"({"render": {"width": 3}})").find("/render: 'width' belongs at the top level"), std::string::npos);
+  EXPECT_NE(error_of(R"({"render": {"transient": {"bins": -1}}})").find("r.json: /render/transient/bins"),
+            std::string::npos);
   EXPECT_NE(error_of(R"([1, 2])").find("expected an object"), std::string::npos);
 }
 

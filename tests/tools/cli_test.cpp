@@ -46,7 +46,7 @@ std::string scene(const std::string& name) { return std::string(TOF_SOURCE_DIR) 
 bool have_numpy() { return std::system("/usr/bin/python3 -c 'import numpy' 2>/dev/null") == 0; }
 
 TEST(Cli, HelpEverywhere) {
-  for (const char* sub : {"", "render ", "eval "}) {
+  for (const char* sub : {"", "render ", "eval ", "bench ", "bench render "}) {
     const CliRun r = run(std::string(sub) + "--help");
     EXPECT_EQ(r.status, 0) << sub;
     EXPECT_NE(r.output.find("Usage"), std::string::npos) << r.output;
@@ -96,6 +96,30 @@ TEST(Cli, RenderPlaneWritesTheDocumentedFiles) {
   EXPECT_NE(e.output.find("RMSE"), std::string::npos);
   EXPECT_TRUE(fs::exists(out / "eval.csv"));
   fs::remove_all(out);
+}
+
+TEST(Cli, FourBucketRangeOnANoiseFreePlaneIsExact) {
+  // scenes/plane.gltf: a Lambertian plane z = 0 (4 x 4 m). A camera at (0.3, -0.2, 2) with a
+  // 0.05 degree field of view sees a footprint under 1 mm wide, over which the range varies by
+  // < 1e-7 m, so the four-bucket range of the frames must equal the ground-truth range L/2 to
+  // 1e-6 m (issue 2), with the emitter at the camera and offset by a 5 cm baseline. Below
+  // c/2f = 7.49 m at 20 MHz, so no wrapping.
+  for (const char* baseline : {"0,0,0", "0.05,0.02,0"}) {
+    const fs::path out = temp_dir("exact");
+    const CliRun r = run("render " + scene("plane.gltf") +
+                         " --width 3 --height 3 --spp 16 --max-bounces 1 --frequencies 20e6 --no-exr"
+                         " --camera-position 0.3,-0.2,2 --camera-target 0.3,-0.2,0 --yfov 0.05 --baseline " +
+                         baseline + " --out " + out.string());
+    ASSERT_EQ(r.status, 0) << r.output;
+    const auto est = tof::io::read_npy((out / "range_est.npy").string()).as<float>();
+    const auto gt = tof::io::read_npy((out / "range_gt.npy").string()).as<float>();
+    ASSERT_EQ(gt.size(), 9u);
+    for (int i = 0; i < 9; ++i) {
+      EXPECT_NEAR(est[i], gt[i], 1e-6) << baseline << " pixel " << i;
+      EXPECT_GT(gt[i], 1.99f);
+    }
+    fs::remove_all(out);
+  }
 }
 
 TEST(Cli, SameSeedSameBytesAtAnyThreadCount) {

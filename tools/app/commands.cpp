@@ -10,6 +10,8 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include "sim/render/bench.h"
+#include "sim/scene/gltf_loader.h"
 #include "tools/app/eval.h"
 #include "tools/app/progress.h"
 #include "tools/app/render_job.h"
@@ -49,8 +51,8 @@ void run_render(const RenderOptions& o) {
   Rig& rig = job.rig;
   if (o.width) rig.width = *o.width;
   if (o.height) rig.height = *o.height;
-  if (o.spp) rig.spp = *o.spp;
-  if (o.max_bounces) rig.max_bounces = *o.max_bounces;
+  if (o.spp) rig.render.spp = *o.spp;
+  if (o.max_bounces) rig.render.max_bounces = *o.max_bounces;
   if (o.phase_steps) {
     rig.lockin.phase_steps = *o.phase_steps;
     rig.lockin.phase_offsets.clear();
@@ -64,10 +66,11 @@ void run_render(const RenderOptions& o) {
   validate(rig);
   job.seed = o.seed;
   job.threads = o.threads.value_or(0);
-  job.transient.enabled = o.transient || !o.t_start.empty() || !o.bin_width.empty() || o.bins > 0;
+  job.transient = rig.render.transient;  // the rig's histogram, overridden by the options
+  job.transient.enabled = job.transient.enabled || o.transient || !o.t_start.empty() || !o.bin_width.empty() || o.bins > 0;
   if (!o.t_start.empty()) job.transient.start_m = parse_path_length(o.t_start);
   if (!o.bin_width.empty()) job.transient.bin_width_m = parse_path_length(o.bin_width);
-  job.transient.bins = o.bins;
+  if (o.bins > 0) job.transient.bins = o.bins;
   if (!o.camera_position.empty() || !o.camera_target.empty()) {
     CameraSpec c = rig.camera.value_or(CameraSpec{});
     if (o.camera_position.empty() || o.camera_target.empty())
@@ -84,7 +87,7 @@ void run_render(const RenderOptions& o) {
   bar.finish();
   const auto& st = summary.stats;
   std::printf("rendered %s: %dx%d, %d spp, %zu frequencies, camera from %s, emitter %s\n", o.scene.c_str(),
-              summary.width, summary.height, rig.spp, rig.frequencies_hz.size(), summary.camera_source.c_str(),
+              summary.width, summary.height, rig.render.spp, rig.frequencies_hz.size(), summary.camera_source.c_str(),
               summary.emitter_source.c_str());
   std::printf("%.2f s, %.3g rays/s (%llu camera, %llu extension, %llu shadow); outputs in %s\n", st.seconds,
               (st.camera_rays + st.extension_rays + st.shadow_rays) / std::max(st.seconds, 1e-9),
@@ -92,11 +95,57 @@ void run_render(const RenderOptions& o) {
               static_cast<unsigned long long>(st.shadow_rays), o.out.c_str());
 }
 
+struct BenchOptions {
+  std::string scene = "scenes/default.gltf", rig;
+  std::optional<int> width, height, spp, threads;
+  std::uint64_t seed = 1;
+};
+
+// tof bench render: path tracer throughput against a pure Embree loop on the same BVH, both
+// measured in this run (a benchmark prints ratios; it never asserts a speed).
+void run_bench_render(const BenchOptions& o) {
+  Rig rig = o.rig.empty() ? Rig{} : load_rig(o.rig);
+  if (o.width) rig.width = *o.width;
+  if (o.height) rig.height = *o.height;
+  if (o.spp) rig.render.spp = *o.spp;
+  validate(rig);
+  const scene::Scene scene = scene::load_gltf(o.scene);
+  const Viewpoint view = resolve_viewpoint(scene, rig, std::nullopt);
+  render::RenderSettings rs = render_settings(rig);
+  rs.seed = o.seed;
+  rs.threads = o.threads.value_or(0);
+  const render::BenchResult b = render::bench_render(scene, view.camera, view.emitter, rs);
+  const auto& st = b.render;
+  std::printf("bench render: %s, %dx%d, %d spp, %zu frequencies, threads %s\n", o.scene.c_str(), rig.width,
+              rig.height, rig.render.spp, rig.frequencies_hz.size(),
+              rs.threads == 0 ? "all" : std::to_string(rs.threads).c_str());
+  std::printf("  path tracer : %8.3f s  %10.4g samples/s  %10.4g rays/s (%llu camera, %llu extension, %llu shadow)\n",
+              st.seconds, b.samples_per_second, b.render_rays_per_second,
+              static_cast<unsigned long long>(st.camera_rays), static_cast<unsigned long long>(st.extension_rays),
+              static_cast<unsigned long long>(st.shadow_rays));
+  std::printf("  pure Embree : %8.3f s  %10s            %10.4g rays/s (%llu rays, same BVH, random rays)\n",
+              b.embree_seconds, "", b.embree_rays_per_second, static_cast<unsigned long long>(b.embree_rays));
+  std::printf("  ratio       : path tracer rays/s / Embree rays/s = %.3f\n", b.ratio);
+}
+
 }  // namespace
 
 const char* version_string() { return TOF_GIT_COMMIT; }
 
 void add_commands(CLI::App& app) {
+  auto bo = std::make_shared<BenchOptions>();
+  auto* bench = app.add_subcommand("bench", "Benchmarks (speed measurements, printed as ratios)");
+  bench->require_subcommand(1);
+  auto* br = bench->add_subcommand("render", "Path tracer throughput against a pure Embree loop on the same BVH");
+  br->add_option("scene", bo->scene, "glTF scene (default scenes/default.gltf)")->check(CLI::ExistingFile);
+  br->add_option("--rig", bo->rig, "Sensor rig JSON")->check(CLI::ExistingFile);
+  br->add_option("--width", bo->width, "Image width");
+  br->add_option("--height", bo->height, "Image height");
+  br->add_option("--spp", bo->spp, "Samples per pixel");
+  br->add_option("--threads", bo->threads, "Worker threads (0 = all cores)");
+  br->add_option("--seed", bo->seed, "Random seed");
+  br->callback([bo] { run_bench_render(*bo); });
+
   auto ro = std::make_shared<RenderOptions>();
   auto* render = app.add_subcommand("render", "Render a glTF scene for a rig: phasors, transient, frames, range");
   render->add_option("scene", ro->scene, "glTF 2.0 scene (.gltf or .glb)")->required()->check(CLI::ExistingFile);

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "sim/scene/gltf_loader.h"
@@ -68,40 +69,47 @@ Estimates estimate(const sensor::Frames& fr, const std::vector<double>& freqs) {
 
 }  // namespace
 
+Viewpoint resolve_viewpoint(const scene::Scene& scene, const Rig& rig,
+                            const std::optional<CameraSpec>& camera_override) {
+  Viewpoint v;
+  if (camera_override) {
+    v.camera = make_camera(*camera_override, "command line");
+    v.camera_source = "command line";
+  } else if (scene.camera) {
+    v.camera = *scene.camera;
+    v.camera_source = "scene " + scene.camera->loc.pointer;
+  } else if (rig.camera) {
+    v.camera = make_camera(*rig.camera, rig.file.empty() ? "rig" : rig.file);
+    v.camera_source = "rig " + rig.file;
+  } else {
+    throw std::runtime_error(scene.file +
+                             ": the default scene has no perspective camera node; give one in the rig "
+                             "(/camera) or with --camera-position/--camera-target");
+  }
+  if (scene.emitter) {
+    v.emitter = *scene.emitter;
+    v.emitter_source = "scene " + scene.emitter->loc.pointer;
+  } else {
+    v.emitter = render::make_camera_emitter(v.camera, rig.emitter);
+    v.emitter_source = "camera + baseline";
+  }
+  return v;
+}
+
 RenderJobSummary run_render_job(const RenderJob& job, const render::ProgressFn& progress) {
   validate(job.rig);
   const scene::Scene scene = scene::load_gltf(job.scene_path);
 
+  const Viewpoint view = resolve_viewpoint(scene, job.rig, job.camera_override);
   RenderJobSummary summary;
-  scene::Camera camera;
-  if (job.camera_override) {
-    camera = make_camera(*job.camera_override, "command line");
-    summary.camera_source = "command line";
-  } else if (scene.camera) {
-    camera = *scene.camera;
-    summary.camera_source = "scene " + scene.camera->loc.pointer;
-  } else if (job.rig.camera) {
-    camera = make_camera(*job.rig.camera, job.rig.file.empty() ? "rig" : job.rig.file);
-    summary.camera_source = "rig " + job.rig.file;
-  } else {
-    throw std::runtime_error(job.scene_path +
-                             ": the default scene has no perspective camera node; give one in the rig "
-                             "(/camera) or with --camera-position/--camera-target");
-  }
-  scene::Emitter emitter;
-  if (scene.emitter) {
-    emitter = *scene.emitter;
-    summary.emitter_source = "scene " + scene.emitter->loc.pointer;
-  } else {
-    emitter = render::make_camera_emitter(camera, job.rig.emitter);
-    summary.emitter_source = "camera + baseline";
-  }
+  summary.camera_source = view.camera_source;
+  summary.emitter_source = view.emitter_source;
 
   render::RenderSettings rs = render_settings(job.rig);
   rs.seed = job.seed;
   rs.threads = job.threads;
   rs.transient = job.transient;
-  const render::RenderResult res = render::render(scene, camera, emitter, rs, progress);
+  const render::RenderResult res = render::render(scene, view.camera, view.emitter, rs, progress);
   const int W = res.width, H = res.height;
   const std::size_t F = res.frequencies_hz.size(), C = render::kNumChannels;
   const std::size_t npix = static_cast<std::size_t>(W) * H;
@@ -145,12 +153,12 @@ RenderJobSummary run_render_job(const RenderJob& job, const render::ProgressFn& 
     io::write_exr(path("steady.exr"), W, H, channels, res.steady);
     std::vector<std::string> names;
     for (std::size_t f = 0; f < F; ++f)
-      for (std::size_t q = 0; q < Q; ++q) names.push_back("f" + std::to_string(f) + ".q" + std::to_string(q));
+      for (std::size_t q = 0; q < Q; ++q) names.push_back(fmt::format("f{}.q{}", f, q));
     if (F > 0) io::write_exr(path("frames.exr"), W, H, names, frames.samples);
     // range.exr: range_est per frequency, then the three ground-truth distances.
     std::vector<float> planes(est.range);
     names.clear();
-    for (std::size_t f = 0; f < F; ++f) names.push_back("range_est.f" + std::to_string(f));
+    for (std::size_t f = 0; f < F; ++f) names.push_back(fmt::format("range_est.f{}", f));
     for (const auto* gt : {&res.gt.range, &res.gt.depth, &res.gt.distance}) planes.insert(planes.end(), gt->begin(), gt->end());
     names.insert(names.end(), {"range_gt", "depth_gt", "distance_gt"});
     io::write_exr(path("range.exr"), W, H, names, planes);
@@ -160,7 +168,7 @@ RenderJobSummary run_render_job(const RenderJob& job, const render::ProgressFn& 
       names.clear();
       for (std::size_t c = 0; c < C; ++c)
         for (std::size_t f = 0; f < F; ++f) {
-          for (const char* part : {"re", "im"}) names.push_back(channels[c] + ".f" + std::to_string(f) + "." + part);
+          for (const char* part : {"re", "im"}) names.push_back(fmt::format("{}.f{}.{}", channels[c], f, part));
           const std::size_t base = (c * F + f) * npix, out = 2 * (c * F + f) * npix;
           for (std::size_t i = 0; i < npix; ++i) {
             ph[out + i] = res.phasors[base + i].real();

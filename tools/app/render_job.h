@@ -16,7 +16,7 @@ struct RenderJob {
   Rig rig;                                  // already validated, CLI overrides applied
   std::uint64_t seed = 1;
   int threads = 0;
-  render::TransientSettings transient;      // enabled = --transient
+  render::TransientSettings transient;      // replaces rig.render.transient
   std::optional<CameraSpec> camera_override;  // --camera-* options: beats the scene's camera
   bool write_exr = true;
 };
@@ -27,6 +27,17 @@ struct RenderJobSummary {
   std::string camera_source;   // "scene /nodes/3", "rig", "command line"
   std::string emitter_source;  // "scene /nodes/5" or "camera (baseline ...)"
 };
+
+// The camera and emitter a render uses: the command line's camera, else the scene's first
+// perspective camera, else the rig's; the scene's tof_emitter light, else a source at the
+// camera per the rig. Throws std::runtime_error naming the scene when there is no camera.
+struct Viewpoint {
+  scene::Camera camera;
+  scene::Emitter emitter;
+  std::string camera_source, emitter_source;
+};
+Viewpoint resolve_viewpoint(const scene::Scene& scene, const Rig& rig,
+                            const std::optional<CameraSpec>& camera_override);
 
 // Runs the job. Throws scene::SceneError / std::runtime_error / std::invalid_argument with a
 // message naming the file at fault; every output is written to a temporary name and renamed

@@ -8,6 +8,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <nlohmann/json.hpp>
 
+#include "sim/render/settings_json.h"
 #include "tof/json_fields.h"
 
 namespace tof::app {
@@ -20,15 +21,6 @@ glm::dvec3 vec3_field(json::Fields& f, const std::string& key, glm::dvec3 def) {
   if (!f.get(key, v)) return def;
   if (v.size() != 3) f.fail(key, "expected an array of 3 numbers, got " + std::to_string(v.size()));
   return {v[0], v[1], v[2]};
-}
-
-const char* profile_name(scene::Emitter::Profile p) {
-  switch (p) {
-    case scene::Emitter::Profile::Uniform: return "uniform";
-    case scene::Emitter::Profile::KhrSpot: return "khr_spot";
-    case scene::Emitter::Profile::CosinePower: return "cosine_power";
-  }
-  return "uniform";
 }
 
 std::string where(const Rig& rig, const std::string& pointer) {
@@ -64,13 +56,15 @@ void validate(const Rig& rig) {
   } catch (const std::invalid_argument& e) {
     bad("/", e.what());
   }
-  if (rig.spp <= 0) bad("/render/spp", "expected a positive integer");
-  if (rig.max_bounces < 1) bad("/render/max_bounces", "expected an integer >= 1");
-  if (rig.rr_start < 1) bad("/render/rr_start", "expected an integer >= 1");
+  try {
+    render::validate(render_settings(rig));
+  } catch (const std::invalid_argument& e) {
+    bad("/render", e.what());
+  }
   const auto& e = rig.emitter;
   if (!(e.intensity_w_sr >= 0) || !std::isfinite(e.intensity_w_sr)) bad("/emitter/intensity_w_sr", "expected a number >= 0");
   if (!(e.cone_half_angle > 0) || e.cone_half_angle > 3.14159265358979323846)
-    bad("/emitter/cone_half_angle_deg", "expected an angle in (0, 180] degrees");
+    bad("/emitter/cone_half_angle", "expected an angle in (0, pi] radians");
   if (!std::isfinite(e.baseline_m.x + e.baseline_m.y + e.baseline_m.z)) bad("/emitter/baseline_m", "expected finite numbers");
   if (rig.camera && !(rig.camera->yfov_deg > 0 && rig.camera->yfov_deg < 180))
     bad("/camera/yfov_deg", "expected an angle in (0, 180) degrees");
@@ -86,26 +80,16 @@ Rig rig_from_json(const nlohmann::json& j, const std::string& file) {
   f.get("frequencies_hz", rig.frequencies_hz);
   f.get("phase_steps", rig.lockin.phase_steps);
   f.get("phase_offsets_rad", rig.lockin.phase_offsets);
-  if (auto r = f.object("render")) {
-    r->get("spp", rig.spp);
-    r->get("max_bounces", rig.max_bounces);
-    r->get("rr_start", rig.rr_start);
-    r->finish();
+  // "render": the render settings that belong to a rig (sampling, bounces, brdf, transient);
+  // resolution and frequencies are the sensor's and live at the top level.
+  if (const nlohmann::json* r = f.raw("render")) {
+    if (r->is_object())
+      for (const char* k : {"width", "height", "frequencies_hz", "seed", "threads"})
+        if (r->contains(k))
+          f.fail("render", std::string("'") + k + "' belongs at the top level of a rig (or on the command line)");
+    rig.render = render::settings_from_json(*r, file, "/render");
   }
-  if (auto e = f.object("emitter")) {
-    rig.emitter.baseline_m = vec3_field(*e, "baseline_m", rig.emitter.baseline_m);
-    e->get("intensity_w_sr", rig.emitter.intensity_w_sr);
-    double cone_deg = rig.emitter.cone_half_angle / kDeg;
-    e->get("cone_half_angle_deg", cone_deg);
-    rig.emitter.cone_half_angle = cone_deg * kDeg;
-    std::string profile = profile_name(rig.emitter.profile);
-    e->get("profile", profile);
-    if (profile == "uniform") rig.emitter.profile = scene::Emitter::Profile::Uniform;
-    else if (profile == "cosine_power") rig.emitter.profile = scene::Emitter::Profile::CosinePower;
-    else e->fail("profile", "expected \"uniform\" or \"cosine_power\", got \"" + profile + "\"");
-    e->get("exponent", rig.emitter.exponent);
-    e->finish();
-  }
+  if (const nlohmann::json* e = f.raw("emitter")) rig.emitter = render::emitter_settings_from_json(*e, file, "/emitter");
   if (auto c = f.object("camera")) {
     CameraSpec spec;
     spec.position = vec3_field(*c, "position", spec.position);
@@ -136,13 +120,10 @@ nlohmann::json rig_to_json(const Rig& rig) {
   j["frequencies_hz"] = rig.frequencies_hz;
   j["phase_steps"] = rig.lockin.phase_steps;
   if (!rig.lockin.phase_offsets.empty()) j["phase_offsets_rad"] = rig.lockin.phase_offsets;
-  j["render"] = {{"spp", rig.spp}, {"max_bounces", rig.max_bounces}, {"rr_start", rig.rr_start}};
-  const auto& e = rig.emitter;
-  j["emitter"] = {{"baseline_m", {e.baseline_m.x, e.baseline_m.y, e.baseline_m.z}},
-                  {"intensity_w_sr", e.intensity_w_sr},
-                  {"cone_half_angle_deg", e.cone_half_angle / kDeg},
-                  {"profile", profile_name(e.profile)},
-                  {"exponent", e.exponent}};
+  nlohmann::json r = render::settings_to_json(rig.render);
+  for (const char* k : {"width", "height", "frequencies_hz", "seed", "threads"}) r.erase(k);
+  j["render"] = r;
+  j["emitter"] = render::emitter_settings_to_json(rig.emitter);
   if (rig.camera) {
     const auto& c = *rig.camera;
     j["camera"] = {{"position", {c.position.x, c.position.y, c.position.z}},
@@ -154,12 +135,9 @@ nlohmann::json rig_to_json(const Rig& rig) {
 }
 
 render::RenderSettings render_settings(const Rig& rig) {
-  render::RenderSettings s;
+  render::RenderSettings s = rig.render;
   s.width = rig.width;
   s.height = rig.height;
-  s.spp = rig.spp;
-  s.max_bounces = rig.max_bounces;
-  s.rr_start = rig.rr_start;
   s.frequencies_hz = rig.frequencies_hz;
   return s;
 }

@@ -34,9 +34,9 @@ struct Rig {
   sensor::LockInSettings lockin;
   render::CameraEmitterSettings emitter;
   std::optional<CameraSpec> camera;  // used only when the scene has no camera
-  int spp = 64;
-  int max_bounces = 6;
-  int rr_start = 3;
+  // Sampling, bounces, BRDF model, histogram. Its width, height, frequencies, seed and threads
+  // are ignored: render_settings() fills them from the rig and the command line.
+  render::RenderSettings render;
 };
 
 // Throws std::invalid_argument naming the field ("rig.json: /frequencies_hz/1: ...").

@@ -22,10 +22,11 @@
 
 namespace tof::json {
 
-class JsonError : public std::runtime_error {
+// Bad input, so an invalid_argument: callers that validate settings catch one type.
+class JsonError : public std::invalid_argument {
  public:
   JsonError(const std::string& file, const std::string& pointer, const std::string& message)
-      : std::runtime_error(file + ": " + (pointer.empty() ? "/" : pointer) + ": " + message), pointer_(pointer) {}
+      : std::invalid_argument(file + ": " + (pointer.empty() ? "/" : pointer) + ": " + message), pointer_(pointer) {}
   const std::string& pointer() const { return pointer_; }
 
  private:
@@ -48,7 +49,9 @@ inline std::string type_name(const nlohmann::json& j) { return j.type_name(); }
 // Converts one value, throwing JsonError at `pointer` when it has the wrong type.
 template <class T>
 void convert(const nlohmann::json& j, T& out, const std::string& file, const std::string& pointer) {
-  if constexpr (std::is_same_v<T, bool>) {
+  if constexpr (std::is_same_v<T, nlohmann::json>) {
+    out = j;
+  } else if constexpr (std::is_same_v<T, bool>) {
     if (!j.is_boolean()) throw JsonError(file, pointer, "expected true or false, got " + type_name(j));
     out = j.get<bool>();
   } else if constexpr (std::is_integral_v<T>) {
@@ -62,6 +65,7 @@ void convert(const nlohmann::json& j, T& out, const std::string& file, const std
   } else if constexpr (std::is_floating_point_v<T>) {
     if (!j.is_number()) throw JsonError(file, pointer, "expected a number, got " + type_name(j));
     out = j.get<T>();
+    if (!std::isfinite(out)) throw JsonError(file, pointer, "expected a finite number, got " + j.dump());
   } else if constexpr (std::is_same_v<T, std::string>) {
     if (!j.is_string()) throw JsonError(file, pointer, "expected a string, got " + type_name(j));
     out = j.get<std::string>();
@@ -96,6 +100,42 @@ class Fields {
     return true;
   }
 
+  // Integer field with a lower bound (and int's upper bound).
+  bool get_int(const std::string& key, int& out, long long lo) {
+    long long v = out;
+    if (!get(key, v)) return false;
+    if (v < lo || v > 2147483647LL)
+      fail(key, "expected an integer >= " + std::to_string(lo) + ", got " + std::to_string(v));
+    out = static_cast<int>(v);
+    return true;
+  }
+
+  // Number field that must satisfy ok(v); `expected` says what was expected.
+  template <class Pred>
+  bool get_checked(const std::string& key, double& out, Pred ok, const std::string& expected) {
+    double v = out;
+    if (!get(key, v)) return false;
+    if (!ok(v)) fail(key, "expected " + expected + ", got " + nlohmann::json(v).dump());
+    out = v;
+    return true;
+  }
+
+  // String field naming one of `names`; the error lists the valid names.
+  template <class E>
+  bool get_enum(const std::string& key, E& out, const std::vector<std::pair<const char*, E>>& names) {
+    std::string v;
+    if (!get(key, v)) return false;
+    std::string list;
+    for (const auto& [n, e] : names) {
+      if (v == n) {
+        out = e;
+        return true;
+      }
+      list += (list.empty() ? "" : ", ") + std::string(n);
+    }
+    fail(key, "expected one of " + list + ", got \"" + v + "\"");
+  }
+
   template <class T>
   void require(const std::string& key, T& out) {
     if (!get(key, out)) throw JsonError(file_, pointer(key), "required field is missing");
@@ -116,14 +156,22 @@ class Fields {
     return it == j_.end() ? nullptr : &*it;
   }
 
-  // Throws at the first key that no get/require/object/raw call asked for.
+  // Throws at the first key that no get/require/object/raw call asked for, listing the known keys.
   void finish() const {
-    for (auto it = j_.begin(); it != j_.end(); ++it)
-      if (!seen_.count(it.key())) throw JsonError(file_, pointer(it.key()), "unknown key");
+    for (auto it = j_.begin(); it != j_.end(); ++it) {
+      if (seen_.count(it.key())) continue;
+      std::string list;
+      for (const std::string& k : seen_) list += (list.empty() ? "" : ", ") + k;
+      throw JsonError(file_, pointer(it.key()), "unknown key (known: " + list + ")");
+    }
   }
 
   [[noreturn]] void fail(const std::string& key, const std::string& message) const {
     throw JsonError(file_, key.empty() ? pointer_ : pointer(key), message);
+  }
+  // An error at element `index` of the array field `key`.
+  [[noreturn]] void fail(const std::string& key, std::size_t index, const std::string& message) const {
+    throw JsonError(file_, pointer(key) + "/" + std::to_string(index), message);
   }
 
  private:

@@ -2,8 +2,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <ostream>
 #include <string>
+#include <vector>
 
 #include "sim/render/bsdf.h"
 #include "sim/render/rng.h"
@@ -121,6 +123,69 @@ TEST_P(BsdfSampling, WeightMatchesQuadratureAlbedo) {
   if (c.p.lambertian) {  // Lambertian albedo = base colour (closed form)
     for (int k = 0; k < 3; ++k) EXPECT_NEAR(q[k], c.p.base_color[k], 1e-3);
   }
+}
+
+// Pearson chi-square test of bsdf_sample against bsdf_pdf (pbrt-v4 / Mitsuba style):
+// 10 x 20 bins in (cos theta_i, phi), expected counts n * integral of pdf over the bin
+// (8 x 8 midpoint rule per bin), bins with expected < 5 merged into one. The statistic is
+// compared with the chi-square quantile for p = 1e-3 (Wilson-Hilferty approximation).
+// Samples below the horizon (invalid) form their own cell: expected n * (1 - sum of bins).
+TEST_P(BsdfSampling, ChiSquareAgainstPdf) {
+  const Case c = GetParam();
+  const glm::dvec3 wo = dir_from_angles(c.theta_o, 0.7);
+  const int nt = 10, np = 20, n = 200000, sub = 8;
+  std::vector<double> observed(nt * np + 1, 0.0), expected(nt * np + 1, 0.0);
+  for (int i = 0; i < n; ++i) {
+    const SampleStream rng(5, static_cast<std::uint64_t>(i), 0);
+    const BsdfSample s = bsdf_sample(c.p, wo, rng.get(0), rng.get(1), rng.get(2));
+    if (!s.valid) {
+      observed[nt * np] += 1;
+      continue;
+    }
+    double ph = std::atan2(s.wi.y, s.wi.x);
+    if (ph < 0) ph += kTwoPi;
+    const int bt = std::min(nt - 1, static_cast<int>(s.wi.z * nt));
+    const int bp = std::min(np - 1, static_cast<int>(ph / kTwoPi * np));
+    observed[bt * np + bp] += 1;
+  }
+  double inside = 0;
+  for (int bt = 0; bt < nt; ++bt)
+    for (int bp = 0; bp < np; ++bp) {
+      double sum = 0;
+      for (int a = 0; a < sub; ++a)
+        for (int b = 0; b < sub; ++b) {
+          const double mu = (bt + (a + 0.5) / sub) / nt, ph = (bp + (b + 0.5) / sub) / np * kTwoPi;
+          const double st = std::sqrt(1 - mu * mu);
+          sum += bsdf_pdf(c.p, wo, {st * std::cos(ph), st * std::sin(ph), mu});
+        }
+      const double integral = sum / (sub * sub) * (1.0 / nt) * (kTwoPi / np);
+      expected[bt * np + bp] = n * integral;
+      inside += integral;
+    }
+  expected[nt * np] = n * std::max(0.0, 1.0 - inside);
+  double chi2 = 0, pool_o = 0, pool_e = 0;
+  int dof = -1;
+  for (std::size_t k = 0; k < expected.size(); ++k) {
+    if (expected[k] < 5) {
+      pool_o += observed[k];
+      pool_e += expected[k];
+      continue;
+    }
+    chi2 += (observed[k] - expected[k]) * (observed[k] - expected[k]) / expected[k];
+    ++dof;
+  }
+  if (pool_e >= 5) {
+    chi2 += (pool_o - pool_e) * (pool_o - pool_e) / pool_e;
+    ++dof;
+  } else {
+    EXPECT_LT(pool_o, 20) << "samples where the pdf says almost none";
+  }
+  ASSERT_GT(dof, 20);
+  // Wilson-Hilferty: chi2_q(k) ~ k (1 - 2/(9k) + z sqrt(2/(9k)))^3, z(1 - 1e-3) = 3.090.
+  const double k = dof, z = 3.090;
+  const double limit = k * std::pow(1 - 2 / (9 * k) + z * std::sqrt(2 / (9 * k)), 3);
+  EXPECT_LT(chi2, limit) << "dof " << dof;
+  std::printf("[measured] chi2 %.1f dof %d limit %.1f\n", chi2, dof, limit);
 }
 
 const Case kDiffuseCases[] = {

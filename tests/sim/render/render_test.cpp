@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <algorithm>
 #include <atomic>
 #include <complex>
 #include <cstdio>
@@ -505,32 +506,55 @@ TEST(TransientAxis, DefaultRuleFromBounds) {
 
 // --- Emitter profiles and textures -----------------------------------------------------------
 
-// A spot along -z at the camera, outer cone 0.25 rad, I(theta) = 3 cos^4(theta) inside
-// (CosinePower profile, scene.h): Lambertian plane radiance I(theta) rho / pi cos / r^2 in
-// pixels whose footprint lies inside the cone (1 %), exactly 0 in pixels wholly outside.
-TEST(Emitter, SpotConeAndCosinePowerProfile) {
-  const double rho = 0.5, yfov = 0.8, cone = 0.25;
+// Spot profiles (scene.h, KHR_lights_punctual): a spot at the camera along -z, outer cone
+// 0.25 rad. Lambertian plane radiance I(theta) rho / pi cos / r^2 (footprint quadrature) in
+// pixels wholly inside the cone (2048 spp; 1 %, but 3 % for KhrSpot whose t^2 falloff goes
+// from 0 to ~0.3 across a pixel next to the cone edge, so its per-pixel noise is larger),
+// exactly 0 in pixels wholly outside. Profiles:
+// Uniform I = 3; CosinePower I = 3 cos^4 theta; KhrSpot (inner 0.02 rad)
+// I = 3 t^2, t = clamp((cos theta - cos outer) / (cos inner - cos outer), 0, 1).
+struct SpotCase {
+  scene::Emitter::Profile profile;
+  const char* name;
+};
+void PrintTo(const SpotCase& c, std::ostream* os) { *os << c.name; }
+class SpotProfile : public ::testing::TestWithParam<SpotCase> {};
+
+TEST_P(SpotProfile, ConeAndProfile) {
+  const double rho = 0.5, yfov = 0.6, cone = 0.25, inner = 0.02;
   const scene::Scene s = plane_scene(glm::vec3(static_cast<float>(rho)), 0.0f, 1.0f);
   const scene::Camera cam = test::look_at({0, 0, 0}, {0, 0, -1}, yfov);
-  CameraEmitterSettings es;
-  es.intensity_w_sr = 3.0;
-  es.cone_half_angle = cone;
-  es.profile = scene::Emitter::Profile::CosinePower;
-  es.exponent = 4;
-  const scene::Emitter em = make_camera_emitter(cam, es);
-  RenderSettings st = small(8, 8, 1024);
+  scene::Emitter em;
+  em.type = scene::Emitter::Type::Spot;
+  em.direction = {0, 0, -1};
+  em.intensity = 3.0;
+  em.profile = GetParam().profile;
+  em.outer_cone = cone;
+  em.inner_cone = inner;
+  em.exponent = 4;
+  RenderSettings st = small(8, 8, 2048);
   st.max_bounces = 1;
   st.brdf = BrdfModel::Lambertian;
   const RenderResult r = render(s, cam, em, st);
   auto lambert = [&](const glm::dvec3&, const glm::dvec3&, const glm::dvec3&) { return rho / kPi; };
   auto spot = [&](const glm::dvec3& d) {
-    const double c = -d.z;  // axis (0, 0, -1)
-    return c >= std::cos(cone) ? 3.0 * std::pow(c, 4) : 0.0;
+    const double c = -d.z;  // cosine to the axis (0, 0, -1)
+    if (c < std::cos(cone)) return 0.0;
+    switch (GetParam().profile) {
+      case scene::Emitter::Profile::Uniform: return 3.0;
+      case scene::Emitter::Profile::CosinePower: return 3.0 * std::pow(c, 4);
+      case scene::Emitter::Profile::KhrSpot: {
+        const double t = std::clamp((c - std::cos(cone)) / (std::cos(inner) - std::cos(cone)), 0.0, 1.0);
+        return 3.0 * t * t;
+      }
+    }
+    return 0.0;
   };
   int inside = 0, outside = 0;
+  double worst = 0;
   for (int row = 0; row < 8; ++row)
     for (int col = 0; col < 8; ++col) {
-      // Angle of the footprint's corners to the axis (emitter at the camera).
+      // Cosines of the footprint's corners to the axis (emitter at the camera).
       double cmin = 1, cmax = -1;
       for (int k = 0; k < 4; ++k) {
         const glm::dvec3 d = glm::normalize(film_dir(col + (k & 1), row + (k >> 1), 8, 8, yfov));
@@ -540,7 +564,10 @@ TEST(Emitter, SpotConeAndCosinePowerProfile) {
       const double v = r.steady[px(r, row, col)];
       if (cmin > std::cos(cone)) {
         ++inside;
-        EXPECT_NEAR(v / expected_pixel_i(row, col, 8, 8, yfov, {0, 0, 0}, spot, lambert), 1.0, 0.01);
+        const double rel = v / expected_pixel_i(row, col, 8, 8, yfov, {0, 0, 0}, spot, lambert) - 1;
+        worst = std::max(worst, std::abs(rel));
+        const bool steep = GetParam().profile == scene::Emitter::Profile::KhrSpot;
+        EXPECT_NEAR(rel, 0.0, steep ? 0.03 : 0.01) << row << "," << col;
       } else if (cmax < std::cos(cone)) {
         ++outside;
         EXPECT_EQ(v, 0.0f) << row << "," << col;
@@ -548,6 +575,67 @@ TEST(Emitter, SpotConeAndCosinePowerProfile) {
     }
   EXPECT_GT(inside, 0);
   EXPECT_GT(outside, 0);
+  std::printf("[measured] spot %s: %d pixels inside, max relative error %.4f; %d outside\n",
+              GetParam().name, inside, worst, outside);
+}
+
+INSTANTIATE_TEST_SUITE_P(Emitter, SpotProfile,
+                         ::testing::Values(SpotCase{scene::Emitter::Profile::Uniform, "uniform"},
+                                           SpotCase{scene::Emitter::Profile::CosinePower, "cosine_power"},
+                                           SpotCase{scene::Emitter::Profile::KhrSpot, "khr_spot"}),
+                         [](const ::testing::TestParamInfo<SpotCase>& i) { return std::string(i.param.name); });
+
+// make_camera_emitter: at the camera centre plus the camera-frame baseline, along the view
+// axis (render.h contract), for a rotated camera: position = c2w (b, 1), direction = c2w (0,0,-1).
+TEST(Emitter, CameraEmitterFollowsCameraFrame) {
+  const scene::Camera cam = test::look_at({1, 2, 3}, {1, 2, 2}, 0.8);  // looks along -z
+  const scene::Camera rot = test::look_at({1, 2, 3}, {2, 2, 3}, 0.8);  // looks along +x
+  CameraEmitterSettings es;
+  es.baseline_m = {0.1, 0.2, 0.0};
+  const scene::Emitter a = make_camera_emitter(cam, es), b = make_camera_emitter(rot, es);
+  EXPECT_NEAR(glm::length(a.position - glm::dvec3(1.1, 2.2, 3)), 0.0, 1e-12);
+  EXPECT_NEAR(glm::length(a.direction - glm::dvec3(0, 0, -1)), 0.0, 1e-12);
+  // Looking along +x with +y up, camera right is +z.
+  EXPECT_NEAR(glm::length(b.position - glm::dvec3(1, 2.2, 3.1)), 0.0, 1e-12);
+  EXPECT_NEAR(glm::length(b.direction - glm::dvec3(1, 0, 0)), 0.0, 1e-12);
+}
+
+// An oblique camera with a non-square image: GT distance at each pixel centre equals the
+// ray-plane intersection for the ray built from glm::lookAt's frame (right = column 0,
+// up = column 1, view = -column 2) and aspect W/H, or the camera's own aspect_ratio.
+TEST(GroundTruth, ObliqueCameraAndAspect) {
+  const scene::Scene s = plane_scene(glm::vec3(0.5f), 0.0f, 1.0f);
+  for (double aspect : {0.0, 1.5}) {
+    scene::Camera cam = test::look_at({1, 0.5, 3}, {0, 0, kPlaneZ}, 0.7);
+    cam.aspect_ratio = aspect;
+    RenderSettings st = small(8, 4, 1);
+    const RenderResult r = render(s, cam, make_camera_emitter(cam, {}), st);
+    const glm::dvec3 o(cam.camera_to_world[3]), right(cam.camera_to_world[0]),
+        up(cam.camera_to_world[1]), view = -glm::dvec3(cam.camera_to_world[2]);
+    const double a = aspect > 0 ? aspect : 8.0 / 4.0, ty = std::tan(0.35);
+    for (int row = 0; row < 4; ++row)
+      for (int col = 0; col < 8; ++col) {
+        const double nx = 2 * (col + 0.5) / 8 - 1, ny = 1 - 2 * (row + 0.5) / 4;
+        const glm::dvec3 d = glm::normalize(nx * a * ty * right + ny * ty * up + view);
+        const double t = (kPlaneZ - o.z) / d.z;
+        EXPECT_NEAR(r.gt.distance[px(r, row, col)], t, 1e-4) << aspect << " " << row << "," << col;
+        EXPECT_NEAR(r.gt.depth[px(r, row, col)], t * glm::dot(d, view), 1e-4);
+      }
+  }
+}
+
+// A scene without geometry renders to zeros with -1 ids (no crash, no NaN).
+TEST(GroundTruth, EmptySceneIsBlack) {
+  const scene::Scene s;
+  const scene::Camera cam = test::look_at({0, 0, 0}, {0, 0, -1}, 0.8);
+  RenderSettings st = small(4, 4, 2);
+  st.frequencies_hz = {20e6};
+  st.transient.enabled = true;
+  const RenderResult r = render(s, cam, make_camera_emitter(cam, {}), st);
+  for (float v : r.steady) EXPECT_EQ(v, 0.0f);
+  for (auto v : r.phasors) EXPECT_EQ(std::abs(v), 0.0f);
+  for (int id : r.gt.object_id) EXPECT_EQ(id, -1);
+  EXPECT_GT(r.axis.bins, 0);
 }
 
 // Ground-truth base colour = factor x Texture::sample(uv) at the pixel centre's hit, with the
@@ -647,6 +735,70 @@ TEST(Shadows, OccluderCastsExactShadow) {
     }
   EXPECT_GT(shadowed, 5);
   EXPECT_GT(lit, 5);
+}
+
+
+// A closed cube [-1, 1]^3 of Lambertian albedo rho, inward faces, an isotropic point source
+// inside: all emitted power Phi = 4 pi I lands on the walls, and the power leaving the walls
+// after the n-th scattering is rho^n Phi (energy conservation). The camera, also inside,
+// measures it: six 90-degree views (a cube map) see every wall point once, and the power
+// leaving is the integral of pi L over the walls, sum over pixels of pi L(pixel) dA(pixel)
+// with dA = Omega(pixel) r^2 / cos(theta_s) (pixel solid angle Omega in closed form, GT
+// distance r and normal at the pixel centre; midpoint rule, O(pixel^2) error). Checked: direct
+// = rho Phi, inter-reflection at max_bounces 3 = (rho^2 + rho^3) Phi.
+TEST(Enclosure, BoxConservesEnergyPerBounce) {
+  const double rho = 0.5, I = 1.0, phi = 4 * kPi * I;
+  scene::Scene s;
+  const int m = add_material(s, glm::vec3(static_cast<float>(rho)), 0.0f, 1.0f);
+  // Inward faces (a x b points into the cube).
+  add_quad(s, {-1, -1, -1}, {2, 0, 0}, {0, 2, 0}, m);  // z = -1, +z
+  add_quad(s, {-1, -1, 1}, {0, 2, 0}, {2, 0, 0}, m);   // z = +1, -z
+  add_quad(s, {-1, -1, -1}, {0, 0, 2}, {2, 0, 0}, m);  // y = -1, +y
+  add_quad(s, {-1, 1, -1}, {2, 0, 0}, {0, 0, 2}, m);   // y = +1, -y
+  add_quad(s, {-1, -1, -1}, {0, 2, 0}, {0, 0, 2}, m);  // x = -1, +x
+  add_quad(s, {1, -1, -1}, {0, 0, 2}, {0, 2, 0}, m);   // x = +1, -x
+  const scene::Emitter em = test::point_emitter({0.3, -0.2, 0.4}, I);
+  const glm::dvec3 eye(-0.2, 0.1, 0.1);
+  const int N = 48;
+  RenderSettings st = small(N, N, 32);
+  st.max_bounces = 3;
+  st.rr_start = 10;
+  st.brdf = BrdfModel::Lambertian;
+  // Pixel solid angle of a pinhole with tan(fov/2) = 1: rectangle [x1,x2]x[y1,y2] on the
+  // plane at unit distance, Omega = sum of +-atan(x y / sqrt(1 + x^2 + y^2)) over corners.
+  auto F = [](double x, double y) { return std::atan(x * y / std::sqrt(1 + x * x + y * y)); };
+  const glm::dvec3 axes[6][2] = {{{0, 0, -1}, {0, 1, 0}}, {{0, 0, 1}, {0, 1, 0}},
+                                 {{1, 0, 0}, {0, 1, 0}},  {{-1, 0, 0}, {0, 1, 0}},
+                                 {{0, 1, 0}, {0, 0, 1}},  {{0, -1, 0}, {0, 0, -1}}};
+  double direct = 0, indirect = 0, omega_total = 0;
+  for (const auto& ax : axes) {
+    const glm::dvec3 f = ax[0], u = ax[1], r = glm::cross(f, u);
+    scene::Camera cam;
+    cam.camera_to_world = glm::dmat4(glm::dvec4(r, 0), glm::dvec4(u, 0), glm::dvec4(-f, 0), glm::dvec4(eye, 1));
+    cam.yfov = kPi / 2;
+    const RenderResult res = render(s, cam, em, st);
+    for (int row = 0; row < N; ++row)
+      for (int col = 0; col < N; ++col) {
+        const double x1 = 2.0 * col / N - 1, x2 = 2.0 * (col + 1) / N - 1;
+        const double y1 = 1 - 2.0 * (row + 1) / N, y2 = 1 - 2.0 * row / N;
+        const double omega = F(x2, y2) - F(x1, y2) - F(x2, y1) + F(x1, y1);
+        omega_total += omega;
+        const std::size_t p = px(res, row, col);
+        const double xc = 0.5 * (x1 + x2), yc = 0.5 * (y1 + y2);
+        const glm::dvec3 d = glm::normalize(xc * r + yc * u + f);
+        const glm::dvec3 n(res.gt.normal[3 * p], res.gt.normal[3 * p + 1], res.gt.normal[3 * p + 2]);
+        const double dist = res.gt.distance[p];
+        const double dA = omega * dist * dist / std::abs(glm::dot(n, d));
+        direct += kPi * res.steady[N * N + p] * dA;
+        indirect += kPi * res.steady[2 * N * N + p] * dA;
+      }
+  }
+  EXPECT_NEAR(omega_total, 4 * kPi, 1e-9);  // the six views tile the sphere of directions
+  // Measured ~0.1 % off; 1 % leaves room for the midpoint rule at the cube's edges.
+  EXPECT_NEAR(direct / (rho * phi), 1.0, 0.01);
+  EXPECT_NEAR(indirect / ((rho * rho + rho * rho * rho) * phi), 1.0, 0.01);
+  std::printf("[measured] box: direct power / rho Phi = %.5f, inter-reflection / (rho^2+rho^3) Phi = %.5f\n",
+              direct / (rho * phi), indirect / ((rho * rho + rho * rho * rho) * phi));
 }
 
 }  // namespace

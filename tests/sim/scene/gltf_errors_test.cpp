@@ -151,6 +151,34 @@ TEST(GltfErrors, StructuralErrorsNamePointers) {
   expect_error(broken_copy(dir, [](json& d) { d["nodes"][0]["rotation"] = {0, 0, 0, 0}; }), "/nodes/0/rotation");
 }
 
+TEST(GltfErrors, IndexCountNotMultipleOfThree) {
+  TempDir dir;
+  expect_error(broken_copy(dir, [](json& d) { d["accessors"][1]["count"] = 5; }), "/accessors/1/count",
+               "multiple of 3");
+}
+
+// A material's base colour texture whose image file does not exist.
+TEST(GltfErrors, MissingTextureImage) {
+  TempDir dir;
+  GltfBuilder b;
+  b.doc["images"] = json::array({json{{"uri", "missing.png"}}});
+  b.doc["textures"] = json::array({json{{"source", 0}}});
+  b.doc["materials"] = json::array({json{{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}}});
+  b.node({{"mesh", b.mesh(b.vec3(unit_triangle()), -1, -1, 0)}});
+  expect_error(b.write(dir, "noimg"), "/images/0", "could not be loaded");
+}
+
+TEST(GltfErrors, TwoFlaggedEmitters) {
+  TempDir dir;
+  GltfBuilder b;
+  b.node({{"mesh", b.mesh(b.vec3(unit_triangle()))}});
+  b.doc["extensions"] = {{"KHR_lights_punctual",
+                          {{"lights", json::array({json{{"type", "point"}, {"extras", {{"tof_emitter", true}}}}})}}}};
+  b.node({{"extensions", {{"KHR_lights_punctual", {{"light", 0}}}}}});
+  b.node({{"extensions", {{"KHR_lights_punctual", {{"light", 0}}}}}});
+  expect_error(b.write(dir, "two"), "/nodes/2", "second light");
+}
+
 TEST(GltfErrors, TruncatedGlb) {
   TempDir dir;
   const auto glb = read_bytes(data_dir() + "BoxTextured_glb/BoxTextured.glb");

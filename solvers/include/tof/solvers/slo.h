@@ -10,7 +10,8 @@
 //   3. (omp, lasso) works on the time-domain Toeplitz dictionary [phi(n Ts - t_g)]_{n,g} of the
 //      same samples (the thesis' problem P1, eq. 4.7) with grid t_g = g Ts / oversampling,
 // and fits amplitudes by least squares on b. With an offset D (default) the m = 0 coefficient
-// is dropped (it holds D) and only m = 1..Omega is used (Omega >= 2K + 1); the Toeplitz
+// is dropped (it holds D) and only m = 1..M' <= Omega is used (M' >= 2K + 1, see
+// min_phi_ratio; for a real code and real beta_k, b_{-m} = conj(b_m) adds nothing); the Toeplitz
 // dictionary and y are then made zero-mean, which removes D exactly. Ranges are wrapped to
 // [0, c T / 2). Amplitudes are complex (beta_k real for a real code: imaginary parts ~ noise).
 #pragma once
@@ -34,6 +35,10 @@ struct CorrelationCode {
   double sample_period_s = 0;  // Ts
   std::vector<std::complex<double>> phi_hat;  // phi-hat_m for m = -Omega..Omega (odd size)
   bool offset = true;          // samples carry an unknown constant D
+  // Stabilisation of eq. 4.12 (thesis sec. 4.3.3): pole methods use m = 1..M' only, M' the
+  // largest m with |phi-hat_j| >= min_phi_ratio max_{j>=1} |phi-hat_j| for all j <= m, since
+  // dividing by a small phi-hat_m amplifies the noise by 1 / |phi-hat_m|. 0 uses all m.
+  double min_phi_ratio = 0.3;
 };
 
 // Prepared coded-ToF solver (methods prony, mpencil, esprit, cadzow, nls on b; omp, lasso on the
@@ -52,7 +57,7 @@ class SloSolver {
 
  private:
   CorrelationCode code_;
-  int N_ = 0, omega_ = 0;
+  int N_ = 0, omega_ = 0, used_ = 0;  // used_: M', coefficients m = 1..M' for pole methods
   SolverSettings settings_;
   Eigen::MatrixXcd pinv_;          // (2 Omega + 1) x N pseudo-inverse of V_IDFT
   std::vector<double> freqs_;      // m / T of the coefficients used

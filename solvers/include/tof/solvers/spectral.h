@@ -43,7 +43,8 @@ std::vector<std::complex<double>> esprit_poles(const Eigen::VectorXcd& x, int K)
 
 // Cadzow's composite property mapping (Cadzow 1988, thesis ref. [75]): alternately project
 // the (L+1) x (N-L) Hankel lift (L = N/2) onto rank K (truncated SVD) and back onto Hankel
-// structure (anti-diagonal means), until s_{K+1} / s_K < tol or max_iterations. Returns the
+// structure (anti-diagonal means), until s_{K+1} / s_K < tol, an iteration moves the sequence
+// by less than 1e-6 of its norm, or max_iterations. Returns the
 // denoised sequence (size N); x unchanged when N < 2K + 1.
 Eigen::VectorXcd cadzow_denoise(const Eigen::VectorXcd& x, int K, int max_iterations, double tol);
 

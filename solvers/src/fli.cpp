@@ -1,0 +1,154 @@
+#include "tof/solvers/fli.h"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+
+#include "tof/conventions.h"
+#include "tof/solvers/sparse.h"
+
+namespace tof::solvers {
+
+using cd = std::complex<double>;
+using Eigen::Index;
+
+namespace {
+
+// Variable projection: residual of the best linear coefficients for (d, ln tau).
+struct Projection {
+  std::span<const double> f;
+  const Eigen::VectorXcd& h;
+  bool with_rho;
+
+  // Returns the residual vector and writes the coefficients (mu, mu rho).
+  Eigen::VectorXcd residual(double d, double s, cd* mu, cd* mu_rho) const {
+    const Index n = h.size();
+    const double tau = std::exp(s);
+    Eigen::VectorXcd u1(n), u2(n);
+    for (Index i = 0; i < n; ++i) {
+      const double w = kTwoPi * f[static_cast<std::size_t>(i)];
+      const cd delay = std::polar(1.0, -w * 2.0 * d / kSpeedOfLight);  // exp(-j w 2d/c), eq. 6.5
+      u1(i) = delay / cd(1.0 / tau, w);
+      u2(i) = delay;
+    }
+    cd a = 0, b = 0;
+    if (!with_rho) {
+      a = u1.dot(h) / u1.squaredNorm();  // Eigen dot conjugates the first argument
+    } else {
+      Eigen::Matrix2cd g;
+      g << u1.squaredNorm(), u1.dot(u2), u2.dot(u1), u2.squaredNorm();
+      Eigen::Vector2cd rhs(u1.dot(h), u2.dot(h));
+      const Eigen::Vector2cd c = g.ldlt().solve(rhs);
+      a = c(0);
+      b = c(1);
+    }
+    if (mu) *mu = a;
+    if (mu_rho) *mu_rho = b;
+    return h - a * u1 - b * u2;
+  }
+};
+
+Eigen::VectorXd stack(const Eigen::VectorXcd& z) {
+  Eigen::VectorXd r(2 * z.size());
+  r << z.real(), z.imag();
+  return r;
+}
+
+}  // namespace
+
+FliResult fit_fli(std::span<const double> f, std::span<const cd> data, const FliSettings& s) {
+  FliResult out;
+  const Index n = static_cast<Index>(f.size());
+  const int nparam = s.with_rho ? 4 : 3;  // complex coefficients + d + tau, in real unknowns
+  out.status = Status::InvalidInput;
+  if (static_cast<Index>(data.size()) != n || 2 * n < nparam + 2 || !(s.tau_min > 0) || !(s.tau_max > s.tau_min) ||
+      s.max_iterations < 1)
+    return out;
+  Eigen::VectorXcd h(n);
+  double fmax = 0;
+  for (Index i = 0; i < n; ++i) {
+    const cd v = data[static_cast<std::size_t>(i)];
+    const double fi = f[static_cast<std::size_t>(i)];
+    if (!std::isfinite(v.real()) || !std::isfinite(v.imag()) || !std::isfinite(fi) || !(fi > 0)) return out;
+    h(i) = v;
+    fmax = std::max(fmax, fi);
+  }
+  if (!(h.norm() > 0)) {
+    out.status = Status::BelowNoiseFloor;
+    return out;
+  }
+  const double rmax = s.range_max >= 0 ? s.range_max : default_range_max(f);
+  if (!(rmax > s.range_min)) return out;
+  const Projection proj{f, h, s.with_rho};
+
+  // Grid search over (d, ln tau).
+  const double dstep = kSpeedOfLight / (16.0 * fmax);
+  const double s_lo = std::log(s.tau_min), s_hi = std::log(s.tau_max);
+  const int ns = 48;
+  double best = std::numeric_limits<double>::infinity(), bd = s.range_min, bs = s_lo;
+  for (double d = s.range_min; d < rmax; d += dstep)
+    for (int j = 0; j < ns; ++j) {
+      const double sj = s_lo + (s_hi - s_lo) * j / (ns - 1);
+      const double c = proj.residual(d, sj, nullptr, nullptr).squaredNorm();
+      if (c < best) {
+        best = c;
+        bd = d;
+        bs = sj;
+      }
+    }
+
+  // Levenberg-Marquardt on (d, ln tau) with central differences.
+  double d = bd, sl = bs, cost = best, mu_lm = -1, nu = 2;
+  const double hd = 1e-4 * dstep, hs = 1e-5;
+  for (int it = 0; it < s.max_iterations; ++it) {
+    const Eigen::VectorXd r = stack(proj.residual(d, sl, nullptr, nullptr));
+    Eigen::MatrixXd J(r.size(), 2);
+    J.col(0) = (stack(proj.residual(d + hd, sl, nullptr, nullptr)) - stack(proj.residual(d - hd, sl, nullptr, nullptr))) / (2 * hd);
+    J.col(1) = (stack(proj.residual(d, sl + hs, nullptr, nullptr)) - stack(proj.residual(d, sl - hs, nullptr, nullptr))) / (2 * hs);
+    const Eigen::Matrix2d A = J.transpose() * J;
+    const Eigen::Vector2d g = -J.transpose() * r;
+    if (mu_lm < 0) mu_lm = 1e-3 * std::max(A(0, 0), A(1, 1));
+    bool accepted = false;
+    for (int inner = 0; inner < 30 && !accepted; ++inner) {
+      Eigen::Matrix2d Ad = A;
+      Ad.diagonal() += mu_lm * A.diagonal().cwiseMax(1e-300);
+      const Eigen::Vector2d step = Ad.ldlt().solve(g);
+      if (!step.allFinite()) break;
+      const double dn = d + step(0), sn = std::clamp(sl + step(1), s_lo, s_hi);
+      const double cn = proj.residual(dn, sn, nullptr, nullptr).squaredNorm();
+      if (cn < cost) {
+        const double rel = (cost - cn) / std::max(cost, 1e-300);
+        d = dn;
+        sl = sn;
+        cost = cn;
+        mu_lm = std::max(mu_lm / 3.0, 1e-300);
+        nu = 2;
+        accepted = true;
+        if (rel < 1e-14) it = s.max_iterations;  // converged
+      } else {
+        mu_lm *= nu;
+        nu *= 2;
+      }
+    }
+    if (!accepted) break;
+  }
+  cd mu = 0, mu_rho = 0;
+  out.residual = proj.residual(d, sl, &mu, &mu_rho).norm();
+  out.range = d;
+  out.lifetime = std::exp(sl);
+  out.mu = mu;
+  out.rho = std::abs(mu) > 0 ? (mu_rho / mu).real() : 0;
+  out.status = Status::Ok;
+  // A lifetime pinned at the search interval's end is not an estimate.
+  if (sl <= s_lo + 1e-6 || sl >= s_hi - 1e-6) out.status = Status::IllConditioned;
+  if (!std::isfinite(out.range) || !std::isfinite(out.lifetime) || !std::isfinite(out.residual)) {
+    out = FliResult{};
+    out.status = Status::IllConditioned;
+  }
+  return out;
+}
+
+}  // namespace tof::solvers

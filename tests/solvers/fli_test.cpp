@@ -1,0 +1,99 @@
+#include "tof/solvers/fli.h"
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "tof/conventions.h"
+
+namespace tof::solvers {
+namespace {
+
+using cd = std::complex<double>;
+
+// Thesis ch. 6: h(w) = (rho + 1 / (1/tau + j w)) exp(-j w 2d/c) (eq. 6.5), times a gain mu.
+// Test frequencies: M0 = 31 harmonics m / T of a T = 200 ns code (5..155 MHz), the thesis'
+// quantum dot tau = 32 ns (sec. 6.5).
+std::vector<double> harmonics() {
+  std::vector<double> f;
+  for (int m = 1; m <= 31; ++m) f.push_back(m / 200e-9);
+  return f;
+}
+
+std::vector<cd> spectrum(const std::vector<double>& f, double d, double tau, double rho, cd mu) {
+  std::vector<cd> h;
+  for (double fi : f) {
+    const double w = 2 * kPi * fi;
+    h.push_back(mu * (rho + 1.0 / cd(1.0 / tau, w)) * std::polar(1.0, -w * 2 * d / kSpeedOfLight));
+  }
+  return h;
+}
+
+TEST(Fli, NoiselessRhoZeroRecoversRangeAndLifetime) {
+  const auto f = harmonics();
+  FliSettings s;
+  s.range_max = 10;
+  const FliResult r = fit_fli(f, spectrum(f, 1.234, 32e-9, 0, std::polar(3e7, 0.2)), s);
+  EXPECT_EQ(r.status, Status::Ok) << status_name(r.status);
+  EXPECT_NEAR(r.range, 1.234, 1e-6);
+  EXPECT_NEAR(r.lifetime, 32e-9, 32e-9 * 1e-6);
+  EXPECT_NEAR(std::abs(r.mu), 3e7, 3e7 * 1e-6);
+}
+
+TEST(Fli, NoiselessRhoNonZero) {
+  const auto f = harmonics();
+  FliSettings s;
+  s.with_rho = true;
+  s.range_max = 10;
+  // rho comparable to the fluorescence term |1/(1/tau + j w)| <= tau: rho = 0.5 tau.
+  const FliResult r = fit_fli(f, spectrum(f, 3.5, 10e-9, 5e-9, cd(1.0, 0)), s);
+  EXPECT_EQ(r.status, Status::Ok) << status_name(r.status);
+  EXPECT_NEAR(r.range, 3.5, 1e-6);
+  EXPECT_NEAR(r.lifetime, 10e-9, 1e-15);
+  EXPECT_NEAR(r.rho, 5e-9, 1e-14);
+}
+
+TEST(Fli, NoisyQuantumDotWithinOnePercent) {
+  // sigma = 1e-3 against |h| from 0.7 (5 MHz) down to 0.032 (155 MHz), i.e. 57..30 dB, 50
+  // pixels, fixed seed: the lifetime of the thesis' quantum dot (32 ns; the thesis measured
+  // 31.89 ns) within 1 % on average and 3 % each. (At sigma = 1e-2 the per-pixel spread is
+  // ~5 %, and errors scale linearly with sigma at this SNR.)
+  const auto f = harmonics();
+  FliSettings s;
+  s.range_max = 2;  // smaller grid search, faster test
+  std::mt19937_64 rng(4);
+  const auto clean = spectrum(f, 0.8, 32e-9, 0, cd(1.0 / 32e-9, 0));
+  std::normal_distribution<double> g(0, 1e-3 / std::sqrt(2.0));
+  double mean_tau = 0;
+  for (int t = 0; t < 50; ++t) {
+    auto h = clean;
+    for (cd& v : h) v += cd(g(rng), g(rng));
+    const FliResult r = fit_fli(f, h, s);
+    ASSERT_EQ(r.status, Status::Ok);
+    EXPECT_NEAR(r.lifetime, 32e-9, 0.03 * 32e-9);
+    EXPECT_NEAR(r.range, 0.8, 0.01);
+    mean_tau += r.lifetime / 50;
+  }
+  EXPECT_NEAR(mean_tau, 32e-9, 0.01 * 32e-9);
+}
+
+TEST(Fli, BadInputsAreFlagged) {
+  const auto f = harmonics();
+  auto h = spectrum(f, 1, 32e-9, 0, cd(1, 0));
+  h[2] = cd(std::nan(""), 0);
+  EXPECT_EQ(fit_fli(f, h, {}).status, Status::InvalidInput);
+  EXPECT_EQ(fit_fli(f, std::vector<cd>(f.size(), cd(0, 0)), {}).status, Status::BelowNoiseFloor);
+  EXPECT_EQ(fit_fli(std::vector<double>{10e6}, std::vector<cd>{cd(1, 0)}, {}).status, Status::InvalidInput);
+  // A lifetime far outside the search interval ends at its bound: flagged.
+  FliSettings s;
+  s.range_max = 10;
+  s.tau_max = 1e-9;
+  const FliResult r = fit_fli(f, spectrum(f, 1, 32e-9, 0, cd(1, 0)), s);
+  EXPECT_EQ(r.status, Status::IllConditioned);
+  EXPECT_TRUE(std::isfinite(r.range) && std::isfinite(r.lifetime));
+}
+
+}  // namespace
+}  // namespace tof::solvers

@@ -1,0 +1,178 @@
+#include "tof/solvers/slo.h"
+
+#include <cmath>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "tof/conventions.h"
+#include "tof/solvers/crb.h"
+
+namespace tof::solvers {
+namespace {
+
+using cd = std::complex<double>;
+
+// Thesis eq. 4.15: the 31-chip M-sequence; sec. 4.4.1: Omega = 29, N = 59.
+const std::string kMseq = "0101110110001111100110100100001";
+constexpr int kOmega = 29, kN = 59;
+constexpr double kT = 50e-9;  // code period: unambiguous range c T / 2 = 7.49 m
+
+// phi-hat_m = |p-hat_m|^2 (eq. 4.9), p-hat_m = (1/T) int_0^T p(t) exp(-j m w0 t) dt of the
+// chip waveform, integrated chip by chip in closed form (test-side, independent of the solver).
+std::vector<cd> mseq_phi_hat() {
+  const double w0 = kTwoPi / kT, chip = kT / 31.0;
+  std::vector<cd> phi;
+  for (int m = -kOmega; m <= kOmega; ++m) {
+    cd p = 0;
+    for (int c = 0; c < 31; ++c) {
+      if (kMseq[c] != '1') continue;
+      if (m == 0) {
+        p += chip / kT;
+      } else {
+        const cd e0 = std::polar(1.0, -m * w0 * c * chip), e1 = std::polar(1.0, -m * w0 * (c + 1) * chip);
+        p += (e0 - e1) / (cd(0, 1) * (m * w0) * kT);
+      }
+    }
+    phi.push_back(cd(std::norm(p), 0));
+  }
+  return phi;
+}
+
+CorrelationCode mseq_code() {
+  CorrelationCode c;
+  c.period_s = kT;
+  c.sample_period_s = kT / kN;
+  c.phi_hat = mseq_phi_hat();
+  return c;
+}
+
+// y_n = sum_k beta_k phi(n Ts - tau_k) + D with phi(t) = sum_m phi-hat_m exp(j m w0 t)
+// (eq. 4.5, 4.9), tau_k = 2 r_k / c.
+std::vector<double> samples(const std::vector<double>& r, const std::vector<double>& beta, double D) {
+  const auto phi = mseq_phi_hat();
+  const double w0 = kTwoPi / kT, ts = kT / kN;
+  std::vector<double> y(kN, D);
+  for (int n = 0; n < kN; ++n)
+    for (std::size_t k = 0; k < r.size(); ++k) {
+      const double tau = 2 * r[k] / kSpeedOfLight;
+      cd s = 0;
+      for (int m = -kOmega; m <= kOmega; ++m) s += phi[m + kOmega] * std::polar(1.0, m * w0 * (n * ts - tau));
+      y[n] += beta[k] * s.real();
+    }
+  return y;
+}
+
+// Thesis sec. 4.4.1 scene: glass at 0.4 m (the unicorn, moved off 0 so it does not wrap),
+// plexiglass at 2.00 m, wall at 3.875 m.
+const std::vector<double> kR = {0.4, 2.0, 3.875};
+const std::vector<double> kB = {0.5, 0.8, 1.0};
+
+class SloEveryMethod : public testing::TestWithParam<Method> {};
+
+TEST_P(SloEveryMethod, NoiselessThesisSceneKEquals3) {
+  SolverSettings s;
+  s.method = GetParam();
+  s.K = 3;
+  const SloSolver slo(mseq_code(), kN, s);
+  ASSERT_EQ(slo.error(), "");
+  const PixelResult r = slo.solve(samples(kR, kB, 0.3));
+  ASSERT_EQ(r.K, 3) << status_name(r.status);
+  const bool grid = GetParam() == Method::Omp || GetParam() == Method::Lasso;
+  // Closed-form methods: exact to 1e-6 m (the thesis: "not limited by resolution"); OMP/LASSO:
+  // one step c Ts / (2 eta) of the Toeplitz grid (0.016 m).
+  const double tol = grid ? slo.dictionary().step : 1e-6;
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_NEAR(r.ranges[k], kR[k], tol) << k;
+    EXPECT_NEAR(std::abs(r.amplitudes[k]), kB[k], grid ? 0.1 * kB[k] : 1e-6) << k;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Slo, SloEveryMethod,
+                         testing::Values(Method::Prony, Method::MPencil, Method::Esprit, Method::Cadzow, Method::Nls,
+                                         Method::Omp, Method::Lasso),
+                         [](const testing::TestParamInfo<Method>& i) { return std::string(method_name(i.param)); });
+
+TEST(Slo, NoisyMatrixPencilNearTheBound) {
+  // sigma = 0.01 on samples whose peak is ~ sum beta phi(0) ~ 0.5: 200 trials, fixed seed.
+  // Bound: the thesis sec. 4.4.2 mapping (crb_test.cpp): gains phi-hat_m at m / T,
+  // |a| = N beta, noise std sqrt(2N) sigma. It treats beta as complex (looser than real beta).
+  SolverSettings s;
+  s.method = Method::MPencil;
+  s.K = 3;
+  const SloSolver slo(mseq_code(), kN, s);
+  std::vector<double> f;
+  std::vector<cd> g;
+  const auto phi = mseq_phi_hat();
+  for (int m = -kOmega; m <= kOmega; ++m) {
+    f.push_back(m / kT);
+    g.push_back(phi[m + kOmega]);
+  }
+  const double sigma = 0.01;
+  std::vector<cd> a;
+  for (double b : kB) a.push_back(cd(kN * b, 0));
+  const auto crb = range_crb(f, kR, a, std::sqrt(2.0 * kN) * sigma, g);
+  ASSERT_EQ(crb.size(), 3u);
+  std::mt19937_64 rng(21);
+  std::normal_distribution<double> noise(0, sigma);
+  std::vector<double> mse(3, 0);
+  const int trials = 200;
+  const auto clean = samples(kR, kB, 0.3);
+  for (int t = 0; t < trials; ++t) {
+    auto y = clean;
+    for (double& v : y) v += noise(rng);
+    const PixelResult r = slo.solve(y);
+    ASSERT_EQ(r.K, 3);
+    for (int k = 0; k < 3; ++k) mse[k] += (r.ranges[k] - kR[k]) * (r.ranges[k] - kR[k]) / trials;
+  }
+  // Division by phi-hat_m colours the noise (thesis sec. 4.3.3: "(4.12) must be stabilized"),
+  // so matrix pencil is not efficient here; with the default truncation (min_phi_ratio = 0.3,
+  // m = 1..18) the RMSE is ~2.4 x the bound (0.02: 100-260 x; 0.1: 3.4-4.1 x); require < 4 x.
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_LT(std::sqrt(mse[k]), 4 * crb[k]) << k << " crb " << crb[k];
+    RecordProperty("slo_mpencil_rmse_over_crb_" + std::to_string(k), std::to_string(std::sqrt(mse[k]) / crb[k]));
+  }
+}
+
+TEST(Slo, UnusableCodeOrSamplesAreRefused) {
+  SolverSettings s;
+  s.K = 2;
+  CorrelationCode c = mseq_code();
+  EXPECT_NE(SloSolver(c, 57, s).error().find("2 Omega + 1"), std::string::npos);  // N < 59
+  c.phi_hat[kOmega + 5] = 0;
+  EXPECT_NE(SloSolver(c, kN, s).error().find("phi_hat_5"), std::string::npos);
+  c = mseq_code();
+  c.phi_hat.pop_back();
+  EXPECT_NE(SloSolver(c, kN, s).error().find("phi_hat"), std::string::npos);
+  s.method = Method::FourBucket;
+  EXPECT_NE(SloSolver(mseq_code(), kN, s).error().find("four-bucket"), std::string::npos);
+}
+
+TEST(Slo, FrameWithBadPixels) {
+  SolverSettings s;
+  s.method = Method::Esprit;
+  s.K = 2;
+  std::vector<float> data;
+  for (int p = 0; p < 4; ++p) {
+    auto y = samples({1.0 + 0.3 * p, 5.0}, {1.0, 0.6}, 0.2);
+    if (p == 1) y[10] = std::nanf("");
+    if (p == 2) y.assign(kN, 0.0);
+    for (double v : y) data.push_back(static_cast<float>(v));
+  }
+  const Result r = solve_correlation(data.data(), 2, 2, kN, mseq_code(), s);
+  ASSERT_EQ(r.error, "");
+  EXPECT_EQ(r.status[1], Status::InvalidInput);
+  EXPECT_EQ(r.status[2], Status::BelowNoiseFloor);
+  EXPECT_EQ(r.k[1], 0);
+  for (int p : {0, 3}) {
+    EXPECT_EQ(r.k[p], 2);
+    // float32 samples: ~1e-7 relative rounding, far below the 1 mm tolerance.
+    EXPECT_NEAR(r.ranges[p * 2], 1.0 + 0.3 * p, 1e-3);
+    EXPECT_NEAR(r.ranges[p * 2 + 1], 5.0, 1e-3);
+  }
+}
+
+}  // namespace
+}  // namespace tof::solvers
