@@ -3,13 +3,16 @@ add_subdirectory(io)
 
 find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
+find_package(TBB REQUIRED)
 
 add_library(tof_app
   app/commands.cpp
   app/eval.cpp
   app/progress.cpp
   app/render_job.cpp
+  app/measurements.cpp
   app/rig.cpp
+  app/solve_job.cpp
   app/units.cpp
 )
 add_library(tof::app ALIAS tof_app)
@@ -17,7 +20,7 @@ target_include_directories(tof_app PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(tof_app PRIVATE TOF_GIT_COMMIT="${TOF_GIT_COMMIT}")
 target_link_libraries(tof_app
   PUBLIC tof::render tof::sensor tof::solvers tof::json
-  PRIVATE tof::scene tof::io tof::conventions CLI11::CLI11 fmt::fmt tof_warnings)
+  PRIVATE tof::scene tof::io tof::conventions CLI11::CLI11 fmt::fmt TBB::tbb tof_warnings)
 
 add_executable(tof tof/main.cpp)
 target_link_libraries(tof PRIVATE tof::app CLI11::CLI11 fmt::fmt tof_warnings)

@@ -138,4 +138,23 @@ BsdfSample bsdf_sample(const BsdfParams& p, const glm::dvec3& wo, double u_lobe,
   return s;
 }
 
+double fresnel_dielectric(double cos_i, double eta, double* rs_out, double* rp_out) {
+  cos_i = std::clamp(cos_i, 0.0, 1.0);
+  const double sin_t2 = (1.0 - cos_i * cos_i) / (eta * eta);
+  const double cos_t = std::sqrt(std::max(0.0, 1.0 - sin_t2));
+  const double rs0 = (cos_i - eta * cos_t) / (cos_i + eta * cos_t);
+  const double rp0 = (eta * cos_i - cos_t) / (eta * cos_i + cos_t);
+  const double rs = cos_i > 0 ? rs0 * rs0 : 1.0, rp = cos_i > 0 ? rp0 * rp0 : 1.0;
+  if (rs_out) *rs_out = rs;
+  if (rp_out) *rp_out = rp;
+  return 0.5 * (rs + rp);
+}
+
+double thin_slab_reflectance(double cos_i, double eta) {
+  double rs = 0, rp = 0;
+  fresnel_dielectric(cos_i, eta, &rs, &rp);
+  // R + T^2 R / (1 - R^2) = 2R / (1 + R) per polarization (T = 1 - R, non-absorbing).
+  return 0.5 * (2.0 * rs / (1.0 + rs) + 2.0 * rp / (1.0 + rp));
+}
+
 }  // namespace tof::render

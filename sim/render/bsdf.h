@@ -44,6 +44,17 @@ struct BsdfSample {
 BsdfSample bsdf_sample(const BsdfParams& p, const glm::dvec3& wo, double u_lobe, double u1,
                        double u2);
 
+// Fresnel reflectance of a smooth dielectric interface for light arriving from the medium of
+// index 1 onto index eta (>= 1) with cosine cos_i in [0, 1] to the normal (Born & Wolf sec. 1.5.2):
+// rs = ((cos_i - eta cos_t) / (cos_i + eta cos_t))^2, rp = ((eta cos_i - cos_t) / (eta cos_i +
+// cos_t))^2, cos_t from Snell's law. Returns the unpolarized mean (rs + rp) / 2.
+double fresnel_dielectric(double cos_i, double eta, double* rs = nullptr, double* rp = nullptr);
+
+// Total reflectance of a non-absorbing thin slab (two parallel interfaces, incoherent multiple
+// reflections, zero thickness): per polarization R_slab = R + T^2 R / (1 - R^2) = 2R / (1 + R)
+// with T = 1 - R, averaged over s and p. Transmittance = 1 - R_slab (docs/rendering.md).
+double thin_slab_reflectance(double cos_i, double eta);
+
 // Sampling triplets (STYLE.md rule 6).
 glm::dvec3 sample_cosine_hemisphere(double u1, double u2);
 double pdf_cosine_hemisphere(const glm::dvec3& w);

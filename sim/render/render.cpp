@@ -30,8 +30,19 @@ const char* channel_name(Channel c) {
     case Channel::Total: return "total";
     case Channel::Direct: return "direct";
     case Channel::Indirect: return "inter_reflection";
+    case Channel::Specular: return "specular";
+    case Channel::Bounce2: return "bounce_2";
+    case Channel::Bounce3: return "bounce_3";
+    case Channel::Bounce4Plus: return "bounce_4plus";
   }
   return "unknown";
+}
+
+std::vector<std::string> channel_names(const RenderSettings& s) {
+  const int C = s.path_classes ? kNumPathClassChannels : kNumChannels;
+  std::vector<std::string> names;
+  for (int c = 0; c < C; ++c) names.push_back(channel_name(static_cast<Channel>(c)));
+  return names;
 }
 
 namespace {
@@ -81,7 +92,22 @@ struct Surface {
   BsdfParams bsdf;
   int object_id = -1;
   int material_id = -1;
+  // Delta (smooth) parts, only ever set in a scene with specular materials:
+  double sheet = 0;     // transmission factor t of a thin smooth sheet (0 = none)
+  double ior = 1.5;     // its index of refraction
+  bool mirror = false;  // metallic 1, roughness 0: a perfect mirror
 };
+
+// Upper bounds that keep delta chains finite (two facing mirrors).
+constexpr int kMaxDeltaEvents = 32;
+constexpr int kMaxShadowSheets = 32;
+// First random dimension of the delta-event choices (2 per vertex), far above the BRDF dims.
+constexpr std::uint64_t kDeltaDims = 1u << 20;
+
+// Path class of a contribution with n non-delta scattering events (render.h, Channel).
+Channel path_class(int n, bool delta) {
+  return n >= 2 ? Channel::Indirect : delta ? Channel::Specular : Channel::Direct;
+}
 
 class Integrator {
  public:
@@ -99,7 +125,15 @@ class Integrator {
     tan_x_ = tan_y_ * aspect;
     emitter_dir_ = glm::normalize(emitter.direction);
     emitter_mean_color_ = emitter.color;
+    // Checked once per scene: without sheets or mirrors no delta code path is entered.
+    for (const scene::Material& m : scene.materials) {
+      if (m.transmission && m.transmission->factor > 0) specular_ = true;
+      if (s.brdf != BrdfModel::Lambertian && m.metallic == 1.0f && m.roughness == 0.0f)
+        specular_ = true;
+    }
   }
+
+  bool specular_scene() const { return specular_; }
 
   const EmbreeScene& embree() const { return embree_; }
   const glm::dvec3& camera_position() const { return cam_pos_; }
@@ -154,6 +188,15 @@ class Integrator {
     }
     b.metallic = std::clamp(b.metallic, 0.0, 1.0);
     b.roughness = std::clamp(b.roughness, 0.0, 1.0);
+    if (specular_ && m.material >= 0 && m.material < static_cast<int>(scene_.materials.size())) {
+      const scene::Material& mat = scene_.materials[m.material];
+      if (mat.transmission && mat.transmission->factor > 0) {
+        s.sheet = std::clamp(static_cast<double>(mat.transmission->factor), 0.0, 1.0);
+        s.ior = std::max(1.0, static_cast<double>(mat.transmission->ior));
+      } else if (!b.lambertian && b.metallic == 1.0 && b.roughness == 0.0) {
+        s.mirror = true;
+      }
+    }
     return s;
   }
 
@@ -178,13 +221,106 @@ class Integrator {
     return 0.0;
   }
 
-  // Receives one contribution: weight w, optical path length L, channel.
+  // Receives one contribution: weight w, optical path length L, path class ch (Direct,
+  // Indirect or Specular) with n non-delta scattering events.
   struct Sink {
-    virtual void add(Channel ch, double w, double L) = 0;
+    virtual void add(Channel ch, int n, double w, double L) = 0;
   };
   struct RayCounts {
-    std::uint64_t camera = 0, shadow = 0, extension = 0;
+    std::uint64_t camera = 0, shadow = 0, extension = 0, delta = 0, sheet_shadow = 0;
   };
+
+  // Turns both normals of sf to the side of wo (two-sided surfaces).
+  static void orient(Surface& sf, const glm::dvec3& wo) {
+    if (glm::dot(sf.ng, wo) < 0) sf.ng = -sf.ng;
+    if (glm::dot(sf.ns, sf.ng) < 0) sf.ns = -sf.ns;
+    if (glm::dot(sf.ns, wo) <= 0) sf.ns = sf.ng;  // grazing: shading normal unusable
+  }
+
+  // Transmittance (rgb) from `origin` to the emitter: 0 when an opaque surface blocks the
+  // segment, else the product over the thin smooth sheets crossed of t (1 - R_slab(cos)) base
+  // (thin_slab_reflectance). Only called in scenes with delta materials.
+  glm::dvec3 shadow_transmittance(glm::vec3 origin, RayCounts& rays, int& sheets) const {
+    glm::dvec3 T(1.0);
+    for (int i = 0; i < kMaxShadowSheets; ++i) {
+      const glm::dvec3 to_e = emitter_.position - glm::dvec3(origin);
+      const Hit h = embree_.intersect(origin, glm::vec3(to_e), 0.0f, 1.0f - 1e-4f);
+      if (!h.valid()) return T;
+      const Surface sf = surface(h);
+      if (!(sf.sheet > 0)) return glm::dvec3(0.0);
+      const glm::dvec3 dir = glm::normalize(to_e);
+      const double cos_i = std::abs(glm::dot(dir, sf.ns));
+      T *= sf.sheet * (1.0 - thin_slab_reflectance(cos_i, sf.ior)) * sf.bsdf.base_color;
+      ++sheets;
+      ++rays.sheet_shadow;
+      ++rays.shadow;
+      const glm::dvec3 side = glm::dot(sf.ng, dir) > 0 ? sf.ng : -sf.ng;
+      origin = offset_ray_origin(glm::vec3(sf.p), glm::vec3(side));
+    }
+    return glm::dvec3(0.0);
+  }
+
+  // NEE at an oriented surface point: the monochrome weight of beta * scale * f * I cos / r^2
+  // times the shadow transmittance, and the emitter distance r. Returns 0 when unlit.
+  double nee(const Surface& sf, const Frame& frame, const glm::dvec3& wo_l, const glm::vec3& spawn,
+             const glm::dvec3& beta, double scale, RayCounts& rays, int& sheets,
+             double& r_out) const {
+    // L = I(theta) f cos(theta_i) / r^2 (a point source is a delta in position and can only be
+    // reached this way).
+    const glm::dvec3 epos = emitter_.position;
+    const glm::dvec3 d = epos - sf.p;
+    const double r2 = glm::dot(d, d);
+    if (!(r2 > 0)) return 0.0;
+    const double r = std::sqrt(r2);
+    r_out = r;
+    const glm::dvec3 wi = d / r;
+    const double intens = glm::dot(sf.ng, wi) > 0 ? intensity(-wi) : 0.0;
+    if (!(intens > 0)) return 0.0;
+    const glm::dvec3 wi_l = frame.to_local(wi);
+    glm::dvec3 c = beta * bsdf_eval(sf.bsdf, wo_l, wi_l) * emitter_mean_color_ *
+                   (intens * std::max(wi_l.z, 0.0) / r2);
+    if (specular_) c *= scale;
+    double w = (c.x + c.y + c.z) / 3.0;  // ToF is monochrome: mean of rgb
+    if (!(w > 0 && std::isfinite(w))) return 0.0;
+    ++rays.shadow;
+    if (!specular_) {
+      const glm::dvec3 to_e = epos - glm::dvec3(spawn);
+      return embree_.occluded(spawn, glm::vec3(to_e), 1.0f - 1e-4f) ? 0.0 : w;
+    }
+    const glm::dvec3 T = shadow_transmittance(spawn, rays, sheets);
+    c *= T;
+    w = (c.x + c.y + c.z) / 3.0;
+    return w > 0 && std::isfinite(w) ? w : 0.0;
+  }
+
+  // Delta part of an oriented surface with a delta lobe (sheet or mirror): the direction and
+  // rgb weight of the reflected (reflect = true) or transmitted branch, per unit probability of
+  // choosing the delta part at all. Mirror: F = base + (1 - base)(1 - cos)^5 (glTF metal
+  // Fresnel); sheet: R_slab and (1 - R_slab) base (thin_slab_reflectance).
+  struct DeltaBranch {
+    glm::dvec3 wi{0.0};
+    glm::dvec3 weight{0.0};  // branch value (not divided by any choice probability)
+    bool through = false;
+  };
+  DeltaBranch delta_branch(const Surface& sf, const glm::dvec3& wo, bool reflect) const {
+    DeltaBranch b;
+    const double cos_o = glm::dot(wo, sf.ns);
+    if (!reflect) {
+      b.wi = -wo;
+      b.through = true;
+      b.weight = (1.0 - thin_slab_reflectance(cos_o, sf.ior)) * sf.bsdf.base_color;
+      return b;
+    }
+    b.wi = 2.0 * cos_o * sf.ns - wo;
+    if (glm::dot(b.wi, sf.ng) <= 0) return b;  // shading normal sent it through: no branch
+    if (sf.mirror) {
+      const double m = std::pow(1.0 - std::clamp(cos_o, 0.0, 1.0), 5.0);
+      b.weight = sf.bsdf.base_color + (glm::dvec3(1.0) - sf.bsdf.base_color) * m;
+    } else {
+      b.weight = glm::dvec3(thin_slab_reflectance(cos_o, sf.ior));
+    }
+    return b;
+  }
 
   // One camera sample through film point (x, y); dims from `rng` starting at 2.
   void trace(double x, double y, const SampleStream& rng, Sink& sink, RayCounts& rays) const {
@@ -196,35 +332,53 @@ class Integrator {
     glm::dvec3 wo = -dir0;
     double l_cam = glm::length(sf.p - cam_pos_);  // |x_k -> ... -> camera|
     glm::dvec3 beta(1.0);
-    const glm::dvec3 epos = emitter_.position;
-    for (int k = 1; k <= s_.max_bounces; ++k) {
-      // Two-sided surfaces: both normals turned to the side the path arrives from.
-      if (glm::dot(sf.ng, wo) < 0) sf.ng = -sf.ng;
-      if (glm::dot(sf.ns, sf.ng) < 0) sf.ns = -sf.ns;
-      if (glm::dot(sf.ns, wo) <= 0) sf.ns = sf.ng;  // grazing: shading normal unusable
+    bool delta_path = false;  // a delta event on the camera path so far
+    int ndelta = 0, vertex = 0;
+    // k = index of the current non-delta scattering event (delta events do not count).
+    for (int k = 1; k <= s_.max_bounces; ++vertex) {
+      orient(sf, wo);
       const Frame frame(sf.ns);
       const glm::dvec3 wo_l = frame.to_local(wo);
       const glm::vec3 spawn = offset_ray_origin(glm::vec3(sf.p), glm::vec3(sf.ng));
+      const double p_delta = specular_ ? (sf.mirror ? 1.0 : sf.sheet) : 0.0;
 
-      // Next-event estimation: L = I(theta) f cos(theta_i) / r^2 (a point source is a delta
-      // in position and can only be reached this way).
-      const glm::dvec3 d = epos - sf.p;
-      const double r2 = glm::dot(d, d);
-      if (r2 > 0) {
-        const double r = std::sqrt(r2);
-        const glm::dvec3 wi = d / r;
-        const double intens = glm::dot(sf.ng, wi) > 0 ? intensity(-wi) : 0.0;
-        if (intens > 0) {
-          const glm::dvec3 wi_l = frame.to_local(wi);
-          const glm::dvec3 c = beta * bsdf_eval(sf.bsdf, wo_l, wi_l) * emitter_mean_color_ *
-                               (intens * std::max(wi_l.z, 0.0) / r2);
-          const double w = (c.x + c.y + c.z) / 3.0;  // ToF is monochrome: mean of rgb
-          if (w > 0 && std::isfinite(w)) {
-            ++rays.shadow;
-            const glm::dvec3 to_e = epos - glm::dvec3(spawn);
-            if (!embree_.occluded(spawn, glm::vec3(to_e), 1.0f - 1e-4f))
-              sink.add(k == 1 ? Channel::Direct : Channel::Indirect, w, l_cam + r);
+      // Next-event estimation on the non-delta part (weight 1 - p_delta).
+      if (p_delta < 1.0) {
+        int sheets = 0;
+        double r = 0;
+        const double w = nee(sf, frame, wo_l, spawn, beta, 1.0 - p_delta, rays, sheets, r);
+        if (w > 0) sink.add(path_class(k, delta_path || sheets > 0), k, w, l_cam + r);
+      }
+
+      // Delta event, chosen with probability p_delta, then reflect / transmit with
+      // probability R / T (weights divided by the choice probabilities).
+      if (p_delta > 0) {
+        const std::uint64_t ddim = kDeltaDims + 2 * static_cast<std::uint64_t>(vertex);
+        if (p_delta >= 1.0 || rng.get(ddim) < p_delta) {
+          if (++ndelta > kMaxDeltaEvents) break;
+          DeltaBranch b;
+          if (sf.mirror) {
+            b = delta_branch(sf, wo, true);
+          } else {
+            const double R = thin_slab_reflectance(glm::dot(wo, sf.ns), sf.ior);
+            const bool refl = rng.get(ddim + 1) < R;
+            b = delta_branch(sf, wo, refl);
+            b.weight /= refl ? R : 1.0 - R;
           }
+          if (!(b.weight.x + b.weight.y + b.weight.z > 0)) break;
+          beta *= b.weight;
+          delta_path = true;
+          ++rays.delta;
+          ++rays.extension;
+          const glm::vec3 org =
+              b.through ? offset_ray_origin(glm::vec3(sf.p), glm::vec3(-sf.ng)) : spawn;
+          hit = embree_.intersect(org, glm::vec3(b.wi));
+          if (!hit.valid()) break;
+          const glm::dvec3 prev = sf.p;
+          sf = surface(hit);
+          l_cam += glm::length(sf.p - prev);  // thin sheets add no optical path
+          wo = -b.wi;
+          continue;  // k unchanged
         }
       }
       if (k == s_.max_bounces) break;
@@ -249,6 +403,46 @@ class Integrator {
       sf = surface(hit);
       l_cam += glm::length(sf.p - prev);
       wo = -wi;
+      ++k;
+    }
+  }
+
+  // One discrete return: range L/2 (m) and amplitude.
+  struct Return {
+    double range = 0, amp = 0;
+  };
+  // Deterministic delta tree of the ray origin + t dir (issue 5 item 3): at every vertex the NEE
+  // value of the non-delta part (as trace() computes it, with the delta weights of the branch
+  // instead of sampled choices), then both delta branches up to `depth` delta events.
+  void returns_tree(const glm::vec3& origin, const glm::dvec3& prev_p, const glm::dvec3& dir,
+                    double l_cam, const glm::dvec3& beta, int depth, std::vector<Return>& out,
+                    RayCounts& rays) const {
+    ++rays.extension;
+    const Hit hit = embree_.intersect(origin, glm::vec3(dir));
+    if (!hit.valid()) return;
+    Surface sf = surface(hit);
+    const glm::dvec3 wo = -dir;
+    l_cam += glm::length(sf.p - prev_p);
+    orient(sf, wo);
+    const Frame frame(sf.ns);
+    const glm::vec3 spawn = offset_ray_origin(glm::vec3(sf.p), glm::vec3(sf.ng));
+    const double p_delta = specular_ ? (sf.mirror ? 1.0 : sf.sheet) : 0.0;
+    if (p_delta < 1.0) {
+      int sheets = 0;
+      double r = 0;
+      const double w = nee(sf, frame, frame.to_local(wo), spawn, beta, 1.0 - p_delta, rays, sheets, r);
+      if (w > 0) out.push_back({0.5 * (l_cam + r), w});
+    }
+    if (p_delta > 0 && depth > 0) {
+      for (int refl = 1; refl >= 0; --refl) {
+        if (sf.mirror && !refl) continue;
+        const DeltaBranch b = delta_branch(sf, wo, refl == 1);
+        const glm::dvec3 w = beta * p_delta * b.weight;
+        if (!(w.x + w.y + w.z > 0)) continue;
+        const glm::vec3 org =
+            b.through ? offset_ray_origin(glm::vec3(sf.p), glm::vec3(-sf.ng)) : spawn;
+        returns_tree(org, sf.p, b.wi, l_cam, w, depth - 1, out, rays);
+      }
     }
   }
 
@@ -261,40 +455,49 @@ class Integrator {
   double tan_x_ = 1, tan_y_ = 1;
   glm::dvec3 emitter_dir_;
   glm::dvec3 emitter_mean_color_;
+  bool specular_ = false;  // the scene has thin transmissive sheets or perfect mirrors
 
  public:
   const glm::dvec3& forward() const { return forward_; }
 };
 
-// Per-pixel accumulators in double (Direct and Indirect only; Total = their sum at the end).
+// Per-pixel accumulators in double, slots kSlots: 0 direct, 1 inter_reflection, 2 specular,
+// 3 bounce_2, 4 bounce_3, 5 bounce_4plus. Total = (direct + inter_reflection) + specular at the
+// end; the output channel of slot i is i + 1.
+constexpr int kSlots = kNumPathClassChannels - 1;
 struct PixelAccum final : Integrator::Sink {
   int nf = 0, nt = 0;
   bool steady = false;
   const std::vector<double>* k = nullptr;  // 2 pi f / c per frequency
   TransientAxis axis;
-  double acc[2] = {0, 0};
-  std::vector<std::complex<double>> ph;  // [2][F]
-  std::vector<double> hist;              // [2][T]
+  double acc[kSlots] = {};
+  std::vector<std::complex<double>> ph;  // [kSlots][F]
+  std::vector<double> hist;              // [kSlots][T]
   std::uint64_t out_of_range = 0;
   double out_of_range_w = 0;
 
   void reset() {
-    acc[0] = acc[1] = 0;
+    std::fill(std::begin(acc), std::end(acc), 0.0);
     std::fill(ph.begin(), ph.end(), std::complex<double>(0));
     std::fill(hist.begin(), hist.end(), 0.0);
   }
-  void add(Channel ch, double w, double L) override {
-    const int c = ch == Channel::Direct ? 0 : 1;
+  void add(Channel ch, int n, double w, double L) override {
+    const int c = ch == Channel::Direct ? 0 : ch == Channel::Indirect ? 1 : 2;
+    const int cb = n >= 2 ? 1 + std::min(n, 4) : -1;  // bounce slot (inter-reflection only)
     acc[c] += w;
+    if (cb >= 0) acc[cb] += w;
     for (int f = 0; f < nf; ++f) {
       // phase -2 pi f L / c: for L = 2d, phi = omega 2d / c (thesis sec. 2.2.1), sign per REFERENCE.md
       const double a = -(*k)[f] * L;
-      ph[c * nf + f] += std::complex<double>(w * std::cos(a), w * std::sin(a));
+      const std::complex<double> z(w * std::cos(a), w * std::sin(a));
+      ph[c * nf + f] += z;
+      if (cb >= 0) ph[cb * nf + f] += z;
     }
     if (nt > 0) {
       const double b = std::floor((L - axis.start_m) / axis.bin_width_m);
       if (b >= 0 && b < nt) {
         hist[c * nt + static_cast<int>(b)] += w;
+        if (cb >= 0) hist[cb * nt + static_cast<int>(b)] += w;
       } else {
         ++out_of_range;
         out_of_range_w += w;
@@ -313,6 +516,9 @@ void validate(const RenderSettings& s) {
   if (s.max_bounces < 1) bad("max_bounces must be >= 1, got " + str(s.max_bounces));
   if (s.rr_start < 1) bad("rr_start must be >= 1, got " + str(s.rr_start));
   if (s.tile_size <= 0) bad("tile_size must be > 0, got " + str(s.tile_size));
+  if (s.max_returns > 255) bad("max_returns must be <= 255, got " + str(s.max_returns));
+  if (s.return_depth < 0 || s.return_depth > 16)
+    bad("return_depth must be in [0, 16], got " + str(s.return_depth));
   for (std::size_t i = 0; i < s.frequencies_hz.size(); ++i) {
     const double f = s.frequencies_hz[i];
     if (!(f > 0) || !std::isfinite(f))
@@ -327,7 +533,8 @@ void validate(const RenderSettings& s) {
   if (t.bins > kMaxBins)
     bad("transient.bins must be <= " + str(kMaxBins) + ", got " + str(t.bins));
   if (t.enabled) {
-    const double cells = static_cast<double>(s.width) * s.height * std::max(t.bins, 1) * kNumChannels;
+    const double cells = static_cast<double>(s.width) * s.height * std::max(t.bins, 1) *
+                         (s.path_classes ? kNumPathClassChannels : kNumChannels);
     if (cells > 2e9) bad("transient histogram too large: width*height*bins*channels = " + str(cells));
   }
 }
@@ -407,11 +614,14 @@ RenderResult render_with(const scene::Scene& scene, const EmbreeScene& embree,
   RenderResult res;
   res.width = W;
   res.height = H;
+  res.channels = channel_names(s);
+  const int C = static_cast<int>(res.channels.size());
+  const bool classes = s.path_classes;
   res.frequencies_hz = s.frequencies_hz;
   res.camera = camera;
   res.emitter = emitter;
-  if (F > 0) res.phasors.assign(kNumChannels * F * npix, {0.0f, 0.0f});
-  if (s.steady) res.steady.assign(kNumChannels * npix, 0.0f);
+  if (F > 0) res.phasors.assign(C * F * npix, {0.0f, 0.0f});
+  if (s.steady) res.steady.assign(C * npix, 0.0f);
   int T = 0;
   if (s.transient.enabled) {
     // Bounds recomputed from the meshes, so that a hand-built scene needs no compute_bounds.
@@ -425,7 +635,7 @@ RenderResult render_with(const scene::Scene& scene, const EmbreeScene& embree,
     if (bounds.lo.x > bounds.hi.x) bounds = scene::Bounds{};
     res.axis = transient_axis(bounds, integ.camera_position(), emitter.position, s);
     T = res.axis.bins;
-    res.transient.assign(kNumChannels * npix * T, 0.0f);
+    res.transient.assign(C * npix * T, 0.0f);
   }
   GroundTruth& gt = res.gt;
   gt.distance.assign(npix, 0.0f);
@@ -435,6 +645,10 @@ RenderResult render_with(const scene::Scene& scene, const EmbreeScene& embree,
   gt.base_color.assign(3 * npix, 0.0f);
   gt.object_id.assign(npix, -1);
   gt.material_id.assign(npix, -1);
+  const int K = std::max(0, s.max_returns);
+  gt.max_returns = K;
+  gt.returns.assign(npix * K * 2, 0.0f);
+  gt.returns_count.assign(npix, 0);
 
   std::vector<double> kf(F);
   for (int f = 0; f < F; ++f) kf[f] = kTwoPi * s.frequencies_hz[f] / kSpeedOfLight;
@@ -459,8 +673,8 @@ RenderResult render_with(const scene::Scene& scene, const EmbreeScene& embree,
     acc.nt = T;
     acc.k = &kf;
     acc.axis = res.axis;
-    acc.ph.resize(2 * F);
-    acc.hist.resize(2 * static_cast<std::size_t>(T));
+    acc.ph.resize(kSlots * F);
+    acc.hist.resize(kSlots * static_cast<std::size_t>(T));
     TileStats& st = tile_stats[tile];
     for (int y = y0; y < y1; ++y)
       for (int x = x0; x < x1; ++x) {
@@ -470,24 +684,43 @@ RenderResult render_with(const scene::Scene& scene, const EmbreeScene& embree,
           const SampleStream rng(s.seed, pix, static_cast<std::uint64_t>(n));
           integ.trace(x + rng.get(0), y + rng.get(1), rng, acc, st.rays);
         }
-        // Store: Total = Direct + Indirect, all divided by spp (box filter mean).
+        // Store: Total = (Direct + Indirect) + Specular, all divided by spp (box filter mean).
         if (s.steady) {
-          const double d = acc.acc[0] * inv_spp, i = acc.acc[1] * inv_spp;
-          res.steady[0 * npix + pix] = static_cast<float>(d + i);
-          res.steady[1 * npix + pix] = static_cast<float>(d);
-          res.steady[2 * npix + pix] = static_cast<float>(i);
+          const double d = acc.acc[0] * inv_spp, i = acc.acc[1] * inv_spp, sp = acc.acc[2] * inv_spp;
+          res.steady[0 * npix + pix] = static_cast<float>(d + i + sp);
+          if (classes) {
+            for (int c = 0; c < kSlots; ++c)
+              res.steady[(c + 1) * npix + pix] = static_cast<float>(acc.acc[c] * inv_spp);
+          } else {
+            res.steady[1 * npix + pix] = static_cast<float>(d + sp);
+            res.steady[2 * npix + pix] = static_cast<float>(i);
+          }
         }
         for (int f = 0; f < F; ++f) {
-          const std::complex<double> d = acc.ph[f] * inv_spp, i = acc.ph[F + f] * inv_spp;
-          res.phasors[(0 * F + f) * npix + pix] = std::complex<float>(d + i);
-          res.phasors[(1 * F + f) * npix + pix] = std::complex<float>(d);
-          res.phasors[(2 * F + f) * npix + pix] = std::complex<float>(i);
+          const std::complex<double> d = acc.ph[f] * inv_spp, i = acc.ph[F + f] * inv_spp,
+                                     sp = acc.ph[2 * F + f] * inv_spp;
+          res.phasors[(0 * F + f) * npix + pix] = std::complex<float>(d + i + sp);
+          if (classes) {
+            for (int c = 0; c < kSlots; ++c)
+              res.phasors[((c + 1) * F + f) * npix + pix] =
+                  std::complex<float>(acc.ph[c * F + f] * inv_spp);
+          } else {
+            res.phasors[(1 * F + f) * npix + pix] = std::complex<float>(d + sp);
+            res.phasors[(2 * F + f) * npix + pix] = std::complex<float>(i);
+          }
         }
         for (int b = 0; b < T; ++b) {
-          const double d = acc.hist[b] * inv_spp, i = acc.hist[T + b] * inv_spp;
-          res.transient[(0 * npix + pix) * T + b] = static_cast<float>(d + i);
-          res.transient[(1 * npix + pix) * T + b] = static_cast<float>(d);
-          res.transient[(2 * npix + pix) * T + b] = static_cast<float>(i);
+          const double d = acc.hist[b] * inv_spp, i = acc.hist[T + b] * inv_spp,
+                       sp = acc.hist[2 * T + b] * inv_spp;
+          res.transient[(0 * npix + pix) * T + b] = static_cast<float>(d + i + sp);
+          if (classes) {
+            for (int c = 0; c < kSlots; ++c)
+              res.transient[((c + 1) * npix + pix) * T + b] =
+                  static_cast<float>(acc.hist[c * T + b] * inv_spp);
+          } else {
+            res.transient[(1 * npix + pix) * T + b] = static_cast<float>(d + sp);
+            res.transient[(2 * npix + pix) * T + b] = static_cast<float>(i);
+          }
         }
         st.oor += acc.out_of_range;
         st.oor_w += acc.out_of_range_w * inv_spp;
@@ -515,6 +748,25 @@ RenderResult render_with(const scene::Scene& scene, const EmbreeScene& embree,
           gt.object_id[pix] = sf.object_id;
           gt.material_id[pix] = sf.material_id;
         }
+        if (K > 0) {
+          std::vector<Integrator::Return> ret;
+          Integrator::RayCounts uncounted;  // ground-truth rays are not in RenderStats
+          integ.returns_tree(glm::vec3(integ.camera_position()), integ.camera_position(), dir, 0.0,
+                             glm::dvec3(1.0), s.return_depth, ret, uncounted);
+          // Keep the K largest amplitudes (ties: shorter range first), then sort by range.
+          std::sort(ret.begin(), ret.end(), [](const auto& a, const auto& b) {
+            return a.amp != b.amp ? a.amp > b.amp : a.range < b.range;
+          });
+          if (static_cast<int>(ret.size()) > K) ret.resize(K);
+          std::sort(ret.begin(), ret.end(), [](const auto& a, const auto& b) {
+            return a.range != b.range ? a.range < b.range : a.amp > b.amp;
+          });
+          for (std::size_t q = 0; q < ret.size(); ++q) {
+            gt.returns[(pix * K + q) * 2] = static_cast<float>(ret[q].range);
+            gt.returns[(pix * K + q) * 2 + 1] = static_cast<float>(ret[q].amp);
+          }
+          gt.returns_count[pix] = static_cast<std::uint8_t>(ret.size());
+        }
       }
     const std::int64_t now = done.fetch_add((x1 - x0) * (y1 - y0)) + (x1 - x0) * (y1 - y0);
     if (progress) progress(now, static_cast<std::int64_t>(npix));
@@ -532,6 +784,8 @@ RenderResult render_with(const scene::Scene& scene, const EmbreeScene& embree,
     res.stats.camera_rays += st.rays.camera;
     res.stats.shadow_rays += st.rays.shadow;
     res.stats.extension_rays += st.rays.extension;
+    res.stats.specular_events += st.rays.delta;
+    res.stats.sheet_shadow_hits += st.rays.sheet_shadow;
     res.stats.transient_out_of_range += st.oor;
     res.stats.transient_out_of_range_weight += st.oor_w;
   }

@@ -17,13 +17,33 @@
 
 namespace tof::render {
 
-// Path classes kept apart so that ground truth is always known: the direct reflection h_D and
-// the inter-reflections h_I of the scene response (thesis ch. 1, Example IV). Order = channel order
-// in every output array. Later issues append classes (specular chains, bounce counts,
-// subsurface, fluorescence); Total stays first.
-enum class Channel : int { Total = 0, Direct = 1, Indirect = 2 };
-inline constexpr int kNumChannels = 3;
-const char* channel_name(Channel c);  // "total", "direct", "inter_reflection"
+// Path classes kept apart so that ground truth is always known (thesis ch. 1, Example IV;
+// issue 5 item 2). The channel layout of the output arrays is a runtime property
+// (RenderResult::channels), chosen by RenderSettings::path_classes:
+//   false (default, the legacy layout, kNumChannels = 3): total, direct, inter_reflection, where
+//         direct holds every n = 1 contribution (Direct + Specular below);
+//   true  (kNumPathClassChannels = 7): the Channel enum order below.
+// Total is always first.
+// Partition: total = direct + inter_reflection + specular. Refinement of inter_reflection by
+// the number of non-delta scattering events n: inter_reflection = bounce_2 + bounce_3 +
+// bounce_4plus (each within float rounding). A "delta" event is a smooth (specular)
+// reflection or transmission: a thin smooth sheet or a perfect mirror (docs/rendering.md).
+//   direct:       n = 1, no delta event on the camera path nor sheet on the shadow ray
+//   specular:     n = 1 and at least one delta event (camera path or shadow ray through a sheet)
+//   inter_reflection: n >= 2 (with or without delta events); bounce_k: n = k, bounce_4plus: n >= 4
+enum class Channel : int {
+  Total = 0,
+  Direct = 1,
+  Indirect = 2,
+  Specular = 3,
+  Bounce2 = 4,
+  Bounce3 = 5,
+  Bounce4Plus = 6,
+};
+inline constexpr int kNumChannels = 3;           // legacy layout (path_classes = false)
+inline constexpr int kNumPathClassChannels = 7;  // path_classes = true
+// "total", "direct", "inter_reflection", "specular", "bounce_2", "bounce_3", "bounce_4plus"
+const char* channel_name(Channel c);
 
 // Where the time histogram puts its bins. Unset fields (start_m < 0, bin_width_m <= 0,
 // bins <= 0) take defaults from the range of path lengths the scene's bounds allow for the
@@ -70,7 +90,18 @@ struct RenderSettings {
   TransientSettings transient;
   int tile_size = 16;
   BrdfModel brdf = BrdfModel::Gltf;
+  // Discrete-return ground truth (GroundTruth::returns): at most max_returns returns per pixel,
+  // from the specular/transmission tree of the pixel-centre ray followed to return_depth delta
+  // events (0 = only the first surface's own return). max_returns <= 0 disables it.
+  int max_returns = 4;
+  int return_depth = 4;
+  // Channel layout of phasors / steady / transient (see Channel): false = 3 legacy channels,
+  // true = the 7 path-class channels.
+  bool path_classes = false;
 };
+
+// The channel names of the layout `settings` selects (RenderResult::channels).
+std::vector<std::string> channel_names(const RenderSettings& settings);
 
 // Throws std::invalid_argument naming the first bad field ("spp must be > 0, got 0").
 void validate(const RenderSettings& settings);
@@ -92,6 +123,16 @@ struct GroundTruth {
   std::vector<float> base_color;  // (H,W,3) linear rgb at the hit
   std::vector<std::int32_t> object_id;    // (H,W) node index, -1 = miss
   std::vector<std::int32_t> material_id;  // (H,W) material index, -1 = miss or default
+  // Discrete returns a K-sparse solver should find (issue 5 item 3): per pixel, up to Kmax =
+  // settings.max_returns (range L/2 in m, amplitude in W m^-2 sr^-1) pairs, sorted by range,
+  // unused slots 0. A return is one NEE connection of a vertex of the deterministic delta tree
+  // of the pixel-centre ray (the non-delta part of the BSDF times the delta weights before it,
+  // times the shadow-ray transmittance), i.e. the value the renderer's direct + specular
+  // channels converge to for that ray. When the tree has more returns than Kmax, the Kmax
+  // largest amplitudes are kept.
+  int max_returns = 0;                        // Kmax
+  std::vector<float> returns;                 // (H,W,Kmax,2)
+  std::vector<std::uint8_t> returns_count;    // (H,W)
 };
 
 struct RenderStats {
@@ -99,6 +140,8 @@ struct RenderStats {
   std::uint64_t shadow_rays = 0;
   std::uint64_t extension_rays = 0;
   std::uint64_t samples = 0;                    // camera samples traced (W * H * spp)
+  std::uint64_t specular_events = 0;   // delta reflections/transmissions sampled on camera paths
+  std::uint64_t sheet_shadow_hits = 0; // thin sheets crossed by shadow rays (transmittance applied)
   std::uint64_t transient_out_of_range = 0;     // contributions outside the histogram axis
   double transient_out_of_range_weight = 0;     // their summed weight / spp (all pixels)
   double seconds = 0;
@@ -106,6 +149,7 @@ struct RenderStats {
 
 struct RenderResult {
   int width = 0, height = 0;
+  std::vector<std::string> channels;  // C names, channel_names(settings); "total" first
   std::vector<double> frequencies_hz;
   std::vector<std::complex<float>> phasors;  // (C,F,H,W): sum of w exp(-j 2 pi f L / c)
   std::vector<float> steady;                 // (C,H,W)

@@ -41,7 +41,10 @@ json settings_to_json(const RenderSettings& s) {
                 {"bin_width_m", s.transient.bin_width_m},
                 {"bins", s.transient.bins}}},
               {"tile_size", s.tile_size},
-              {"brdf", brdf_name(s.brdf)}};
+              {"brdf", brdf_name(s.brdf)},
+              {"max_returns", s.max_returns},
+              {"return_depth", s.return_depth},
+              {"path_classes", s.path_classes}};
 }
 
 RenderSettings settings_from_json(const json& j, const std::string& where,
@@ -71,6 +74,9 @@ RenderSettings settings_from_json(const json& j, const std::string& where,
     t->finish();
   }
   r.get_int("tile_size", s.tile_size, 1);
+  r.get_int("max_returns", s.max_returns, 0);
+  r.get_int("return_depth", s.return_depth, 0);
+  r.get("path_classes", s.path_classes);
   r.get_enum<BrdfModel>("brdf", s.brdf, {{"gltf", BrdfModel::Gltf}, {"lambertian", BrdfModel::Lambertian}});
   r.finish();
   try {

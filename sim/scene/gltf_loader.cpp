@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <limits>
 #include <map>
@@ -144,6 +145,7 @@ class Loader {
   void add_camera(int node, const glm::dmat4& world);
   void add_light(int node, const glm::dmat4& world, int light);
   void convert_materials();
+  void parse_material_extensions(const tinygltf::Material& gm, const std::string& mptr, Material& mat);
   int texture_for(const tinygltf::TextureInfo& info, bool srgb, const std::string& ptr);
   glm::dmat4 local_matrix(int node) const;
 
@@ -649,6 +651,109 @@ int Loader::texture_for(const tinygltf::TextureInfo& info, bool srgb, const std:
   return id;
 }
 
+namespace {
+std::string num(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.9g", v);
+  return buf;
+}
+}  // namespace
+
+// KHR_materials_transmission / _ior / _volume / _diffuse_transmission (docs/materials.md).
+// Every bad value fails with its JSON pointer; unknown keys and ignored textures are warned.
+void Loader::parse_material_extensions(const tinygltf::Material& gm, const std::string& mptr,
+                                       Material& mat) {
+  auto ext = [&](const char* name) -> const tinygltf::Value* {
+    auto it = gm.extensions.find(name);
+    if (it == gm.extensions.end()) return nullptr;
+    if (!it->second.IsObject()) fail(mptr + "/extensions/" + name, "expected an object");
+    return &it->second;
+  };
+  // Reads key `k` of object `v` (pointer `ptr`) as a number that satisfies `ok`, or `def`.
+  auto number = [&](const tinygltf::Value& v, const std::string& ptr, const char* k, double def,
+                    auto ok, const char* what) {
+    if (!v.Has(k)) return def;
+    const tinygltf::Value& x = v.Get(k);
+    const std::string p = ptr + "/" + k;
+    if (!x.IsNumber()) fail(p, std::string("expected ") + what);
+    const double d = x.GetNumberAsDouble();
+    if (!std::isfinite(d) || !ok(d)) fail(p, std::string("expected ") + what + ", got " + num(d));
+    return d;
+  };
+  auto unit_ok = [](double d) { return d >= 0.0 && d <= 1.0; };
+  auto color = [&](const tinygltf::Value& v, const std::string& ptr, const char* k) {
+    glm::vec3 c(1.0f);
+    if (!v.Has(k)) return c;
+    const tinygltf::Value& x = v.Get(k);
+    const std::string p = ptr + "/" + k;
+    if (!x.IsArray() || x.ArrayLen() != 3) fail(p, "expected an array of 3 numbers");
+    for (int i = 0; i < 3; ++i) {
+      const tinygltf::Value& e = x.Get(i);
+      const std::string pi = p + "/" + std::to_string(i);
+      if (!e.IsNumber()) fail(pi, "expected a number in [0, 1]");
+      const double d = e.GetNumberAsDouble();
+      if (!(d >= 0.0 && d <= 1.0)) fail(pi, "expected a number in [0, 1], got " + num(d));
+      c[i] = static_cast<float>(d);
+    }
+    return c;
+  };
+  auto check_keys = [&](const tinygltf::Value& v, const std::string& ptr,
+                        std::initializer_list<const char*> keys,
+                        std::initializer_list<const char*> textures) {
+    for (const std::string& k : v.Keys()) {
+      if (std::find_if(keys.begin(), keys.end(), [&](const char* q) { return k == q; }) != keys.end()) continue;
+      if (std::find_if(textures.begin(), textures.end(), [&](const char* q) { return k == q; }) != textures.end())
+        warn(ptr + "/" + k, "texture ignored (the factor alone is used)");
+      else if (k != "extensions" && k != "extras")
+        warn(ptr + "/" + k, "unknown key ignored");
+    }
+  };
+
+  const tinygltf::Value* tr = ext("KHR_materials_transmission");
+  const tinygltf::Value* ior = ext("KHR_materials_ior");
+  const tinygltf::Value* vol = ext("KHR_materials_volume");
+  const tinygltf::Value* dt = ext("KHR_materials_diffuse_transmission");
+  const std::string eptr = mptr + "/extensions/";
+  double ior_value = 1.5;
+  if (ior) {
+    const std::string p = eptr + "KHR_materials_ior";
+    check_keys(*ior, p, {"ior"}, {});
+    ior_value = number(*ior, p, "ior", 1.5, [](double d) { return d >= 1.0; }, "a number >= 1");
+  }
+  if (tr) {
+    const std::string p = eptr + "KHR_materials_transmission";
+    check_keys(*tr, p, {"transmissionFactor"}, {"transmissionTexture"});
+    Transmission t;
+    t.factor = static_cast<float>(number(*tr, p, "transmissionFactor", 0.0, unit_ok, "a number in [0, 1]"));
+    t.ior = static_cast<float>(ior_value);
+    if (vol) {
+      const std::string q = eptr + "KHR_materials_volume";
+      check_keys(*vol, q, {"thicknessFactor", "attenuationDistance", "attenuationColor"},
+                 {"thicknessTexture"});
+      t.thickness = static_cast<float>(
+          number(*vol, q, "thicknessFactor", 0.0, [](double d) { return d >= 0.0; }, "a number >= 0"));
+      t.attenuation_distance = static_cast<float>(number(
+          *vol, q, "attenuationDistance", std::numeric_limits<double>::infinity(),
+          [](double d) { return d > 0.0; }, "a number > 0"));
+      t.attenuation_color = color(*vol, q, "attenuationColor");
+      t.thin_walled = t.thickness == 0.0f;  // KHR_materials_volume: thickness 0 = thin-walled
+    }
+    mat.transmission = t;
+  } else if (vol) {
+    warn(eptr + "KHR_materials_volume", "ignored without KHR_materials_transmission");
+  }
+  if (dt) {
+    const std::string p = eptr + "KHR_materials_diffuse_transmission";
+    check_keys(*dt, p, {"diffuseTransmissionFactor", "diffuseTransmissionColorFactor"},
+               {"diffuseTransmissionTexture", "diffuseTransmissionColorTexture"});
+    DiffuseTransmission d;
+    d.factor = static_cast<float>(
+        number(*dt, p, "diffuseTransmissionFactor", 0.0, unit_ok, "a number in [0, 1]"));
+    d.color = color(*dt, p, "diffuseTransmissionColorFactor");
+    mat.diffuse_transmission = d;
+  }
+}
+
 void Loader::convert_materials() {
   const auto& known = detail::supported_required_extensions();
   for (size_t i = 0; i < m_.materials.size(); ++i) {
@@ -681,6 +786,7 @@ void Loader::convert_materials() {
       if (std::find(known.begin(), known.end(), name) != known.end()) mat.extensions.push_back(name);
       else warn(mptr + "/extensions/" + name, "material extension ignored");
     }
+    parse_material_extensions(gm, mptr, mat);
     s_.materials.push_back(std::move(mat));
   }
 }

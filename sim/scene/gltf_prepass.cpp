@@ -57,11 +57,13 @@ const json* get_array(const std::string& path, const json& doc, const char* key)
 }  // namespace
 
 const std::vector<std::string>& supported_required_extensions() {
-  // KHR_lights_punctual is implemented (ToF emitter). The KHR_materials_* entries are parsed
-  // nominally (recorded in Material::extensions); their optical effect is not rendered yet.
+  // KHR_lights_punctual is implemented (ToF emitter). KHR_materials_transmission / _ior /
+  // _volume / _diffuse_transmission are parsed into Material (docs/materials.md); the others
+  // are recorded in Material::extensions only.
   static const std::vector<std::string> kSupported = {
       "KHR_lights_punctual",        "KHR_materials_emissive_strength", "KHR_materials_ior",
       "KHR_materials_specular",     "KHR_materials_transmission",      "KHR_materials_volume",
+      "KHR_materials_diffuse_transmission",
   };
   return kSupported;
 }

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -49,6 +50,24 @@ struct Texture {
   glm::vec4 sample(glm::vec2 uv) const;
 };
 
+// KHR_materials_transmission (+ KHR_materials_ior, KHR_materials_volume): a dielectric whose
+// transmissive fraction `factor` is a smooth interface (docs/materials.md).
+struct Transmission {
+  float factor = 0.0f;      // transmissionFactor in [0, 1]
+  float ior = 1.5f;         // KHR_materials_ior/ior (>= 1; glTF default 1.5)
+  bool thin_walled = true;  // true without KHR_materials_volume or with thicknessFactor 0
+  // KHR_materials_volume (only meaningful when !thin_walled):
+  float thickness = 0.0f;   // thicknessFactor, metres (>= 0)
+  float attenuation_distance = std::numeric_limits<float>::infinity();  // metres (> 0)
+  glm::vec3 attenuation_color{1.0f};  // in [0, 1]; Beer-Lambert sigma = -ln(colour) / distance
+};
+
+// KHR_materials_diffuse_transmission: fraction of the diffuse lobe transmitted to the back side.
+struct DiffuseTransmission {
+  float factor = 0.0f;        // diffuseTransmissionFactor in [0, 1]
+  glm::vec3 color{1.0f};      // diffuseTransmissionColorFactor in [0, 1]
+};
+
 // pbrMetallicRoughness. Texture indices refer to Scene::textures, -1 when absent.
 struct Material {
   std::string name;
@@ -59,9 +78,12 @@ struct Material {
   float roughness = 1.0f;  // glTF default 1 (perceptual roughness; GGX alpha = roughness^2)
   int metallic_roughness_texture = -1;  // B = metallic, G = roughness (glTF)
   bool double_sided = false;
-  // Names of the KHR_materials_* extensions the material carries (parsed nominally: their
-  // effect is not rendered yet; listed so that later issues can pick them up).
+  // Names of the supported KHR_materials_* extensions the material carries.
   std::vector<std::string> extensions;
+  // Set when KHR_materials_transmission is present (ior / volume read into it).
+  std::optional<Transmission> transmission;
+  // Set when KHR_materials_diffuse_transmission is present (parsed; not rendered yet).
+  std::optional<DiffuseTransmission> diffuse_transmission;
   SourceLoc loc;
   // Extension points for later issues (transmission, volume, subsurface, fluorescence)
   // belong here as optional sub-structs; a scene without them never enters their code.

@@ -1,8 +1,15 @@
-# tof::sensor: lock-in correlation of rendered phasors. Knows the render result's layout
-# only through plain arrays; no Embree, no glTF.
+# tof::sensor: modulation codes, lock-in / coded / impulse measurements, radiometry and noise.
+# Works on plain arrays (the render result's layout documented in sim/render/render.h); no
+# Embree, no glTF.
 add_library(tof_sensor
   lockin.cpp
+  codes.cpp
+  measure.cpp
+  impulse.cpp
+  noise.cpp
+  sensor_rig.cpp
+  sensor_json.cpp
 )
 add_library(tof::sensor ALIAS tof_sensor)
 target_include_directories(tof_sensor PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(tof_sensor PRIVATE tof_warnings)
+target_link_libraries(tof_sensor PUBLIC tof::conventions tof::json PRIVATE tof_warnings)

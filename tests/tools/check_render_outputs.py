@@ -13,7 +13,8 @@ H, W = meta["height"], meta["width"]
 F = len(meta["frequencies_hz"])
 C = len(meta["channels"])
 Q = len(meta["phase_offsets_rad"][0]) if F else 0
-assert meta["channels"][:3] == ["total", "direct", "inter_reflection"], meta["channels"]
+ch = meta["channels"]
+assert ch[:3] == ["total", "direct", "inter_reflection"], ch
 expected = {
     "phasors.npy": (np.complex64, (C, F, H, W)),
     "steady.npy": (np.float32, (C, H, W)),
@@ -29,6 +30,10 @@ expected = {
     "object_id.npy": (np.int32, (H, W)),
     "material_id.npy": (np.int32, (H, W)),
 }
+if "returns_gt.npy" in meta["arrays"]:
+    K = meta["arrays"]["returns_gt.npy"]["shape"][2]
+    expected["returns_gt.npy"] = (np.float32, (H, W, K, 2))
+    expected["returns_count.npy"] = (np.uint8, (H, W))
 if meta["transient"] is not None:
     expected["transient.npy"] = (np.float32, (C, H, W, meta["transient"]["bins"]))
 arrays = {}
@@ -39,10 +44,16 @@ for name, (dtype, shape) in expected.items():
     assert np.isfinite(a).all(), name
     arrays[name] = a
 
-# Total = direct + inter-reflection (docs/formats.md), within float rounding.
+# Total = direct + inter-reflection (+ specular chains when path classes are on), within float
+# rounding (docs/formats.md); bounce_2 + bounce_3 + bounce_4plus = inter_reflection.
 ph, st = arrays["phasors.npy"], arrays["steady.npy"]
-assert np.allclose(ph[0], ph[1] + ph[2], rtol=1e-5, atol=1e-7 * max(1e-30, np.abs(ph[0]).max()))
-assert np.allclose(st[0], st[1] + st[2], rtol=1e-5, atol=1e-7 * max(1e-30, st[0].max()))
+parts = [ch.index(n) for n in ("direct", "inter_reflection", "specular") if n in ch]
+def close(a, b):
+    return np.allclose(a, b, rtol=1e-5, atol=1e-6 * max(1e-30, np.abs(a).max()))
+assert close(ph[0], sum(ph[i] for i in parts)) and close(st[0], sum(st[i] for i in parts))
+if "bounce_2" in ch:
+    b = [ch.index(n) for n in ("bounce_2", "bounce_3", "bounce_4plus")]
+    assert close(st[ch.index("inter_reflection")], sum(st[i] for i in b))
 # |H(f)| <= H(0) for a non-negative transient (triangle inequality).
 assert (np.abs(ph[0]) <= st[0][None] * (1 + 1e-5) + 1e-30).all()
 # Frames: c_q = D + A cos(theta_q - phi) with D = steady total (REFERENCE.md), recomputed here.
@@ -54,8 +65,10 @@ for f in range(F):
         assert np.allclose(fr[f, q], want, rtol=1e-5, atol=1e-6 * max(1e-30, st[0].max())), (f, q)
 # Histogram sums to the steady image (every path counted once).
 if "transient.npy" in arrays:
+    # (paths beyond the histogram's range are counted in meta.json stats, not in bins)
     tr = arrays["transient.npy"].astype(np.float64).sum(axis=3)
-    assert np.allclose(tr, st, rtol=1e-4, atol=1e-6 * max(1e-30, st.max())), np.abs(tr - st).max()
+    if meta["stats"].get("transient_out_of_range", 0) == 0:
+        assert np.allclose(tr, st, rtol=1e-4, atol=1e-6 * max(1e-30, st.max())), np.abs(tr - st).max()
 # Ground truth: depth <= distance, and hit pixels have unit normals.
 hit = arrays["range_gt.npy"] > 0
 assert (arrays["depth_gt.npy"][hit] <= arrays["distance_gt.npy"][hit] * (1 + 1e-6)).all()

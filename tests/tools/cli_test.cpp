@@ -7,7 +7,9 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <complex>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -46,7 +48,7 @@ std::string scene(const std::string& name) { return std::string(TOF_SOURCE_DIR) 
 bool have_numpy() { return std::system("/usr/bin/python3 -c 'import numpy' 2>/dev/null") == 0; }
 
 TEST(Cli, HelpEverywhere) {
-  for (const char* sub : {"", "render ", "eval ", "bench ", "bench render "}) {
+  for (const char* sub : {"", "render ", "eval ", "solve ", "bench ", "bench render "}) {
     const CliRun r = run(std::string(sub) + "--help");
     EXPECT_EQ(r.status, 0) << sub;
     EXPECT_NE(r.output.find("Usage"), std::string::npos) << r.output;
@@ -120,6 +122,56 @@ TEST(Cli, FourBucketRangeOnANoiseFreePlaneIsExact) {
     }
     fs::remove_all(out);
   }
+}
+
+TEST(Cli, SolveReadsACameraMeasurementPair) {
+  // A 2x3 frame of two returns each, written in the documented measurements.npy/.json form
+  // from the REFERENCE.md model M(f) = sum a_k exp(-j 4 pi f r_k / c); matrix pencil with
+  // K = 2 must find both ranges (noise-free: to 1e-5 m, float32 data).
+  const fs::path d = temp_dir("meas");
+  fs::create_directories(d);
+  const int H = 2, W = 3, F = 11;
+  std::vector<double> freqs;
+  for (int n = 0; n < F; ++n) freqs.push_back(10e6 + n * 10e6);
+  std::vector<std::complex<float>> m(H * W * F);
+  auto r1 = [](int i) { return 0.5 + 0.1 * i; };
+  auto r2 = [](int i) { return 3.0 + 0.2 * i; };
+  for (int i = 0; i < H * W; ++i)
+    for (int n = 0; n < F; ++n) {
+      const double w = 4 * 3.14159265358979323846 * freqs[n] / 299792458.0;
+      const std::complex<double> v = 1.0 * std::polar(1.0, -w * r1(i)) + std::complex<double>(0.2, 0.3) * std::polar(1.0, -w * r2(i));
+      m[i * F + n] = std::complex<float>(v);
+    }
+  tof::io::write_npy((d / "measurements.npy").string(), {2, 3, static_cast<std::size_t>(F)}, m);
+  {
+    std::ofstream j(d / "measurements.json");
+    j << R"({"kind": "phasor", "frequencies_hz": [)";
+    for (int n = 0; n < F; ++n) j << (n ? "," : "") << freqs[n];
+    j << "]}";
+  }
+  const fs::path out = d / "solved";
+  const CliRun r = run("solve " + d.string() + " --method mpencil --K 2 --out " + out.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto ranges = tof::io::read_npy((out / "ranges.npy").string());
+  ASSERT_EQ(ranges.shape, (std::vector<std::size_t>{2, 3, 2}));
+  const auto rv = ranges.as<float>();
+  const auto status = tof::io::read_npy((out / "status.npy").string()).as<std::uint8_t>();
+  for (int i = 0; i < H * W; ++i) {
+    EXPECT_NEAR(rv[i * 2], r1(i), 1e-5) << i;
+    EXPECT_NEAR(rv[i * 2 + 1], r2(i), 1e-5) << i;
+    EXPECT_EQ(status[i], 0) << i;
+  }
+  EXPECT_TRUE(fs::exists(out / "solve.json"));
+  // A wrong kind names its JSON pointer; an unknown method lists the valid ones.
+  { std::ofstream(d / "measurements.json") << R"({"kind": "phasors", "frequencies_hz": [1e7]})"; }
+  const CliRun bad = run("solve " + d.string() + " --out " + (d / "x").string());
+  EXPECT_NE(bad.status, 0);
+  EXPECT_NE(bad.output.find("measurements.json: /kind"), std::string::npos) << bad.output;
+  const CliRun bm = run("solve " + d.string() + " --method music --out " + (d / "x").string());
+  EXPECT_NE(bm.status, 0);
+  EXPECT_NE(bm.output.find("mpencil"), std::string::npos) << bm.output;
+  EXPECT_FALSE(fs::exists(d / "x" / "solve.json"));
+  fs::remove_all(d);
 }
 
 TEST(Cli, SameSeedSameBytesAtAnyThreadCount) {

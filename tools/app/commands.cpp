@@ -16,6 +16,7 @@
 #include "tools/app/progress.h"
 #include "tools/app/render_job.h"
 #include "tools/app/rig.h"
+#include "tools/app/solve_job.h"
 #include "tools/app/units.h"
 
 #ifndef TOF_GIT_COMMIT
@@ -128,6 +129,48 @@ void run_bench_render(const BenchOptions& o) {
   std::printf("  ratio       : path tracer rays/s / Embree rays/s = %.3f\n", b.ratio);
 }
 
+struct SolveOptions {
+  std::string input, out, method = "mpencil", K = "1", criterion = "mdl";
+  int K_max = 4;
+  std::optional<double> sigma, lambda, range_min, range_max;
+  std::optional<int> oversampling, max_iterations;
+  int threads = 0;
+};
+
+void run_solve(const SolveOptions& o) {
+  SolveJob job;
+  job.input = o.input;
+  job.out_dir = o.out;
+  job.threads = o.threads;
+  auto& s = job.settings;
+  const auto method = solvers::parse_method(o.method);
+  if (!method) throw std::invalid_argument("--method: unknown method '" + o.method + "' (valid: " + solvers::method_names() + ")");
+  s.method = *method;
+  if (o.K == "auto") {
+    s.auto_K = true;
+  } else {
+    try {
+      std::size_t used = 0;
+      s.K = std::stoi(o.K, &used);
+      if (used != o.K.size()) throw std::invalid_argument("trailing characters");
+    } catch (const std::exception&) {
+      throw std::invalid_argument("--K: expected a positive integer or 'auto', got '" + o.K + "'");
+    }
+  }
+  s.K_max = o.K_max;
+  const auto crit = solvers::parse_criterion(o.criterion);
+  if (!crit) throw std::invalid_argument("--criterion: expected mdl, aic or threshold, got '" + o.criterion + "'");
+  s.criterion = *crit;
+  if (o.sigma) s.noise_sigma = *o.sigma;
+  if (o.lambda) s.lasso_lambda = *o.lambda;
+  if (o.range_min) s.range_min = *o.range_min;
+  if (o.range_max) s.range_max = *o.range_max;
+  if (o.oversampling) s.oversampling = *o.oversampling;
+  if (o.max_iterations) s.max_iterations = *o.max_iterations;
+  const SolveSummary sum = run_solve_job(job);
+  std::fputs(format_summary(job, sum).c_str(), stdout);
+}
+
 }  // namespace
 
 const char* version_string() { return TOF_GIT_COMMIT; }
@@ -172,6 +215,24 @@ void add_commands(CLI::App& app) {
       ->delimiter(',');
   render->add_flag("--no-exr", ro->no_exr, "Write .npy arrays only");
   render->callback([ro] { run_render(*ro); });
+
+  auto so = std::make_shared<SolveOptions>();
+  auto* solve = app.add_subcommand("solve", "Multi-return solvers over every pixel of a measurement");
+  solve->add_option("input", so->input, "A tof render folder, or measurements.json + measurements.npy (docs/formats.md)")
+      ->required();
+  solve->add_option("--out", so->out, "Output folder")->required();
+  solve->add_option("--method", so->method, "One of " + solvers::method_names())->capture_default_str();
+  solve->add_option("--K", so->K, "Returns per pixel, or 'auto' (model-order selection per pixel)")->capture_default_str();
+  solve->add_option("--K-max", so->K_max, "Largest K for --K auto")->capture_default_str();
+  solve->add_option("--criterion", so->criterion, "Model order for --K auto: mdl, aic, threshold")->capture_default_str();
+  solve->add_option("--sigma", so->sigma, "Noise std of the complex measurement (E|e|^2 = sigma^2), if known");
+  solve->add_option("--lambda", so->lambda, "LASSO weight (default: automatic, reported)");
+  solve->add_option("--oversampling", so->oversampling, "OMP/LASSO range grid oversampling");
+  solve->add_option("--range-min", so->range_min, "OMP/LASSO grid start, metres");
+  solve->add_option("--range-max", so->range_max, "OMP/LASSO grid end, metres (default c / 2 df)");
+  solve->add_option("--max-iterations", so->max_iterations, "Iterative methods' iteration cap");
+  solve->add_option("--threads", so->threads, "Worker threads (0 = all cores); results do not depend on it");
+  solve->callback([so] { run_solve(*so); });
 
   auto dir = std::make_shared<std::string>();
   auto* eval = app.add_subcommand("eval", "Range error of a render folder against its ground truth");

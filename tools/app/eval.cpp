@@ -73,7 +73,12 @@ EvalReport evaluate_range(const std::string& dir) {
   };
   const auto range_est = load("range_est.npy", F * npix).as<float>();
   const auto range_gt = load("range_gt.npy", npix).as<float>();
-  const auto phasors = load("phasors.npy", 3 * F * npix).as<std::complex<float>>();
+  std::vector<std::string> channels;
+  m.require("channels", channels);
+  const auto direct_it = std::find(channels.begin(), channels.end(), "direct");
+  if (direct_it == channels.end()) m.fail("channels", "expected a \"direct\" channel");
+  const std::size_t direct_channel = direct_it - channels.begin();
+  const auto phasors = load("phasors.npy", channels.size() * F * npix).as<std::complex<float>>();
 
   std::vector<bool> valid(npix);
   for (std::size_t i = 0; i < npix; ++i) valid[i] = range_gt[i] > 0;
@@ -85,7 +90,7 @@ EvalReport evaluate_range(const std::string& dir) {
     const std::vector<float> est(range_est.begin() + f * npix, range_est.begin() + (f + 1) * npix);
     fe.camera = error_stats(est, range_gt, valid, fe.unambiguous_m);
     std::vector<float> direct(npix);
-    const std::size_t base = (1 * F + f) * npix;  // channel 1 = direct
+    const std::size_t base = (direct_channel * F + f) * npix;
     for (std::size_t i = 0; i < npix; ++i) {
       const std::complex<double> h(phasors[base + i].real(), phasors[base + i].imag());
       direct[i] = static_cast<float>(solvers::phase_to_range(solvers::phasor_phase(h), freqs[f]));

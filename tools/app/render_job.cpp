@@ -111,7 +111,7 @@ RenderJobSummary run_render_job(const RenderJob& job, const render::ProgressFn& 
   rs.transient = job.transient;
   const render::RenderResult res = render::render(scene, view.camera, view.emitter, rs, progress);
   const int W = res.width, H = res.height;
-  const std::size_t F = res.frequencies_hz.size(), C = render::kNumChannels;
+  const std::size_t F = res.frequencies_hz.size(), C = res.channels.size();
   const std::size_t npix = static_cast<std::size_t>(W) * H;
   summary.stats = res.stats;
   summary.width = W;
@@ -144,11 +144,16 @@ RenderJobSummary run_render_job(const RenderJob& job, const render::ProgressFn& 
   npy("distance_gt.npy", Shape{Hs, Ws}, res.gt.distance, "H,W", "m");
   npy("normal_gt.npy", Shape{Hs, Ws, 3}, res.gt.normal, "H,W,3", "unit vector, world");
   npy("base_color_gt.npy", Shape{Hs, Ws, 3}, res.gt.base_color, "H,W,3", "linear rgb");
+  if (res.gt.max_returns > 0) {
+    const std::size_t Kmax = res.gt.max_returns;
+    npy("returns_gt.npy", Shape{Hs, Ws, Kmax, 2}, res.gt.returns, "H,W,K,2",
+        "[...,0] range L/2 in m, [...,1] amplitude in radiance units; sorted by range, 0 beyond returns_count");
+    npy("returns_count.npy", Shape{Hs, Ws}, res.gt.returns_count, "H,W", "discrete returns per pixel");
+  }
   npy("object_id.npy", Shape{Hs, Ws}, res.gt.object_id, "H,W", "glTF node index, -1 = miss");
   npy("material_id.npy", Shape{Hs, Ws}, res.gt.material_id, "H,W", "glTF material index, -1 = miss/default");
 
-  std::vector<std::string> channels;
-  for (int c = 0; c < render::kNumChannels; ++c) channels.push_back(render::channel_name(static_cast<render::Channel>(c)));
+  const std::vector<std::string>& channels = res.channels;
   if (job.write_exr) {
     io::write_exr(path("steady.exr"), W, H, channels, res.steady);
     std::vector<std::string> names;
@@ -229,7 +234,12 @@ RenderJobSummary run_render_job(const RenderJob& job, const render::ProgressFn& 
   meta["stats"] = {{"seconds", res.stats.seconds},
                    {"camera_rays", res.stats.camera_rays},
                    {"shadow_rays", res.stats.shadow_rays},
-                   {"extension_rays", res.stats.extension_rays}};
+                   {"extension_rays", res.stats.extension_rays},
+                   {"samples", res.stats.samples},
+                   {"specular_events", res.stats.specular_events},
+                   {"sheet_shadow_hits", res.stats.sheet_shadow_hits},
+                   {"transient_out_of_range", res.stats.transient_out_of_range},
+                   {"transient_out_of_range_weight", res.stats.transient_out_of_range_weight}};
   io::write_file_atomic(path("meta.json"), meta.dump(2) + "\n");
   return summary;
 }

@@ -5,6 +5,7 @@ add_executable(render_tests
   render_test.cpp
   settings_json_test.cpp
   bench_test.cpp
+  specular_test.cpp
 )
 target_link_libraries(render_tests PRIVATE tof::render GTest::gtest_main tof_warnings)
 gtest_discover_tests(render_tests DISCOVERY_TIMEOUT 60)

@@ -32,7 +32,13 @@ TEST(SettingsJson, RoundTrip) {
   s.transient = {true, 1.5, 0.004, 300};
   s.tile_size = 8;
   s.brdf = BrdfModel::Lambertian;
+  s.max_returns = 7;
+  s.return_depth = 2;
+  s.path_classes = true;
   const RenderSettings r = settings_from_json(json::parse(settings_to_json(s).dump()));
+  EXPECT_EQ(r.max_returns, 7);
+  EXPECT_EQ(r.return_depth, 2);
+  EXPECT_TRUE(r.path_classes);
   EXPECT_EQ(r.width, 33);
   EXPECT_EQ(r.height, 21);
   EXPECT_EQ(r.spp, 7);

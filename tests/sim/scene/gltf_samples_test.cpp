@@ -306,5 +306,32 @@ TEST(GltfSamples, TransmissionRecordedNominally) {
   EXPECT_EQ(got, expected);
 }
 
+// Blender's transmission / ior exports: every material's transmissionFactor and ior as read
+// independently from the JSON (nlohmann), with the extension defaults (factor 0, ior 1.5).
+TEST(GltfSamples, TransmissionAndIorParsed) {
+  for (const char* f : {"15_transmission.gltf", "17_ior.gltf"}) {
+    const std::string path = data_dir() + "BlenderIO_transmission_ior/" + f;
+    const json doc = read_json(path);
+    const Scene scene = load_gltf(path);
+    ASSERT_EQ(scene.materials.size(), doc["materials"].size()) << f;
+    int with = 0;
+    for (std::size_t i = 0; i < scene.materials.size(); ++i) {
+      const json& m = doc["materials"][i];
+      const bool has = m.contains("extensions") && m["extensions"].contains("KHR_materials_transmission");
+      ASSERT_EQ(scene.materials[i].transmission.has_value(), has) << f << " " << i;
+      if (!has) continue;
+      ++with;
+      const json& t = m["extensions"]["KHR_materials_transmission"];
+      EXPECT_FLOAT_EQ(scene.materials[i].transmission->factor, t.value("transmissionFactor", 0.0f));
+      const float ior = m["extensions"].contains("KHR_materials_ior")
+                            ? m["extensions"]["KHR_materials_ior"].value("ior", 1.5f)
+                            : 1.5f;
+      EXPECT_FLOAT_EQ(scene.materials[i].transmission->ior, ior) << f << " " << i;
+      EXPECT_TRUE(scene.materials[i].transmission->thin_walled);
+    }
+    EXPECT_GT(with, 0) << f;
+  }
+}
+
 }  // namespace
 }  // namespace tof::scene::test

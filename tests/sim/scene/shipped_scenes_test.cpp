@@ -163,5 +163,27 @@ TEST(ShippedScenes, DefaultSceneIsSmallIndoorCorner) {
   EXPECT_NE(albedos[0], albedos[1]);
 }
 
+// scenes/sheet_wall.gltf (tools/scenes/make_sheet_scene.py): a thin transmissive sheet at 1 m
+// (factor 0.8, ior 1.5, no volume) before a Lambertian wall at 3 m; camera at the origin
+// looking -Z, both quads fill the view (half-extent 2 m at 1 m > tan(20 deg) * 4/3).
+TEST(ShippedScenes, SheetWallThinSheetOneMetreWallThree) {
+  const Scene s = load_gltf(scenes_dir() + "sheet_wall.gltf");
+  ASSERT_TRUE(s.camera.has_value());
+  EXPECT_FALSE(s.emitter.has_value());
+  ASSERT_EQ(s.meshes.size(), 2u);
+  ASSERT_EQ(s.materials.size(), 2u);
+  const Material& sheet = s.materials[static_cast<size_t>(s.meshes[0].material)];
+  ASSERT_TRUE(sheet.transmission.has_value());
+  EXPECT_FLOAT_EQ(sheet.transmission->factor, 0.8f);
+  EXPECT_FLOAT_EQ(sheet.transmission->ior, 1.5f);
+  EXPECT_TRUE(sheet.transmission->thin_walled);
+  EXPECT_FALSE(s.materials[static_cast<size_t>(s.meshes[1].material)].transmission.has_value());
+  for (const auto& p : s.meshes[0].positions) EXPECT_NEAR(p.z, -1, 1e-6);
+  for (const auto& p : s.meshes[1].positions) EXPECT_NEAR(p.z, -3, 1e-6);
+  const Camera& c = *s.camera;
+  EXPECT_NEAR(glm::length(glm::dvec3(c.camera_to_world[3])), 0, 1e-9);
+  EXPECT_LT(std::tan(c.yfov / 2) * c.aspect_ratio * std::sqrt(2.0), 2.0);
+}
+
 }  // namespace
 }  // namespace tof::scene::test

@@ -1,0 +1,170 @@
+#include "tools/app/solve_job.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <limits>
+#include <stdexcept>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+#include <tbb/global_control.h>
+
+#include "tof/solvers/solve.h"
+#include "tools/app/measurements.h"
+#include "tools/io/atomic_file.h"
+#include "tools/io/npy.h"
+
+#ifndef TOF_GIT_COMMIT
+#define TOF_GIT_COMMIT "unknown"
+#endif
+
+namespace tof::app {
+namespace fs = std::filesystem;
+
+namespace {
+
+float finite_or_max(double v) {
+  if (std::isfinite(v)) return static_cast<float>(std::clamp(v, -3.0e38, 3.0e38));
+  return std::numeric_limits<float>::max();
+}
+
+nlohmann::json settings_json(const solvers::SolverSettings& s) {
+  return {{"method", std::string(solvers::method_name(s.method))},
+          {"K", s.auto_K ? nlohmann::json("auto") : nlohmann::json(s.K)},
+          {"K_max", s.K_max},
+          {"criterion", std::string(solvers::criterion_name(s.criterion))},
+          {"oversampling", s.oversampling},
+          {"lasso_lambda", s.lasso_lambda},
+          {"max_iterations", s.max_iterations},
+          {"tolerance", s.tolerance},
+          {"noise_sigma", s.noise_sigma},
+          {"range_min_m", s.range_min},
+          {"range_max_m", s.range_max},
+          {"max_condition", s.max_condition}};
+}
+
+}  // namespace
+
+SolveSummary run_solve_job(const SolveJob& job) {
+  if (const std::string err = solvers::validate(job.settings); !err.empty())
+    throw std::invalid_argument("solver settings: " + err);
+  const PhasorData d = read_phasor_measurements(job.input);
+  SolveSummary sum;
+  sum.source = d.source;
+  sum.H = d.H;
+  sum.W = d.W;
+  sum.F = d.F;
+
+  solvers::PhasorMeasurement m{d.data.data(), d.H, d.W, d.F, d.frequencies_hz};
+  const auto t0 = std::chrono::steady_clock::now();
+  solvers::Result r;
+  {
+    std::optional<tbb::global_control> limit;
+    if (job.threads > 0) limit.emplace(tbb::global_control::max_allowed_parallelism, job.threads);
+    r = solvers::solve(m, job.settings);
+  }
+  sum.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (!r.error.empty()) throw std::runtime_error(d.source + ": " + r.error);
+
+  const std::size_t npix = static_cast<std::size_t>(d.H) * d.W, K = r.K_max;
+  std::vector<float> ranges(npix * K), residual(npix), condition(npix), lambda(npix);
+  std::vector<std::complex<float>> amps(npix * K);
+  std::vector<std::uint8_t> status(npix);
+  for (std::size_t i = 0; i < npix * K; ++i) {
+    ranges[i] = finite_or_max(r.ranges[i]);
+    amps[i] = {finite_or_max(r.amplitudes[i].real()), finite_or_max(r.amplitudes[i].imag())};
+  }
+  for (std::size_t i = 0; i < npix; ++i) {
+    residual[i] = finite_or_max(r.residual[i]);
+    condition[i] = finite_or_max(r.condition[i]);
+    lambda[i] = finite_or_max(r.lambda[i]);
+    status[i] = static_cast<std::uint8_t>(r.status[i]);
+    ++sum.status_counts[std::min<std::size_t>(status[i], 4)];
+  }
+
+  // Against ground truth: the first (nearest) return is the direct one for a camera whose
+  // emitter sits at the lens (every other path is longer).
+  if (d.range_gt) {
+    sum.has_gt = true;
+    std::vector<double> err;
+    for (std::size_t i = 0; i < npix; ++i)
+      if ((*d.range_gt)[i] > 0 && r.k[i] >= 1) err.push_back(r.ranges[i * K] - (*d.range_gt)[i]);
+    sum.gt_pixels = err.size();
+    if (!err.empty()) {
+      double sq = 0;
+      for (double e : err) sq += e * e;
+      sum.first_return_rmse = std::sqrt(sq / err.size());
+      for (double& e : err) e = std::abs(e);
+      std::nth_element(err.begin(), err.begin() + err.size() / 2, err.end());
+      sum.first_return_median = err[err.size() / 2];
+    }
+  }
+
+  io::ensure_directory(job.out_dir);
+  auto path = [&](const char* name) { return (fs::path(job.out_dir) / name).string(); };
+  const std::size_t H = d.H, W = d.W;
+  io::write_npy(path("ranges.npy"), {H, W, K}, ranges);
+  io::write_npy(path("amplitudes.npy"), {H, W, K}, amps);
+  io::write_npy(path("k.npy"), {H, W}, r.k);
+  io::write_npy(path("status.npy"), {H, W}, status);
+  io::write_npy(path("residual.npy"), {H, W}, residual);
+  io::write_npy(path("condition.npy"), {H, W}, condition);
+  if (job.settings.method == solvers::Method::Lasso) io::write_npy(path("lambda.npy"), {H, W}, lambda);
+
+  nlohmann::json meta;
+  meta["format"] = "tof-solve";
+  meta["format_version"] = 1;
+  meta["commit"] = TOF_GIT_COMMIT;
+  meta["input"] = d.source;
+  meta["width"] = d.W;
+  meta["height"] = d.H;
+  meta["frequencies_hz"] = d.frequencies_hz;
+  meta["settings"] = settings_json(job.settings);
+  meta["seconds"] = sum.seconds;
+  meta["seconds_per_pixel"] = sum.seconds / std::max<std::size_t>(1, npix);
+  nlohmann::json codes, counts;
+  for (int s = 0; s < 5; ++s) {
+    const std::string name(solvers::status_name(static_cast<solvers::Status>(s)));
+    codes[std::to_string(s)] = name;
+    counts[name] = sum.status_counts[s];
+  }
+  meta["status_codes"] = codes;
+  meta["status_counts"] = counts;
+  meta["arrays"] = {{"ranges.npy", "(H,W,K_max) float32 metres, sorted, zero beyond k"},
+                    {"amplitudes.npy", "(H,W,K_max) complex64 a_k of M(f) = sum a_k exp(-j 4 pi f r_k / c)"},
+                    {"k.npy", "(H,W) uint8 returns found"},
+                    {"status.npy", "(H,W) uint8 status code (status_codes)"},
+                    {"residual.npy", "(H,W) float32 ||M - model||_2"},
+                    {"condition.npy", "(H,W) float32 condition number of the fitted Vandermonde columns"}};
+  if (sum.has_gt)
+    meta["first_return_vs_range_gt"] = {{"pixels", sum.gt_pixels},
+                                        {"rmse_m", sum.first_return_rmse},
+                                        {"median_abs_m", sum.first_return_median}};
+  io::write_file_atomic(path("solve.json"), meta.dump(2) + "\n");
+  return sum;
+}
+
+std::string format_summary(const SolveJob& job, const SolveSummary& s) {
+  std::string out = fmt::format("solved {}: {}x{} pixels, {} frequencies, method {}, K {}\n", s.source, s.W, s.H, s.F,
+                                solvers::method_name(job.settings.method),
+                                job.settings.auto_K ? fmt::format("auto ({}, max {})",
+                                                                  solvers::criterion_name(job.settings.criterion),
+                                                                  job.settings.K_max)
+                                                    : std::to_string(job.settings.K));
+  const std::size_t npix = static_cast<std::size_t>(s.H) * s.W;
+  out += fmt::format("{:.3f} s ({:.3g} s/pixel)\n", s.seconds, s.seconds / std::max<std::size_t>(1, npix));
+  out += "status:";
+  for (int i = 0; i < 5; ++i)
+    if (s.status_counts[i] > 0)
+      out += fmt::format(" {} {}", solvers::status_name(static_cast<solvers::Status>(i)), s.status_counts[i]);
+  out += "\n";
+  if (s.has_gt)
+    out += fmt::format("first return against range_gt: RMSE {:.3f} mm, median |e| {:.3f} mm over {} pixels\n",
+                       s.first_return_rmse * 1e3, s.first_return_median * 1e3, s.gt_pixels);
+  out += fmt::format("outputs in {}\n", job.out_dir);
+  return out;
+}
+
+}  // namespace tof::app

@@ -1,0 +1,60 @@
+#!/usr/bin/env python3
+"""Writes scenes/sheet_wall.gltf: a semi-transparent thin sheet 1 m in front of the camera and a
+diffuse wall 3 m away (the two-return mixed pixel of thesis ch. 3 and 5, issue 5).
+
+    python3 tools/scenes/make_sheet_scene.py [--out DIR]     # default DIR: <repo>/scenes
+
+Geometry (metres, glTF axes, camera at the origin looking along -Z, no tof_emitter light: the
+renderer's camera emitter is co-located with the lens):
+  sheet  4 x 4 m quad at z = -1, grey 0.5, KHR_materials_transmission factor 0.8, ior 1.5
+         (thin-walled: no KHR_materials_volume). Its own return comes from the 20 % diffuse part.
+  wall   8 x 8 m Lambertian quad at z = -3, grey 0.7.
+  camera yfov 40 deg, aspect 4:3.
+At normal incidence the discrete returns are at 1 m (a = 0.2 * 0.5 / pi per W/sr) and 3 m
+(a = (0.8 * (1 - 2R/(1+R)) * 0.5)^2 * 0.7 / pi / 9, R = 0.04). Byte-identical on every run.
+Reuses the writer of make_scenes.py (same folder).
+"""
+
+import argparse
+import math
+import os
+import sys
+
+sys.dont_write_bytecode = True  # leave no __pycache__ in tools/
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from make_scenes import Gltf, num, quad  # noqa: E402
+
+
+def make_sheet_wall(path):
+    g = Gltf("Thin semi-transparent sheet (t = 0.8, n = 1.5) at 1 m before a diffuse wall at 3 m.")
+    g.doc["asset"]["generator"] = "tools/scenes/make_sheet_scene.py"
+    g.doc["extensionsUsed"] = ["KHR_materials_ior", "KHR_materials_transmission"]
+    sheet = g.material("sheet", [0.5, 0.5, 0.5], 0.0, 1.0)
+    g.doc["materials"][sheet]["extensions"] = {
+        "KHR_materials_transmission": {"transmissionFactor": num(0.8)},
+        "KHR_materials_ior": {"ior": num(1.5)},
+    }
+    g.doc["materials"][sheet]["doubleSided"] = True
+    wall = g.material("wall", [0.7, 0.7, 0.7], 0.0, 1.0)
+    ms = g.mesh("sheet", quad([-2, -2, -1], [2, -2, -1], [2, 2, -1], [-2, 2, -1]), sheet)
+    mw = g.mesh("wall", quad([-4, -4, -3], [4, -4, -3], [4, 4, -3], [-4, 4, -3]), wall)
+    g.node({"name": "sheet", "mesh": ms})
+    g.node({"name": "wall", "mesh": mw})
+    cam = g.camera("camera", math.radians(40), 4.0 / 3.0)
+    g.node({"name": "camera", "camera": cam, "translation": [0, 0, 0]})
+    g.write(path)
+
+
+def main():
+    here = os.path.dirname(os.path.abspath(__file__))
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--out", default=os.path.normpath(os.path.join(here, "..", "..", "scenes")))
+    args = ap.parse_args()
+    os.makedirs(args.out, exist_ok=True)
+    out = os.path.join(args.out, "sheet_wall.gltf")
+    make_sheet_wall(out)
+    print(out)
+
+
+if __name__ == "__main__":
+    main()
