@@ -6,6 +6,7 @@ find_package(fmt REQUIRED)
 find_package(TBB REQUIRED)
 
 add_library(tof_app
+  app/camera_frames.cpp
   app/commands.cpp
   app/eval.cpp
   app/progress.cpp

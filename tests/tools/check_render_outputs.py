@@ -18,10 +18,7 @@ assert ch[:3] == ["total", "direct", "inter_reflection"], ch
 expected = {
     "phasors.npy": (np.complex64, (C, F, H, W)),
     "steady.npy": (np.float32, (C, H, W)),
-    "frames.npy": (np.float32, (F, Q, H, W)),
-    "amplitude_est.npy": (np.float32, (F, H, W)),
-    "phase_est.npy": (np.float32, (F, H, W)),
-    "range_est.npy": (np.float32, (F, H, W)),
+    "frames.npy": (np.float32, tuple(meta["arrays"]["frames.npy"]["shape"])),
     "range_gt.npy": (np.float32, (H, W)),
     "depth_gt.npy": (np.float32, (H, W)),
     "distance_gt.npy": (np.float32, (H, W)),
@@ -30,6 +27,17 @@ expected = {
     "object_id.npy": (np.int32, (H, W)),
     "material_id.npy": (np.int32, (H, W)),
 }
+FR = len(meta.get("rig_frequencies_hz", meta["frequencies_hz"]))
+if "range_est.npy" in meta["arrays"]:
+    for n in ("amplitude_est.npy", "phase_est.npy", "range_est.npy"):
+        expected[n] = (np.float32, (FR, H, W))
+sensor = "frames_clean.npy" in meta["arrays"]
+if sensor:
+    fshape = expected["frames.npy"][1]
+    expected["frames_clean.npy"] = (np.float32, fshape)
+    expected["frames_electrons.npy"] = (np.float32, fshape)
+    expected["saturation.npy"] = (np.uint8, fshape)
+    expected["saturation_mask.npy"] = (np.uint8, (H, W))
 if "returns_gt.npy" in meta["arrays"]:
     K = meta["arrays"]["returns_gt.npy"]["shape"][2]
     expected["returns_gt.npy"] = (np.float32, (H, W, K, 2))
@@ -56,13 +64,29 @@ if "bounce_2" in ch:
     assert close(st[ch.index("inter_reflection")], sum(st[i] for i in b))
 # |H(f)| <= H(0) for a non-negative transient (triangle inequality).
 assert (np.abs(ph[0]) <= st[0][None] * (1 + 1e-5) + 1e-30).all()
-# Frames: c_q = D + A cos(theta_q - phi) with D = steady total (REFERENCE.md), recomputed here.
+# Frames of the minimal sensor: c_q = D + A cos(theta_q - phi) with D = steady total
+# (REFERENCE.md), recomputed here.
 fr = arrays["frames.npy"]
-for f in range(F):
+for f in range(F if not sensor else 0):
     for q in range(Q):
         th = meta["phase_offsets_rad"][f][q]
         want = st[0] + np.real(ph[0, f] * np.exp(1j * th))
         assert np.allclose(fr[f, q], want, rtol=1e-5, atol=1e-6 * max(1e-30, st[0].max())), (f, q)
+# Full sensor, lock-in: the noise-free electrons still carry the phase of the rendered phasor
+# (gain, contrast, ambient and dark current change D and A, never phi): least-squares fit of
+# D + Re(M exp(j theta_q)) to frames_clean per frequency.
+if sensor and meta["arrays"]["frames.npy"]["axes"].startswith("F,Q"):
+    clean = arrays["frames_clean.npy"].astype(np.float64)
+    rigf = meta["rig_frequencies_hz"]
+    for f, freq in enumerate(rigf):
+        th = np.array(meta["phase_offsets_rad"][f])
+        A = np.stack([np.ones_like(th), np.cos(th), -np.sin(th)], axis=1)
+        coef, *_ = np.linalg.lstsq(A, clean[f].reshape(len(th), -1), rcond=None)
+        m = (coef[1] + 1j * coef[2]).reshape(H, W)
+        h = ph[0, meta["frequencies_hz"].index(freq)]
+        strong = np.abs(h) > 1e-3 * np.abs(h).max()
+        dphi = np.angle(m[strong] * np.conj(h[strong]))
+        assert np.abs(dphi).max() < 1e-3, (freq, np.abs(dphi).max())
 # Histogram sums to the steady image (every path counted once).
 if "transient.npy" in arrays:
     # (paths beyond the histogram's range are counted in meta.json stats, not in bins)

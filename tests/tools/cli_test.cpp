@@ -174,6 +174,37 @@ TEST(Cli, SolveReadsACameraMeasurementPair) {
   fs::remove_all(d);
 }
 
+TEST(Cli, SensorRigWritesNoisyAndCleanFrames) {
+  // kinect-v2 (scenes/rigs/kinect-v2.json): 3 frequencies x 3 phase steps, noise on. frames.npy
+  // holds DN, frames_clean.npy the noise-free electrons; the same seed gives the same bytes
+  // at any thread count (render and noise are seeded), another seed different frames.
+  const fs::path a = temp_dir("kv2a"), b = temp_dir("kv2b"), c = temp_dir("kv2c");
+  const std::string common = "render " + scene("plane.gltf") + " --rig " + std::string(TOF_SOURCE_DIR) +
+                             "/scenes/rigs/kinect-v2.json --width 16 --height 12 --spp 4 --no-exr ";
+  ASSERT_EQ(run(common + "--seed 5 --threads 1 --out " + a.string()).status, 0);
+  ASSERT_EQ(run(common + "--seed 5 --threads 2 --out " + b.string()).status, 0);
+  ASSERT_EQ(run(common + "--seed 6 --out " + c.string()).status, 0);
+  const auto fa = tof::io::read_npy((a / "frames.npy").string());
+  EXPECT_EQ(fa.shape, (std::vector<std::size_t>{3, 3, 12, 16}));
+  for (const char* f : {"frames_clean.npy", "frames_electrons.npy", "saturation.npy", "saturation_mask.npy"})
+    EXPECT_TRUE(fs::exists(a / f)) << f;
+  auto bytes = [](const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  };
+  EXPECT_EQ(bytes(a / "frames.npy"), bytes(b / "frames.npy"));
+  EXPECT_EQ(bytes(a / "frames_clean.npy"), bytes(b / "frames_clean.npy"));
+  EXPECT_NE(bytes(a / "frames_electrons.npy"), bytes(c / "frames_electrons.npy"));
+  if (have_numpy()) {
+    const std::string check = "/usr/bin/python3 " + std::string(TOF_SOURCE_DIR) +
+                              "/tests/tools/check_render_outputs.py " + a.string();
+    EXPECT_EQ(std::system(check.c_str()), 0);
+  }
+  for (const auto& d : {a, b, c}) fs::remove_all(d);
+}
+
 TEST(Cli, SameSeedSameBytesAtAnyThreadCount) {
   const fs::path a = temp_dir("t1"), b = temp_dir("t2");
   const std::string common = "render " + scene("corner.gltf") + " --width 16 --height 12 --spp 4 --no-exr --seed 9 ";

@@ -58,11 +58,16 @@ EvalReport evaluate_range(const std::string& dir) {
   json::Fields m(meta, meta_path);
   EvalReport r;
   r.dir = dir;
-  std::vector<double> freqs;
+  std::vector<double> rendered, freqs;
   m.require("width", r.width);
   m.require("height", r.height);
-  m.require("frequencies_hz", freqs);
+  m.require("frequencies_hz", rendered);
+  freqs = rendered;
+  m.get("rig_frequencies_hz", freqs);  // range_est.npy is per rig frequency
   const std::size_t npix = static_cast<std::size_t>(r.width) * r.height, F = freqs.size();
+  if (!fs::exists(fs::path(dir) / "range_est.npy"))
+    throw std::runtime_error((fs::path(dir) / "range_est.npy").string() +
+                             ": missing (coded and impulse rigs have no four-bucket range to evaluate)");
 
   auto load = [&](const char* name, std::size_t count) {
     const std::string p = (fs::path(dir) / name).string();
@@ -78,7 +83,8 @@ EvalReport evaluate_range(const std::string& dir) {
   const auto direct_it = std::find(channels.begin(), channels.end(), "direct");
   if (direct_it == channels.end()) m.fail("channels", "expected a \"direct\" channel");
   const std::size_t direct_channel = direct_it - channels.begin();
-  const auto phasors = load("phasors.npy", channels.size() * F * npix).as<std::complex<float>>();
+  const std::size_t FR = rendered.size();
+  const auto phasors = load("phasors.npy", channels.size() * FR * npix).as<std::complex<float>>();
 
   std::vector<bool> valid(npix);
   for (std::size_t i = 0; i < npix; ++i) valid[i] = range_gt[i] > 0;
@@ -90,7 +96,9 @@ EvalReport evaluate_range(const std::string& dir) {
     const std::vector<float> est(range_est.begin() + f * npix, range_est.begin() + (f + 1) * npix);
     fe.camera = error_stats(est, range_gt, valid, fe.unambiguous_m);
     std::vector<float> direct(npix);
-    const std::size_t base = (direct_channel * F + f) * npix;
+    const std::size_t fi = std::find(rendered.begin(), rendered.end(), freqs[f]) - rendered.begin();
+    if (fi == FR) m.fail("rig_frequencies_hz", f, "not among the rendered frequencies_hz");
+    const std::size_t base = (direct_channel * FR + fi) * npix;
     for (std::size_t i = 0; i < npix; ++i) {
       const std::complex<double> h(phasors[base + i].real(), phasors[base + i].imag());
       direct[i] = static_cast<float>(solvers::phase_to_range(solvers::phasor_phase(h), freqs[f]));

@@ -8,7 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "sim/scene/gltf_loader.h"
-#include "sim/sensor/lockin.h"
+#include "tools/app/camera_frames.h"
 #include "tof/conventions.h"
 #include "tof/solvers/four_bucket.h"
 #include "tools/io/atomic_file.h"
@@ -46,18 +46,19 @@ struct Estimates {
   std::vector<float> amplitude, phase, range;  // (F,H,W)
 };
 
-// Four-bucket (N-bucket) estimate per frequency and pixel from the frames (thesis eq. 3.4).
-Estimates estimate(const sensor::Frames& fr, const std::vector<double>& freqs) {
+// Four-bucket (N-bucket) estimate per rig frequency and pixel from lock-in samples
+// (F, Q, H, W) (thesis eq. 3.4); empty without lock-in samples (coded, impulse rigs).
+Estimates estimate(const CameraFrames& fr, const std::vector<double>& freqs, std::size_t npix) {
   Estimates e;
-  const std::size_t npix = static_cast<std::size_t>(fr.height) * fr.width;
-  const std::size_t n = freqs.size() * npix;
-  e.amplitude.resize(n);
-  e.phase.resize(n);
-  e.range.resize(n);
-  std::vector<double> samples(fr.steps);
-  for (std::size_t f = 0; f < freqs.size(); ++f) {
+  if (fr.lockin.empty()) return e;
+  const std::size_t F = freqs.size(), Q = fr.offsets.empty() ? 0 : fr.offsets[0].size();
+  e.amplitude.resize(F * npix);
+  e.phase.resize(F * npix);
+  e.range.resize(F * npix);
+  std::vector<double> samples(Q);
+  for (std::size_t f = 0; f < F; ++f) {
     for (std::size_t i = 0; i < npix; ++i) {
-      for (int q = 0; q < fr.steps; ++q) samples[q] = fr.samples[(f * fr.steps + q) * npix + i];
+      for (std::size_t q = 0; q < Q; ++q) samples[q] = fr.lockin[(f * Q + q) * npix + i];
       const auto r = solvers::n_bucket(samples, fr.offsets[f], freqs[f]);
       e.amplitude[f * npix + i] = static_cast<float>(r.amplitude);
       e.phase[f * npix + i] = static_cast<float>(r.phase);
@@ -105,10 +106,12 @@ RenderJobSummary run_render_job(const RenderJob& job, const render::ProgressFn& 
   summary.camera_source = view.camera_source;
   summary.emitter_source = view.emitter_source;
 
-  render::RenderSettings rs = render_settings(job.rig);
+  render::RenderSettings rs = settings_for_rig(job.rig);
   rs.seed = job.seed;
   rs.threads = job.threads;
+  const bool sensor_transient = rs.transient.enabled;
   rs.transient = job.transient;
+  rs.transient.enabled = rs.transient.enabled || sensor_transient;
   const render::RenderResult res = render::render(scene, view.camera, view.emitter, rs, progress);
   const int W = res.width, H = res.height;
   const std::size_t F = res.frequencies_hz.size(), C = res.channels.size();
@@ -117,14 +120,14 @@ RenderJobSummary run_render_job(const RenderJob& job, const render::ProgressFn& 
   summary.width = W;
   summary.height = H;
 
-  // The camera sees the total channel.
-  const sensor::Frames frames = sensor::correlate(res.phasors.data(), res.steady.data(), static_cast<int>(F), H, W,
-                                                  job.rig.lockin);
-  const Estimates est = estimate(frames, res.frequencies_hz);
+  // The camera sees the total channel. Noise draws use their own seed stream (docs/sensor.md).
+  const CameraFrames frames = make_camera_frames(job.rig, res, job.seed ^ 0x5E4D5E4D5E4D5E4DULL);
+  const Estimates est = estimate(frames, job.rig.frequencies_hz, npix);
 
   io::ensure_directory(job.out_dir);
   auto path = [&](const char* name) { return (fs::path(job.out_dir) / name).string(); };
-  const std::size_t Hs = H, Ws = W, Q = frames.steps;
+  const std::size_t Hs = H, Ws = W, Q = job.rig.lockin.phase_steps, Frig = job.rig.frequencies_hz.size();
+  const bool has_estimates = !frames.lockin.empty();
   nlohmann::json arrays;
   auto npy = [&](const char* name, const Shape& shape, const auto& data, const char* axes, const char* unit) {
     io::write_npy(path(name), shape, data);
@@ -135,10 +138,20 @@ RenderJobSummary run_render_job(const RenderJob& job, const render::ProgressFn& 
   if (!res.transient.empty())
     npy("transient.npy", Shape{C, Hs, Ws, static_cast<std::size_t>(res.axis.bins)}, res.transient, "C,H,W,T",
         "W m^-2 sr^-1 per W sr^-1 per bin");
-  npy("frames.npy", Shape{F, Q, Hs, Ws}, frames.samples, "F,Q,H,W", "kappa = 1 (radiance units)");
-  npy("amplitude_est.npy", Shape{F, Hs, Ws}, est.amplitude, "F,H,W", "radiance units");
-  npy("phase_est.npy", Shape{F, Hs, Ws}, est.phase, "F,H,W", "rad, [0, 2 pi)");
-  npy("range_est.npy", Shape{F, Hs, Ws}, est.range, "F,H,W", "m, wrapped to [0, c/2f)");
+  npy("frames.npy", frames.shape, frames.frames, frames.axes.c_str(), frames.unit.c_str());
+  if (frames.has_sensor) {
+    npy("frames_clean.npy", frames.shape, frames.clean_e, frames.axes.c_str(), "electrons, noise-free");
+    npy("frames_electrons.npy", frames.shape, frames.noisy_e, frames.axes.c_str(), "electrons, with noise");
+    npy("saturation.npy", frames.shape, frames.flags, frames.axes.c_str(), "bit 1 saturated, bit 2 clipped");
+    std::vector<std::uint8_t> mask(npix, 0);
+    for (std::size_t i = 0; i < frames.flags.size(); ++i) mask[i % npix] |= frames.flags[i];
+    npy("saturation_mask.npy", Shape{Hs, Ws}, mask, "H,W", "OR of saturation.npy over samples");
+  }
+  if (has_estimates) {
+    npy("amplitude_est.npy", Shape{Frig, Hs, Ws}, est.amplitude, "F,H,W", frames.has_sensor ? "electrons" : "radiance units");
+    npy("phase_est.npy", Shape{Frig, Hs, Ws}, est.phase, "F,H,W", "rad, [0, 2 pi)");
+    npy("range_est.npy", Shape{Frig, Hs, Ws}, est.range, "F,H,W", "m, wrapped to [0, c/2f)");
+  }
   npy("range_gt.npy", Shape{Hs, Ws}, res.gt.range, "H,W", "m");
   npy("depth_gt.npy", Shape{Hs, Ws}, res.gt.depth, "H,W", "m");
   npy("distance_gt.npy", Shape{Hs, Ws}, res.gt.distance, "H,W", "m");
@@ -157,13 +170,19 @@ RenderJobSummary run_render_job(const RenderJob& job, const render::ProgressFn& 
   if (job.write_exr) {
     io::write_exr(path("steady.exr"), W, H, channels, res.steady);
     std::vector<std::string> names;
-    for (std::size_t f = 0; f < F; ++f)
-      for (std::size_t q = 0; q < Q; ++q) names.push_back(fmt::format("f{}.q{}", f, q));
-    if (F > 0) io::write_exr(path("frames.exr"), W, H, names, frames.samples);
+    const std::size_t S = frames.frames.size() / std::max<std::size_t>(1, npix);
+    if (frames.axes.rfind("F,Q", 0) == 0) {
+      for (std::size_t f = 0; f < Frig; ++f)
+        for (std::size_t q = 0; q < Q; ++q) names.push_back(fmt::format("f{}.q{}", f, q));
+    } else {
+      for (std::size_t n = 0; n < S; ++n) names.push_back(fmt::format("s{:04}", n));
+    }
+    if (S > 0) io::write_exr(path("frames.exr"), W, H, names, frames.frames);
     // range.exr: range_est per frequency, then the three ground-truth distances.
     std::vector<float> planes(est.range);
     names.clear();
-    for (std::size_t f = 0; f < F; ++f) names.push_back(fmt::format("range_est.f{}", f));
+    for (std::size_t f = 0; f < est.range.size() / std::max<std::size_t>(1, npix); ++f)
+      names.push_back(fmt::format("range_est.f{}", f));
     for (const auto* gt : {&res.gt.range, &res.gt.depth, &res.gt.distance}) planes.insert(planes.end(), gt->begin(), gt->end());
     names.insert(names.end(), {"range_gt", "depth_gt", "distance_gt"});
     io::write_exr(path("range.exr"), W, H, names, planes);
@@ -211,10 +230,10 @@ RenderJobSummary run_render_job(const RenderJob& job, const render::ProgressFn& 
                      {"exponent", em.exponent},
                      {"source", summary.emitter_source}};
   meta["frequencies_hz"] = res.frequencies_hz;
+  meta["rig_frequencies_hz"] = job.rig.frequencies_hz;
   meta["phase_offsets_rad"] = frames.offsets;
   meta["channels"] = channels;
-  meta["sensor"] = {{"model", "lock-in, c_q = kappa (D + A cos(theta_q - phi)), kappa = 1, no noise"},
-                    {"frames_channel", "total"}};
+  meta["sensor"] = frames.meta;
   meta["phasor_convention"] = "H(f) = sum w exp(-j 2 pi f L / c); phase phi = -arg H; range = c phi / (4 pi f)";
   meta["speed_of_light_m_s"] = kSpeedOfLight;
   if (!res.transient.empty()) {

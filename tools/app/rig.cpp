@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "sim/render/settings_json.h"
+#include "sim/sensor/sensor_json.h"
 #include "tof/json_fields.h"
 
 namespace tof::app {
@@ -89,6 +90,7 @@ Rig rig_from_json(const nlohmann::json& j, const std::string& file) {
           f.fail("render", std::string("'") + k + "' belongs at the top level of a rig (or on the command line)");
     rig.render = render::settings_from_json(*r, file, "/render");
   }
+  if (const nlohmann::json* sj = f.raw("sensor")) rig.sensor = sensor::sensor_rig_from_json(*sj, file, "/sensor");
   if (const nlohmann::json* e = f.raw("emitter")) rig.emitter = render::emitter_settings_from_json(*e, file, "/emitter");
   if (auto c = f.object("camera")) {
     CameraSpec spec;
@@ -124,6 +126,7 @@ nlohmann::json rig_to_json(const Rig& rig) {
   for (const char* k : {"width", "height", "frequencies_hz", "seed", "threads"}) r.erase(k);
   j["render"] = r;
   j["emitter"] = render::emitter_settings_to_json(rig.emitter);
+  if (rig.sensor) j["sensor"] = sensor::sensor_rig_to_json(*rig.sensor);
   if (rig.camera) {
     const auto& c = *rig.camera;
     j["camera"] = {{"position", {c.position.x, c.position.y, c.position.z}},

@@ -11,6 +11,7 @@
 
 #include "sim/render/render.h"
 #include "sim/sensor/lockin.h"
+#include "sim/sensor/sensor_rig.h"
 
 namespace tof::app {
 
@@ -37,6 +38,9 @@ struct Rig {
   // Sampling, bounces, BRDF model, histogram. Its width, height, frequencies, seed and threads
   // are ignored: render_settings() fills them from the rig and the command line.
   render::RenderSettings render;
+  // The full sensor model (docs/sensor.md): codes, electrons, noise. Absent: the minimal
+  // noise-free lock-in.
+  std::optional<sensor::SensorRig> sensor;
 };
 
 // Throws std::invalid_argument naming the field ("rig.json: /frequencies_hz/1: ...").
