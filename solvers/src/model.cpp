@@ -4,11 +4,15 @@
 #include <cmath>
 #include <limits>
 
+#include <Eigen/Eigenvalues>
+#include <Eigen/QR>
 #include <Eigen/SVD>
 
 #include "tof/conventions.h"
 
 namespace tof::solvers {
+
+using Eigen::Index;
 
 namespace {
 // Reported condition number of a rank-deficient V (finite, survives a float32 cast).
@@ -70,18 +74,44 @@ void fit_amplitudes(std::span<const double> f, const Eigen::VectorXcd& m, std::v
                     double max_condition, PixelResult& res) {
   std::sort(ranges.begin(), ranges.end());
   const Eigen::MatrixXcd v = vandermonde(f, ranges);
-  Eigen::JacobiSVD<Eigen::MatrixXcd> svd(v, Eigen::ComputeThinU | Eigen::ComputeThinV);
-  const auto& s = svd.singularValues();
-  const double smax = s.size() ? s(0) : 0;
-  const double smin = s.size() ? s(s.size() - 1) : 0;
   res.K = static_cast<int>(ranges.size());
   res.ranges = ranges;
   res.amplitudes.assign(ranges.size(), cd(0, 0));
+  // V = Q R (Householder): the singular values of V are those of the K x K factor R, so the
+  // condition number costs one K x K SVD without vectors; a = R^-1 Q^H m is the least-squares
+  // solution when V has full rank (about 3x cheaper than a thin SVD of the N x K matrix).
+  const Eigen::HouseholderQR<Eigen::MatrixXcd> qr(v);
+  const Index kk = v.cols();
+  Eigen::VectorXd s = Eigen::VectorXd::Zero(0);
+  if (v.rows() >= kk && kk > 0) {
+    const Eigen::MatrixXcd r = qr.matrixQR().topRows(kk).triangularView<Eigen::Upper>();
+    // Singular values from the eigenvalues of the K x K Gram matrix R^H R when the condition is
+    // below 1e5 (the relative error of lambda_min is then ~ eps cond^2 < 1e-6); otherwise (or on
+    // failure) from a Jacobi SVD of R, which resolves conditions up to ~1e15.
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXcd> ge(r.adjoint() * r, Eigen::EigenvaluesOnly);
+    const Eigen::VectorXd& l = ge.eigenvalues();  // ascending
+    if (ge.info() == Eigen::Success && l(0) > 0 && l(kk - 1) < 1e10 * l(0)) {
+      s.resize(kk);
+      for (Index i = 0; i < kk; ++i) s(i) = std::sqrt(l(kk - 1 - i));
+    } else {
+      s = Eigen::JacobiSVD<Eigen::MatrixXcd>(r).singularValues();
+    }
+  } else {
+    s = Eigen::JacobiSVD<Eigen::MatrixXcd>(v).singularValues();
+  }
+  const double smax = s.size() ? s(0) : 0;
+  const double smin = s.size() && v.rows() >= kk ? s(s.size() - 1) : 0;
   // Rank-deficient V (coincident ranges): report, and solve with the SVD's pseudo-inverse.
   const bool deficient = !(smin > 1e-13 * smax);
   res.condition = deficient ? kConditionCap : std::min(smax / smin, kConditionCap);
-  svd.setThreshold(1e-13);
-  const Eigen::VectorXcd a = svd.solve(m);
+  Eigen::VectorXcd a;
+  if (deficient) {
+    Eigen::JacobiSVD<Eigen::MatrixXcd> svd(v, Eigen::ComputeThinU | Eigen::ComputeThinV);
+    svd.setThreshold(1e-13);
+    a = svd.solve(m);
+  } else {
+    a = qr.solve(m);
+  }
   for (std::size_t k = 0; k < ranges.size(); ++k) res.amplitudes[k] = a(static_cast<Eigen::Index>(k));
   res.residual = (m - v * a).norm();
   if (deficient || res.condition > max_condition) res.status = Status::IllConditioned;

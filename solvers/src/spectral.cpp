@@ -22,6 +22,21 @@ std::vector<cd> eigenvalues_of(const Eigen::MatrixXcd& a) {
   return z;
 }
 
+// Poles from an orthonormal basis U (rows 0..L) of the signal subspace: least squares
+// U1 Psi = U2 (U1 = rows 0..L-1, U2 = rows 1..L), eig(Psi) = z_k (shift invariance of the
+// Vandermonde subspace, Hua & Sarkar 1990). U^H U = I gives U1^H U1 = I - v v^H with v^H the last
+// row of U, whose inverse is I + v v^H / (1 - |v|^2) (Sherman-Morrison): no K x K factorisation.
+// Empty when |v| ~ 1 (U1 rank deficient).
+std::vector<cd> shift_invariance_poles(const Eigen::MatrixXcd& us) {
+  const Index L = us.rows() - 1;
+  const Eigen::VectorXcd v = us.row(L).adjoint();
+  const double d = 1.0 - v.squaredNorm();
+  if (!(d > 1e-12)) return {};
+  const Eigen::MatrixXcd g = us.topRows(L).adjoint() * us.bottomRows(L);  // U1^H U2
+  const Eigen::MatrixXcd psi = g + v * (v.adjoint() * g) / d;
+  return eigenvalues_of(psi);
+}
+
 bool usable(const Eigen::VectorXcd& x, int K) { return K >= 1 && x.size() >= min_samples(K); }
 
 }  // namespace
@@ -48,8 +63,11 @@ std::vector<cd> prony_poles(const Eigen::VectorXcd& x, int K) {
   Eigen::MatrixXcd t(n - K, K + 1);
   for (Index l = K; l < n; ++l)
     for (Index i = 0; i <= K; ++i) t(l - K, i) = x(l - i);
-  Eigen::JacobiSVD<Eigen::MatrixXcd> svd(t, Eigen::ComputeFullV);
-  const Eigen::VectorXcd q = svd.matrixV().col(K);  // smallest singular value
+  // Smallest right singular vector of t = eigenvector of the smallest eigenvalue of the
+  // (K+1) x (K+1) Gram matrix t^H t (eigenvalues ascending): much cheaper than an SVD of t.
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXcd> es(t.adjoint() * t);
+  if (es.info() != Eigen::Success) return {};
+  const Eigen::VectorXcd q = es.eigenvectors().col(0);
   if (!(std::abs(q(0)) > 1e-300)) return {};
   // z^K Q(z) = q_0 z^K + q_1 z^{K-1} + ... + q_K: companion matrix.
   Eigen::MatrixXcd c = Eigen::MatrixXcd::Zero(K, K);
@@ -62,27 +80,58 @@ std::vector<cd> mpencil_poles(const Eigen::VectorXcd& x, int K) {
   if (!usable(x, K)) return {};
   const int L = pencil_parameter(static_cast<int>(x.size()), K);
   const Eigen::MatrixXcd X = fb_snapshots(x, L);
-  Eigen::BDCSVD<Eigen::MatrixXcd> svd(X, Eigen::ComputeThinU);
-  const Eigen::MatrixXcd us = svd.matrixU().leftCols(K);
-  // Shift invariance of the Vandermonde subspace: U1 Psi = U2, eig(Psi) = z_k.
-  const Eigen::MatrixXcd psi = us.topRows(L).completeOrthogonalDecomposition().solve(us.bottomRows(L));
-  return eigenvalues_of(psi);
+  // The K principal left singular vectors of X are the K principal eigenvectors of the
+  // (L+1) x (L+1) Gram matrix X X^H (same subspace; one small Hermitian tridiagonal QL instead
+  // of an SVD of the (L+1) x 2(N-L) matrix). Eigenvalues ascending: the last K columns.
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXcd> es(X * X.adjoint());
+  if (es.info() != Eigen::Success) return {};
+  const Eigen::MatrixXcd us = es.eigenvectors().rightCols(K);
+  return shift_invariance_poles(us);
 }
 
 std::vector<cd> esprit_poles(const Eigen::VectorXcd& x, int K) {
   if (!usable(x, K)) return {};
-  const int L = pencil_parameter(static_cast<int>(x.size()), K);
-  const Eigen::MatrixXcd X = fb_snapshots(x, L);
-  const Eigen::MatrixXcd r = (X * X.adjoint()) / static_cast<double>(X.cols());
+  return esprit_poles(x, K, pencil_parameter(static_cast<int>(x.size()), K));
+}
+
+std::vector<cd> esprit_poles(const Eigen::VectorXcd& x, int K, int L) {
+  if (!usable(x, K) || L < K || x.size() - L < 1) return {};
+  const Index M = x.size() - L;  // forward snapshots
+  Eigen::MatrixXcd r(L + 1, L + 1);
+  if (L < 32) {
+    const Eigen::MatrixXcd X = fb_snapshots(x, L);
+    r.noalias() = X * X.adjoint();
+  } else {
+    // Large L: O(N L) instead of O(N L^2). Forward part F(i,k) = sum_{j<M} x_{j+i} conj(x_{j+k})
+    // from its first row and F(i+1,k+1) = F(i,k) - x_i conj(x_k) + x_{M+i} conj(x_{M+k}); the
+    // backward snapshots J conj(x_{j..j+L}) add B(i,k) = conj(F(L-i, L-k)).
+    Eigen::MatrixXcd F(L + 1, L + 1);
+    for (Index k = 0; k <= L; ++k) {
+      cd acc = 0;
+      for (Index j = 0; j < M; ++j) acc += x(j) * std::conj(x(j + k));
+      F(0, k) = acc;
+    }
+    for (Index i = 0; i < L; ++i)
+      for (Index k = i; k < L; ++k) F(i + 1, k + 1) = F(i, k) - x(i) * std::conj(x(k)) + x(M + i) * std::conj(x(M + k));
+    for (Index i = 0; i <= L; ++i)
+      for (Index k = 0; k < i; ++k) F(i, k) = std::conj(F(k, i));  // Hermitian
+    for (Index i = 0; i <= L; ++i)
+      for (Index k = 0; k <= L; ++k) r(i, k) = F(i, k) + std::conj(F(L - i, L - k));
+  }
+  r /= static_cast<double>(2 * M);
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXcd> es(r);
   if (es.info() != Eigen::Success) return {};
   const Eigen::MatrixXcd e = es.eigenvectors().rightCols(K);  // eigenvalues ascending
   Eigen::MatrixXcd c(L, 2 * K);
   c << e.topRows(L), e.bottomRows(L);
   // TLS solution of E1 Psi = E2 (Roy & Kailath 1989, eq. 27).
-  Eigen::JacobiSVD<Eigen::MatrixXcd> svd(c, Eigen::ComputeFullV);
-  const Eigen::MatrixXcd v = svd.matrixV();
-  const Eigen::MatrixXcd v12 = v.block(0, K, K, K), v22 = v.block(K, K, K, K);
+  // Right singular vectors of c = eigenvectors of the 2K x 2K Gram matrix c^H c; the TLS
+  // solution uses the K smallest (eigenvalues ascending: columns 0..K-1). Psi = -V12 V22^-1 does
+  // not depend on the basis chosen within that subspace.
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXcd> tls(c.adjoint() * c);
+  if (tls.info() != Eigen::Success) return {};
+  const Eigen::MatrixXcd& v = tls.eigenvectors();
+  const Eigen::MatrixXcd v12 = v.block(0, 0, K, K), v22 = v.block(K, 0, K, K);
   const Eigen::MatrixXcd psi = -v12 * v22.partialPivLu().inverse();
   return eigenvalues_of(psi);
 }

@@ -73,7 +73,6 @@ std::string validate(const SolverSettings& s) {
   if (method_name(s.method) == "unknown") return "method: unknown value; valid: " + method_names();
   if (!s.auto_K && (s.K < 1 || s.K > 64)) return "K: expected 1..64, got " + std::to_string(s.K);
   if (s.K_max < 1 || s.K_max > 64) return "K_max: expected 1..64, got " + std::to_string(s.K_max);
-  if (!s.auto_K && s.K > s.K_max) return "K: " + std::to_string(s.K) + " exceeds K_max " + std::to_string(s.K_max);
   if (s.method == Method::FourBucket && (s.auto_K || s.K != 1)) return "K: four-bucket estimates exactly one return";
   if (s.criterion == OrderCriterion::Threshold && s.auto_K && !(s.noise_sigma > 0))
     return "criterion: threshold needs noise_sigma > 0";

@@ -1,5 +1,6 @@
 // One parameterized suite over every multi-return method (STYLE.md: TEST_P over every backend).
 // Data come from synth.h (the REFERENCE.md formula), never from the library's forward model.
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <string>
@@ -10,6 +11,7 @@
 #include "synth.h"
 #include "tof/conventions.h"
 #include "tof/solvers/solve.h"
+#include "tof/solvers/spectral.h"
 
 namespace tof::solvers {
 namespace {
@@ -176,6 +178,36 @@ TEST(Subspace, NonUniformFrequenciesAreInvalidForSubspaceButNotForOmpLassoNls) {
     EXPECT_NEAR(r.ranges[0], 2.2, tol) << method_name(meth);
     EXPECT_NEAR(r.ranges[1], 7.9, tol) << method_name(meth);
   }
+}
+
+}  // namespace
+}  // namespace tof::solvers
+
+// ESPRIT test vector of REFERENCE.md (JuliaDSP's esprit test): fs = 10 kHz, N = 10000,
+// x_n = 2 cos(2 pi 1000 n / fs + 0.7) + 1.5 cos(2 pi 1250 n / fs - 1.0) + N(0, 0.1^2), subspace
+// size 300 (covariance 300 x 300, L = 299); both frequencies within 0.01 Hz. A real tone is two
+// poles exp(+-j 2 pi f / fs) on the unit circle, so K = 4 and f = fs arg(z) / (2 pi) of the
+// poles with arg z > 0. (Under 5 s here: the full-size vector is used, not a scaled one.)
+namespace tof::solvers {
+namespace {
+
+TEST(Esprit, ReferenceTestVectorTwoRealTones) {
+  const double fs = 1e4;
+  const int N = 10000;
+  std::mt19937_64 rng(42);
+  std::normal_distribution<double> g(0.0, 0.1);
+  Eigen::VectorXcd x(N);
+  for (int n = 0; n < N; ++n)
+    x(n) = 2.0 * std::cos(2 * kPi * 1000.0 * n / fs + 0.7) + 1.5 * std::cos(2 * kPi * 1250.0 * n / fs - 1.0) + g(rng);
+  const auto z = esprit_poles(x, 4, 299);
+  ASSERT_EQ(z.size(), 4u);
+  std::vector<double> f;
+  for (const auto& p : z)
+    if (std::arg(p) > 0) f.push_back(fs * std::arg(p) / (2 * kPi));
+  std::sort(f.begin(), f.end());
+  ASSERT_EQ(f.size(), 2u);
+  EXPECT_NEAR(f[0], 1000.0, 0.01);
+  EXPECT_NEAR(f[1], 1250.0, 0.01);
 }
 
 }  // namespace

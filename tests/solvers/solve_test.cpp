@@ -155,6 +155,9 @@ TEST(Settings, NamesRoundTripAndValidationNamesTheField) {
   EXPECT_NE(method_names().find("mpencil"), std::string::npos);
   EXPECT_EQ(parse_criterion("mdl"), OrderCriterion::Mdl);
   EXPECT_EQ(validate(SolverSettings{}), "");
+  SolverSettings k6;
+  k6.K = 6;  // a fixed K above the default K_max = 4 is fine: K_max only bounds auto-K
+  EXPECT_EQ(validate(k6), "");
   SolverSettings s;
   s.oversampling = 0;
   EXPECT_EQ(validate(s).rfind("oversampling", 0), 0u);

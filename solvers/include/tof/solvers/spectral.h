@@ -40,6 +40,9 @@ std::vector<std::complex<double>> mpencil_poles(const Eigen::VectorXcd& x, int K
 // R = X X^H / (2 (N - L)): E_s = K principal eigenvectors, [E1 E2] = V S W^H, Psi = -W12 W22^-1,
 // poles = eig(Psi).
 std::vector<std::complex<double>> esprit_poles(const Eigen::VectorXcd& x, int K);
+// Same with an explicit pencil parameter L (covariance size L + 1, "subspace size" of other
+// libraries), K <= L <= N - 1; empty otherwise.
+std::vector<std::complex<double>> esprit_poles(const Eigen::VectorXcd& x, int K, int L);
 
 // Cadzow's composite property mapping (Cadzow 1988, thesis ref. [75]): alternately project
 // the (L+1) x (N-L) Hankel lift (L = N/2) onto rank K (truncated SVD) and back onto Hankel

@@ -52,7 +52,8 @@ struct SolverSettings {
   Method method = Method::MPencil;
   int K = 1;                    // number of returns; ignored when auto_K
   bool auto_K = false;          // choose K per pixel in [1, K_max]
-  int K_max = 4;                // largest K for auto_K (also the slot count of the batch result)
+  int K_max = 4;                // largest K for auto_K (then also the slot count of the batch
+                                // result); ignored for a fixed K (slots = K)
   OrderCriterion criterion = OrderCriterion::Mdl;
   double threshold_factor = 1.0;  // Threshold criterion: eigenvalue > (1 + t) sigma^2 (t > 0)
   int oversampling = 8;         // OMP/LASSO grid: spacing = c / (2 oversampling N df)
