@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 
 #include "tof/conventions.h"
+#include "synth.h"
 #include "tof/solvers/slo.h"
 
 namespace tof::solvers {
@@ -19,30 +20,11 @@ namespace {
 
 using cd = std::complex<double>;
 
-const std::string kMseq = "0101110110001111100110100100001";  // thesis eq. 4.15
-constexpr int kOmega = 29, kN = 59;                             // thesis sec. 4.4.1
-constexpr double kT = 50e-9;
-
-// phi-hat_m = |p-hat_m|^2 (eq. 4.9; the autocorrelation of rectangular chips, i.e. the
-// M-sequence's autocorrelation smoothed by the chip triangle), p-hat_m integrated chip by chip.
-std::vector<cd> mseq_phi_hat() {
-  const double w0 = kTwoPi / kT, chip = kT / 31.0;
-  std::vector<cd> phi;
-  for (int m = -kOmega; m <= kOmega; ++m) {
-    cd p = 0;
-    for (int c = 0; c < 31; ++c) {
-      if (kMseq[c] != '1') continue;
-      if (m == 0) {
-        p += chip / kT;
-      } else {
-        const cd e0 = std::polar(1.0, -m * w0 * c * chip), e1 = std::polar(1.0, -m * w0 * (c + 1) * chip);
-        p += (e0 - e1) / (cd(0, 1) * (m * w0) * kT);
-      }
-    }
-    phi.push_back(cd(std::norm(p), 0));
-  }
-  return phi;
-}
+using test::kMseq;
+using test::kN;
+using test::kOmega;
+using test::kT;
+using test::mseq_phi_hat;
 
 // y_n = sum_k beta_k phi(n Ts - tau_k) + D (eq. 4.5), tau_k = 2 r_k / c.
 std::vector<double> samples(const std::vector<double>& r, const std::vector<double>& beta, double D) {

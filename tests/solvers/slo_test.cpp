@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "tof/conventions.h"
+#include "synth.h"
 #include "tof/solvers/crb.h"
 
 namespace tof::solvers {
@@ -15,31 +16,11 @@ namespace {
 
 using cd = std::complex<double>;
 
-// Thesis eq. 4.15: the 31-chip M-sequence; sec. 4.4.1: Omega = 29, N = 59.
-const std::string kMseq = "0101110110001111100110100100001";
-constexpr int kOmega = 29, kN = 59;
-constexpr double kT = 50e-9;  // code period: unambiguous range c T / 2 = 7.49 m
-
-// phi-hat_m = |p-hat_m|^2 (eq. 4.9), p-hat_m = (1/T) int_0^T p(t) exp(-j m w0 t) dt of the
-// chip waveform, integrated chip by chip in closed form (test-side, independent of the solver).
-std::vector<cd> mseq_phi_hat() {
-  const double w0 = kTwoPi / kT, chip = kT / 31.0;
-  std::vector<cd> phi;
-  for (int m = -kOmega; m <= kOmega; ++m) {
-    cd p = 0;
-    for (int c = 0; c < 31; ++c) {
-      if (kMseq[c] != '1') continue;
-      if (m == 0) {
-        p += chip / kT;
-      } else {
-        const cd e0 = std::polar(1.0, -m * w0 * c * chip), e1 = std::polar(1.0, -m * w0 * (c + 1) * chip);
-        p += (e0 - e1) / (cd(0, 1) * (m * w0) * kT);
-      }
-    }
-    phi.push_back(cd(std::norm(p), 0));
-  }
-  return phi;
-}
+using test::kMseq;
+using test::kN;
+using test::kOmega;
+using test::kT;
+using test::mseq_phi_hat;
 
 CorrelationCode mseq_code() {
   CorrelationCode c;

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <complex>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "tof/conventions.h"
@@ -34,6 +35,33 @@ inline std::vector<cd> synth(const std::vector<double>& f, const std::vector<dou
 inline void add_noise(std::vector<cd>& m, double sigma, std::mt19937_64& rng) {
   std::normal_distribution<double> g(0.0, sigma / std::sqrt(2.0));
   for (cd& v : m) v += cd(g(rng), g(rng));
+}
+
+// Thesis eq. 4.15: the 31-chip M-sequence; sec. 4.4.1: Omega = 29, N = 59.
+inline const std::string kMseq = "0101110110001111100110100100001";
+inline constexpr int kOmega = 29, kN = 59;
+inline constexpr double kT = 50e-9;  // code period: unambiguous range c T / 2 = 7.49 m
+
+// phi-hat_m = |p-hat_m|^2 (eq. 4.9; the autocorrelation of rectangular chips, i.e. the
+// M-sequence's autocorrelation smoothed by the chip triangle), p-hat_m = (1/T) int_0^T p(t)
+// exp(-j m w0 t) dt integrated chip by chip in closed form (test-side, independent of the solver).
+inline std::vector<cd> mseq_phi_hat() {
+  const double w0 = kTwoPi / kT, chip = kT / 31.0;
+  std::vector<cd> phi;
+  for (int m = -kOmega; m <= kOmega; ++m) {
+    cd p = 0;
+    for (int c = 0; c < 31; ++c) {
+      if (kMseq[c] != '1') continue;
+      if (m == 0) {
+        p += chip / kT;
+      } else {
+        const cd e0 = std::polar(1.0, -m * w0 * c * chip), e1 = std::polar(1.0, -m * w0 * (c + 1) * chip);
+        p += (e0 - e1) / (cd(0, 1) * (m * w0) * kT);
+      }
+    }
+    phi.push_back(cd(std::norm(p), 0));
+  }
+  return phi;
 }
 
 }  // namespace tof::solvers::test
