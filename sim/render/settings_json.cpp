@@ -14,6 +14,9 @@ namespace {
 
 const char* brdf_name(BrdfModel b) { return b == BrdfModel::Lambertian ? "lambertian" : "gltf"; }
 
+
+}  // namespace
+
 const char* profile_name(scene::Emitter::Profile p) {
   switch (p) {
     case scene::Emitter::Profile::Uniform: return "uniform";
@@ -22,8 +25,6 @@ const char* profile_name(scene::Emitter::Profile p) {
   }
   return "uniform";
 }
-
-}  // namespace
 
 json settings_to_json(const RenderSettings& s) {
   return json{{"width", s.width},

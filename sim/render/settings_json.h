@@ -21,6 +21,9 @@ nlohmann::json settings_to_json(const RenderSettings& s);
 RenderSettings settings_from_json(const nlohmann::json& j, const std::string& where = "settings",
                                   const std::string& pointer = "");
 
+// "uniform" | "khr_spot" | "cosine_power": the JSON name of an emitter profile.
+const char* profile_name(scene::Emitter::Profile p);
+
 // Same for the camera-emitter fallback; profile "uniform" | "khr_spot" | "cosine_power",
 // baseline_m a 3-array in camera-frame metres.
 nlohmann::json emitter_settings_to_json(const CameraEmitterSettings& s);

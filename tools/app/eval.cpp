@@ -3,8 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <stdexcept>
 
 #include <fmt/format.h>
@@ -50,11 +48,9 @@ ErrorStats error_stats(const std::vector<float>& est, const std::vector<float>& 
 
 EvalReport evaluate_range(const std::string& dir) {
   const std::string meta_path = (fs::path(dir) / "meta.json").string();
-  std::ifstream in(meta_path);
-  if (!in) throw std::runtime_error(meta_path + ": missing (is " + dir + " a finished `tof render` folder?)");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  const nlohmann::json meta = json::parse(ss.str(), meta_path);
+  if (!fs::exists(meta_path))
+    throw std::runtime_error(meta_path + ": missing (is " + dir + " a finished `tof render` folder?)");
+  const nlohmann::json meta = json::read_file(meta_path);
   json::Fields m(meta, meta_path);
   EvalReport r;
   r.dir = dir;

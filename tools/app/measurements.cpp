@@ -1,8 +1,6 @@
 #include "tools/app/measurements.h"
 
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <stdexcept>
 
 #include <nlohmann/json.hpp>
@@ -15,14 +13,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-nlohmann::json read_json(const std::string& p) {
-  std::ifstream in(p);
-  if (!in) throw std::runtime_error(p + ": cannot open");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return json::parse(ss.str(), p);
-}
-
 void check_frequencies(const std::vector<double>& f, const std::string& file, const std::string& ptr) {
   if (f.empty()) throw json::JsonError(file, ptr, "expected at least one frequency");
   for (std::size_t i = 0; i < f.size(); ++i)
@@ -31,7 +21,7 @@ void check_frequencies(const std::vector<double>& f, const std::string& file, co
 
 PhasorData from_render(const fs::path& dir) {
   const std::string meta_path = (dir / "meta.json").string();
-  const nlohmann::json meta = read_json(meta_path);
+  const nlohmann::json meta = json::read_file(meta_path);
   json::Fields m(meta, meta_path);
   PhasorData d;
   d.source = dir.string() + " (tof render, channel total)";
@@ -62,7 +52,7 @@ PhasorData from_render(const fs::path& dir) {
 
 PhasorData from_measurements(const fs::path& json_path, const fs::path& npy_path) {
   const std::string jp = json_path.string();
-  const nlohmann::json j = read_json(jp);
+  const nlohmann::json j = json::read_file(jp);
   json::Fields f(j, jp);
   std::string kind;
   f.require("kind", kind);

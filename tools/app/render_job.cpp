@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "sim/render/settings_json.h"
 #include "sim/scene/gltf_loader.h"
 #include "tools/app/camera_frames.h"
 #include "tof/conventions.h"
@@ -33,14 +34,6 @@ nlohmann::json mat4_rows(const glm::dmat4& m) {
 
 nlohmann::json vec3(const glm::dvec3& v) { return {v.x, v.y, v.z}; }
 
-const char* emitter_profile(scene::Emitter::Profile p) {
-  switch (p) {
-    case scene::Emitter::Profile::Uniform: return "uniform";
-    case scene::Emitter::Profile::KhrSpot: return "khr_spot";
-    case scene::Emitter::Profile::CosinePower: return "cosine_power";
-  }
-  return "uniform";
-}
 
 struct Estimates {
   std::vector<float> amplitude, phase, range;  // (F,H,W)
@@ -224,7 +217,7 @@ RenderJobSummary run_render_job(const RenderJob& job, const render::ProgressFn& 
                      {"position_m", vec3(em.position)},
                      {"direction", vec3(em.direction)},
                      {"intensity_w_sr", em.intensity},
-                     {"profile", emitter_profile(em.profile)},
+                     {"profile", render::profile_name(em.profile)},
                      {"inner_cone_rad", em.inner_cone},
                      {"outer_cone_rad", em.outer_cone},
                      {"exponent", em.exponent},

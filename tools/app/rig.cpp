@@ -1,8 +1,6 @@
 #include "tools/app/rig.h"
 
 #include <cmath>
-#include <fstream>
-#include <sstream>
 #include <stdexcept>
 
 #include <glm/gtc/matrix_transform.hpp>
@@ -107,11 +105,7 @@ Rig rig_from_json(const nlohmann::json& j, const std::string& file) {
 }
 
 Rig load_rig(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(path + ": cannot open rig file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return rig_from_json(json::parse(ss.str(), path), path);
+  return rig_from_json(json::read_file(path), path);
 }
 
 nlohmann::json rig_to_json(const Rig& rig) {

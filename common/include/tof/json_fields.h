@@ -11,6 +11,8 @@
 #pragma once
 
 #include <cmath>
+#include <fstream>
+#include <sstream>
 #include <optional>
 #include <set>
 #include <stdexcept>
@@ -189,6 +191,15 @@ inline nlohmann::json parse(const std::string& text, const std::string& file) {
   } catch (const nlohmann::json::parse_error& e) {
     throw JsonError(file, "", std::string("not valid JSON: ") + e.what());
   }
+}
+
+// Reads and parses a JSON file; a missing file or bad syntax is a JsonError naming the file.
+inline nlohmann::json read_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw JsonError(path, "", "cannot open");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parse(ss.str(), path);
 }
 
 }  // namespace tof::json
