@@ -13,6 +13,7 @@ add_library(tof_solvers
   src/crb.cpp
   src/solve.cpp
   src/slo.cpp
+  src/real_amplitude_fit.cpp
   src/fli.cpp
   src/transient.cpp
   src/calibrate.cpp
@@ -21,6 +22,10 @@ add_library(tof_solvers
 add_library(tof::solvers ALIAS tof_solvers)
 target_include_directories(tof_solvers PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(tof_solvers PUBLIC tof::conventions Eigen3::Eigen PRIVATE TBB::tbb tof_warnings)
+# Complex products and quotients without the C99 Annex G NaN/infinity recovery calls
+# (__muldc3, __divdc3): every input is checked finite before it reaches the arithmetic, and
+# quotients keep their range reduction.
+target_compile_options(tof_solvers PRIVATE -fcx-fortran-rules)
 
 # The `tof bench solvers` experiments (docs/results.md).
 add_subdirectory(bench)

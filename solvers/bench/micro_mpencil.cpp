@@ -8,7 +8,7 @@
 // thread's CPU time (CLOCK_THREAD_CPUTIME_ID), which is less disturbed by other processes
 // sharing the cores.
 //
-// Usage: solvers_micro_bench [reps] [pixels]
+// Usage: solvers_micro_bench [reps] [pixels] [--coded-only | --slo-only]
 //        solvers_micro_bench --run-bench NAME [OUT_DIR]   (runs one `tof bench solvers`
 //        experiment, quick mode, seed 1, through run_solvers_bench, without the tof CLI).
 #include <algorithm>
@@ -22,6 +22,7 @@
 
 #include "bench_util.h"
 #include "tof/conventions.h"
+#include "tof/solvers/real_amplitude_fit.h"
 #include "tof/solvers/slo.h"
 #include "tof/solvers/solve.h"
 #include "tof/solvers/spectral.h"
@@ -56,11 +57,14 @@ int main(int argc, char** argv) {
   }
   const int reps = argc >= 2 ? std::atoi(argv[1]) : 15;
   const int pixels = argc >= 3 ? std::atoi(argv[2]) : 1000;
+  // For profiling: --coded-only skips the phasor kind, --slo-only also skips omp.
+  const std::string mode = argc >= 4 ? argv[3] : "";
+  const bool coded_only = mode == "--coded-only" || mode == "--slo-only";
   constexpr int K = 3;
   const std::vector<cd> amps = {1.0, 0.6, 0.45};
   volatile double sink = 0;
 
-  for (int eta = 1; eta <= 5; ++eta) {
+  for (int eta = 1; eta <= (coded_only ? 0 : 5); ++eta) {
     const int N = 2 * eta * K + 1;
     const std::vector<double> f = uniform_frequencies(20e6, 10e6, N);
     const double period = tof::kSpeedOfLight / (2 * 10e6);
@@ -85,23 +89,60 @@ int main(int argc, char** argv) {
 
   const CorrelationCode code = mseq_code();
   const double period = tof::kSpeedOfLight * code.period_s / 2;
-  std::vector<std::vector<double>> ys(pixels);
-  for (int t = 0; t < pixels; ++t) {
-    Rng rng(stream_seed(1, 78, 0, t));
-    const std::vector<double> r = draw_separated(rng, K, 0, period, period / 10, period);
-    ys[t] = coded_samples(code, kCodedN, r, {1.0, 0.6, 0.45}, 0.5);
-    for (double& v : ys[t]) v += 2.5e-3 * rng.normal();
-  }
   SolverSettings s;
   s.method = Method::MPencil;
   s.K = K;
   const SloSolver slo(code, kCodedN, s);
+  CorrelationCode plain_code = code;
+  plain_code.real_amplitudes = false;
+  const SloSolver plain(plain_code, kCodedN, s);
   s.method = Method::Omp;
   const SloSolver omp(code, kCodedN, s);
-  const double t_coef = time_cpu(pixels, reps, [&](int i) { sink = sink + std::abs(slo.coefficients(ys[i])(30)); });
-  const double t_slo = time_cpu(pixels, reps, [&](int i) { sink = sink + slo.solve(ys[i]).residual; });
-  const double t_omp = time_cpu(pixels, std::max(1, reps / 3), [&](int i) { sink = sink + omp.solve(ys[i]).residual; });
-  std::printf("coded N=59  coefficients %7.3f us   slo mpencil %7.3f us   slo omp %7.3f us   ratio %.2f (thread CPU)\n", t_coef * 1e6,
-              t_slo * 1e6, t_omp * 1e6, t_omp / t_slo);
+  // The refinement's inputs: b_m, m = 1..M'' (SloSolver::refinement_terms), weights
+  // |phi-hat_m|^2 / max, and the plain pipeline's estimate as the start.
+  const int terms = slo.refinement_terms();
+  std::vector<double> w;
+  for (int m = 1; m <= terms; ++m) w.push_back(std::norm(code.phi_hat[static_cast<std::size_t>(kCodedOmega + m)]));
+  const double wmax = *std::max_element(w.begin(), w.end());
+  for (double& v : w) v /= wmax;
+  const double w1 = 2.0 * tof::kTwoPi / (tof::kSpeedOfLight * code.period_s);
+  for (const double sigma_y : {2.5e-3, 2.5e-4}) {
+    std::vector<std::vector<double>> ys(pixels);
+    for (int t = 0; t < pixels; ++t) {
+      Rng rng(stream_seed(1, 78, sigma_y > 1e-3 ? 0 : 1, t));
+      const std::vector<double> r = draw_separated(rng, K, 0, period, period / 10, period);
+      ys[t] = coded_samples(code, kCodedN, r, {1.0, 0.6, 0.45}, 0.5);
+      for (double& v : ys[t]) v += sigma_y * rng.normal();
+    }
+    std::vector<std::vector<cd>> bs(pixels);
+    std::vector<PixelResult> starts(pixels);
+    for (int t = 0; t < pixels; ++t) {
+      const Eigen::VectorXcd b = slo.coefficients(ys[t]);
+      bs[t].assign(b.data() + kCodedOmega + 1, b.data() + kCodedOmega + 1 + terms);
+      starts[t] = plain.solve(ys[t]);
+    }
+    RealFitStats sum;
+    int fitted = 0;
+    const double t_refine = time_cpu(pixels, reps, [&](int i) {
+      PixelResult r = starts[i];
+      RealFitStats st;
+      if (r.K == K && refine_real_amplitudes(bs[i], w, w1, period, 18, r, &st)) {
+        sum.iterations += st.iterations;
+        sum.evaluations += st.evaluations;
+        sum.gauss_newton += st.gauss_newton;
+        ++fitted;
+      }
+      sink = sink + r.residual;
+    });
+    const double t_coef = time_cpu(pixels, reps, [&](int i) { sink = sink + std::abs(slo.coefficients(ys[i])(30)); });
+    const double t_plain = time_cpu(pixels, reps, [&](int i) { sink = sink + plain.solve(ys[i]).residual; });
+    const double t_slo = time_cpu(pixels, reps, [&](int i) { sink = sink + slo.solve(ys[i]).residual; });
+    const double t_omp = mode == "--slo-only" ? 0 : time_cpu(pixels, std::max(1, reps / 3), [&](int i) { sink = sink + omp.solve(ys[i]).residual; });
+    const double nf = std::max(fitted, 1);
+    std::printf("coded N=59 sigma_y=%.2g  coefficients %7.3f us   pipeline %7.3f us   refinement %7.3f us (%.2f solves, %.2f passes, "
+                "%.2f Gauss-Newton per pixel)   slo mpencil %7.3f us   slo omp %7.3f us   ratio %.2f (thread CPU)\n",
+                sigma_y, t_coef * 1e6, t_plain * 1e6, t_refine * 1e6, sum.iterations / nf, sum.evaluations / nf, sum.gauss_newton / nf,
+                t_slo * 1e6, t_omp * 1e6, t_omp / t_slo);
+  }
   return 0;
 }

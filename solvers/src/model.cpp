@@ -10,6 +10,7 @@
 #include <Eigen/SVD>
 
 #include "tof/conventions.h"
+#include "small_eigen.h"
 
 namespace tof::solvers {
 
@@ -155,40 +156,6 @@ void fit_qr(const Eigen::MatrixXcd& v, const Eigen::VectorXcd& m, double max_con
 // ~ eps cond^2 <= 1e-10 (Golub & Van Loan sec. 5.3.7), and cond(V) is the same number the QR
 // path computes from eig(R^H R) = eig(G). Returns false (nothing written) otherwise.
 constexpr int kMaxNormalK = 8;
-
-// Smallest and largest eigenvalue of a 2 x 2 or 3 x 3 Hermitian matrix in closed form: for 2 x 2
-// mean -/+ sqrt(((g00 - g11) / 2)^2 + |g01|^2); for 3 x 3 the trigonometric solution of the
-// characteristic cubic (Smith 1961, CACM 4(4) 168): B = (G - m I) / p, m = trace / 3,
-// p^2 = ||G - m I||_F^2 / 6, lambda = m + 2 p cos(acos(det(B) / 2) / 3 + 2 pi j / 3).
-// Absolute error ~ eps lambda_max, as for the QR-iteration eigenvalues it replaces.
-template <class CMat>
-void hermitian_extreme_eigenvalues(const CMat& g, double& lmin, double& lmax) {
-  if (g.rows() == 2) {
-    const double m = 0.5 * (g(0, 0).real() + g(1, 1).real()), d = 0.5 * (g(0, 0).real() - g(1, 1).real());
-    const double r = std::sqrt(d * d + std::norm(g(1, 0)));
-    lmin = m - r;
-    lmax = m + r;
-    return;
-  }
-  const double m = (g(0, 0).real() + g(1, 1).real() + g(2, 2).real()) / 3.0;
-  const double a = g(0, 0).real() - m, b = g(1, 1).real() - m, c = g(2, 2).real() - m;
-  const cd d = g(1, 0), e = g(2, 0), f = g(2, 1);  // lower triangle: G(1,0), G(2,0), G(2,1)
-  const double off = std::norm(d) + std::norm(e) + std::norm(f);
-  const double p2 = (a * a + b * b + c * c + 2.0 * off) / 6.0;
-  if (!(p2 > 0)) {
-    lmin = lmax = m;
-    return;
-  }
-  const double p = std::sqrt(p2);
-  // det(G - m I) for Hermitian G: a b c + 2 Re(conj(d) conj(f) e) ... written out:
-  // det = a (b c - |f|^2) - conj(d) (d c - conj(f) e) + conj(e) (d f - b e), real.
-  const double det = (a * (b * c - std::norm(f)) - std::conj(d) * (d * c - std::conj(f) * e) +
-                      std::conj(e) * (d * f - b * e)).real();
-  const double r = std::clamp(det / (2.0 * p2 * p), -1.0, 1.0);
-  const double phi = std::acos(r) / 3.0;
-  lmax = m + 2.0 * p * std::cos(phi);
-  lmin = m + 2.0 * p * std::cos(phi + kTwoPi / 3.0);  // the smallest of the three
-}
 constexpr double kNormalCond = 1e3;
 bool fit_normal(const Eigen::MatrixXcd& v, const Eigen::VectorXcd& m, double max_condition, PixelResult& res) {
   using CMat = Eigen::Matrix<cd, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxNormalK, kMaxNormalK>;
@@ -199,16 +166,7 @@ bool fit_normal(const Eigen::MatrixXcd& v, const Eigen::VectorXcd& m, double max
   g.noalias() = v.adjoint() * v;
   const CVec h = v.adjoint() * m;
   double lmin, lmax;
-  if (K == 1) {
-    lmin = lmax = g(0, 0).real();
-  } else if (K <= 3) {
-    hermitian_extreme_eigenvalues(g, lmin, lmax);
-  } else {
-    const Eigen::SelfAdjointEigenSolver<CMat> ge(g, Eigen::EigenvaluesOnly);
-    if (ge.info() != Eigen::Success) return false;
-    lmin = ge.eigenvalues()(0);
-    lmax = ge.eigenvalues()(K - 1);
-  }
+  if (!detail::extreme_eigenvalues(g, lmin, lmax)) return false;
   if (!(lmin > 0) || !(lmax <= kNormalCond * kNormalCond * lmin)) return false;
   const Eigen::LLT<CMat, Eigen::Lower> llt(g);
   if (llt.info() != Eigen::Success) return false;

@@ -3,13 +3,13 @@
 #include <algorithm>
 #include <cmath>
 
-#include <Eigen/Cholesky>
 #include <Eigen/QR>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
 #include "tof/conventions.h"
 #include "tof/solvers/model.h"
+#include "tof/solvers/real_amplitude_fit.h"
 #include "tof/solvers/spectral.h"
 
 namespace tof::solvers {
@@ -67,7 +67,19 @@ SloSolver::SloSolver(CorrelationCode code, int N, SolverSettings settings)
   if (m != Method::Omp && m != Method::Lasso) {
     // Rows m = 1..M' of D_{1/phi} V^+ (eq. 4.12) split into real and imaginary parts: b_m for the
     // pole methods costs 2 M' N real multiply-adds per pixel (the samples are real).
-    const int rows = code_.real_amplitudes ? omega_ : used_;
+    // With real amplitudes the refinement weighs b_m by w_m = |phi-hat_m|^2 (its inverse noise
+    // variance); a return's range information is proportional to sum_m w_m m^2 (d b_m / d r ~ m),
+    // so the refinement stops at the smallest M'' >= M' holding all but 1e-3 of it (the bound
+    // grows by at most 0.05 %; for the 31-chip M-sequence M'' = 26 of Omega = 29).
+    int rows = used_;
+    if (code_.real_amplitudes) {
+      std::vector<double> info(static_cast<std::size_t>(omega_) + 1, 0.0);  // cumulative sum_m w_m m^2
+      for (int k = 1; k <= omega_; ++k)
+        info[static_cast<std::size_t>(k)] =
+            info[static_cast<std::size_t>(k - 1)] + std::norm(code_.phi_hat[static_cast<std::size_t>(omega_ + k)]) * k * k;
+      rows = omega_;
+      while (rows > used_ && info[static_cast<std::size_t>(rows - 1)] >= (1 - 1e-3) * info[static_cast<std::size_t>(omega_)]) --rows;
+    }
     wre_.resize(rows, N_);
     wim_.resize(rows, N_);
     double wmax = 0;
@@ -143,133 +155,6 @@ Eigen::VectorXcd SloSolver::coefficients(std::span<const double> y) const {
   return b;
 }
 
-// Weighted Gauss-Newton with Levenberg-Marquardt damping (Nielsen's rule) on theta = (r_k,
-// beta_k real) for b_m = sum_k beta_k z_k^m, z_k = exp(-j w1 r_k), w1 = 4 pi / (c T), m = 1..M
-// (eq. 4.13 with f = m / T), minimising sum_m w_m |b_m - mu_m|^2, w_m = |phi-hat_m|^2: for samples
-// with white noise over one period, cov(b_m) = sigma^2 / (N |phi-hat_m|^2) (eq. 4.12), so this is
-// the ML estimate with real beta_k, whose variance approaches the real-amplitude CRB. Starts from
-// res (the pole estimate, beta = Re a); keeps it when no step lowers the cost. Ranges are wrapped
-// to [0, range_period) and sorted; amplitudes become real; residual = || b - mu || over m = 1..M.
-void SloSolver::refine_real_amplitudes(std::span<const std::complex<double>> b, double w1, double range_period,
-                                       PixelResult& res) const {
-  using cd = std::complex<double>;
-  const int K = res.K, M = static_cast<int>(b.size()), P = 2 * K;
-  if (K < 1 || K > 16 || M < 2 * K + 1) return;
-  std::vector<double> th(static_cast<std::size_t>(P));
-  for (int k = 0; k < K; ++k) {
-    th[static_cast<std::size_t>(k)] = res.ranges[static_cast<std::size_t>(k)];
-    th[static_cast<std::size_t>(K + k)] = res.amplitudes[static_cast<std::size_t>(k)].real();
-  }
-  // Cost, gradient g = J^T W e and Gauss-Newton matrix A = J^T W J at theta (z_k^m by recurrence,
-  // exact restart every 16 powers).
-  Eigen::MatrixXd A(P, P);
-  Eigen::VectorXd g(P);
-  std::vector<cd> z(static_cast<std::size_t>(K)), zm(static_cast<std::size_t>(K)), d(static_cast<std::size_t>(P));
-  auto eval = [&](const std::vector<double>& t, bool derivatives) {
-    for (int k = 0; k < K; ++k) z[static_cast<std::size_t>(k)] = std::polar(1.0, -w1 * t[static_cast<std::size_t>(k)]);
-    zm = z;
-    double cost = 0;
-    if (derivatives) {
-      A.setZero();
-      g.setZero();
-    }
-    for (int m = 1; m <= M; ++m) {
-      if (m > 1 && (m - 1) % 16 == 0)
-        for (int k = 0; k < K; ++k) zm[static_cast<std::size_t>(k)] = std::polar(1.0, -w1 * m * t[static_cast<std::size_t>(k)]);
-      cd mu = 0;
-      for (int k = 0; k < K; ++k) mu += t[static_cast<std::size_t>(K + k)] * zm[static_cast<std::size_t>(k)];
-      const cd e = b[static_cast<std::size_t>(m - 1)] - mu;
-      const double w = weight_[static_cast<std::size_t>(m - 1)];
-      cost += w * std::norm(e);
-      if (derivatives) {
-        for (int k = 0; k < K; ++k) {
-          d[static_cast<std::size_t>(k)] = cd(0, -w1 * m) * t[static_cast<std::size_t>(K + k)] * zm[static_cast<std::size_t>(k)];
-          d[static_cast<std::size_t>(K + k)] = zm[static_cast<std::size_t>(k)];
-        }
-        for (int i = 0; i < P; ++i) {
-          g(i) += w * (std::conj(d[static_cast<std::size_t>(i)]) * e).real();
-          for (int l = 0; l <= i; ++l) A(i, l) += w * (std::conj(d[static_cast<std::size_t>(i)]) * d[static_cast<std::size_t>(l)]).real();
-        }
-      }
-      for (int k = 0; k < K; ++k) zm[static_cast<std::size_t>(k)] *= z[static_cast<std::size_t>(k)];
-    }
-    return cost;
-  };
-  double cost = eval(th, true);
-  const double start_cost = cost;
-  // Stop once no range would move by more than 5 % of its own standard error, estimated from the
-  // start: sigma^2 [A^-1]_kk, sigma^2 = cost / (2M - P) (at least 1e-9 of the unambiguous range,
-  // so noise-free data converge to rounding). With noise Gauss-Newton converges linearly (its
-  // neglected term is the residual times the model's curvature), so a tighter stop costs steps
-  // without improving the estimate.
-  std::vector<double> tol(static_cast<std::size_t>(K), 1e-9 * range_period);
-  {
-    Eigen::MatrixXd As = A;
-    for (int i = 0; i < P; ++i)
-      for (int l = i + 1; l < P; ++l) As(i, l) = As(l, i);
-    const Eigen::MatrixXd Ai = As.ldlt().solve(Eigen::MatrixXd::Identity(P, P));
-    const double s2 = cost / std::max(1, 2 * M - P);
-    for (int k = 0; k < K; ++k)
-      if (Ai(k, k) > 0 && std::isfinite(Ai(k, k)))
-        tol[static_cast<std::size_t>(k)] = std::max(tol[static_cast<std::size_t>(k)], 0.05 * std::sqrt(s2 * Ai(k, k)));
-  }
-  double mu = 1e-3, nu = 2;
-  for (int it = 0; it < 12; ++it) {
-    for (int i = 0; i < P; ++i)
-      for (int l = i + 1; l < P; ++l) A(i, l) = A(l, i);
-    Eigen::MatrixXd Ad = A;
-    for (int i = 0; i < P; ++i) Ad(i, i) += mu * std::max(A(i, i), 1e-300);
-    const Eigen::VectorXd step = Ad.ldlt().solve(g);
-    if (!step.allFinite()) return;
-    std::vector<double> tn = th;
-    for (int i = 0; i < P; ++i) tn[static_cast<std::size_t>(i)] += step(i);
-    const double cn = eval(tn, false);
-    const double predicted = step.dot(g) + step.dot(mu * A.diagonal().cwiseMax(1e-300).asDiagonal() * step);
-    // A step below tol is taken when it does not raise the cost and ends the iteration either way.
-    bool tiny = true;
-    for (int k = 0; k < K; ++k) tiny = tiny && std::abs(step(k)) <= tol[static_cast<std::size_t>(k)];
-    if (tiny && !(cn <= cost)) break;
-    if (cn < cost || tiny) {
-      const double rho = predicted > 0 ? (cost - cn) / predicted : 1;
-      th = tn;
-      if (tiny || cost - cn <= 1e-12 * cost) {
-        cost = cn;
-        break;
-      }
-      mu *= std::max(1.0 / 3.0, 1.0 - std::pow(2 * rho - 1, 3));
-      nu = 2;
-      cost = eval(th, true);
-    } else {
-      mu *= nu;
-      nu *= 2;
-      if (mu > 1e12) break;
-    }
-  }
-  if (!(cost < start_cost) && !(cost == start_cost)) return;
-  std::vector<int> order(static_cast<std::size_t>(K));
-  for (int k = 0; k < K; ++k) {
-    double r = std::fmod(th[static_cast<std::size_t>(k)], range_period);
-    if (r < 0) r += range_period;
-    th[static_cast<std::size_t>(k)] = r;
-    order[static_cast<std::size_t>(k)] = k;
-  }
-  for (double v : th)
-    if (!std::isfinite(v)) return;
-  std::sort(order.begin(), order.end(), [&](int a, int c) { return th[static_cast<std::size_t>(a)] < th[static_cast<std::size_t>(c)]; });
-  double e2 = 0;
-  for (int m = 1; m <= used_; ++m) {
-    cd mu_m = 0;
-    for (int k = 0; k < K; ++k)
-      mu_m += th[static_cast<std::size_t>(K + k)] * std::polar(1.0, -w1 * m * th[static_cast<std::size_t>(k)]);
-    e2 += std::norm(b[static_cast<std::size_t>(m - 1)] - mu_m);
-  }
-  for (int k = 0; k < K; ++k) {
-    res.ranges[static_cast<std::size_t>(k)] = th[static_cast<std::size_t>(order[static_cast<std::size_t>(k)])];
-    res.amplitudes[static_cast<std::size_t>(k)] = cd(th[static_cast<std::size_t>(K + order[static_cast<std::size_t>(k)])], 0);
-  }
-  res.residual = std::sqrt(e2);
-}
-
 PixelResult SloSolver::solve(std::span<const double> y) const {
   PixelResult res;
   res.status = Status::InvalidInput;
@@ -294,9 +179,29 @@ PixelResult SloSolver::solve(std::span<const double> y) const {
     const Eigen::VectorXd br = wre_ * yy, bi = wim_ * yy;
     std::vector<std::complex<double>> bv(static_cast<std::size_t>(br.size()));
     for (Index k = 0; k < br.size(); ++k) bv[static_cast<std::size_t>(k)] = {br(k), bi(k)};
+    const double w1 = kTwoPi * 2.0 / (kSpeedOfLight * code_.period_s), period = 0.5 * kSpeedOfLight * code_.period_s;
+    if (code_.real_amplitudes && !settings_.auto_K && m != Method::Nls) {
+      // Fixed K: poles from b_m, m = 1..M', then the real-amplitude ML fit over m = 1..M'',
+      // which estimates beta itself (no complex amplitude fit in between).
+      const Eigen::Map<const Eigen::VectorXcd> x(bv.data(), used_);
+      PixelResult out;
+      out.K = settings_.K;
+      out.ranges = inner_->pole_ranges(x, settings_.K);
+      bool finite = static_cast<int>(out.ranges.size()) == settings_.K;
+      for (double r : out.ranges) finite = finite && std::isfinite(r);
+      if (finite && refine_real_amplitudes(bv, weight_, w1, period, used_, out)) {
+        out.status = out.condition > settings_.max_condition ? Status::IllConditioned : Status::Ok;
+        double amax = 0;
+        for (const auto& a : out.amplitudes) amax = std::max(amax, std::abs(a.real()));
+        for (const auto& a : out.amplitudes)
+          if (out.status == Status::Ok && std::abs(a.real()) < 1e-6 * amax) out.status = Status::KUncertain;
+        return out;
+      }
+      // The pole step or the fit failed: the general path below reports why.
+    }
     PixelResult out = inner_->solve(std::span<const std::complex<double>>(bv.data(), static_cast<std::size_t>(used_)));
     if (code_.real_amplitudes && out.K > 0 && (out.status == Status::Ok || out.status == Status::KUncertain))
-      refine_real_amplitudes(bv, kTwoPi * 2.0 / (kSpeedOfLight * code_.period_s), 0.5 * kSpeedOfLight * code_.period_s, out);
+      refine_real_amplitudes(bv, weight_, w1, period, used_, out);
     return out;
   }
   const Eigen::VectorXcd b = coefficients(y);

@@ -59,17 +59,28 @@ PixelSolver::PixelSolver(std::vector<double> frequencies_hz, SolverSettings sett
   }
 }
 
+std::vector<double> PixelSolver::pole_ranges(const Eigen::VectorXcd& m, int K) const {
+  if (!uniform_ || K < 1 || m.size() < min_samples(K)) return {};
+  const SolverSettings& s = settings_;
+  switch (s.method) {
+    case Method::Prony: return poles_to_ranges(prony_poles(m, K), df_);
+    case Method::MPencil: return poles_to_ranges(mpencil_poles(m, K), df_);
+    case Method::Esprit: return poles_to_ranges(esprit_poles(m, K), df_);
+    case Method::Cadzow:
+      return poles_to_ranges(mpencil_poles(cadzow_denoise(m, K, s.max_iterations, 1e-3 * std::sqrt(s.tolerance)), K), df_);
+    default: return {};
+  }
+}
+
 PixelResult PixelSolver::solve_k(const Eigen::VectorXcd& m, int K, double noise_var) const {
   PixelResult res;
   const SolverSettings& s = settings_;
   std::vector<double> ranges;
   switch (s.method) {
-    case Method::Prony: ranges = poles_to_ranges(prony_poles(m, K), df_); break;
-    case Method::MPencil: ranges = poles_to_ranges(mpencil_poles(m, K), df_); break;
-    case Method::Esprit: ranges = poles_to_ranges(esprit_poles(m, K), df_); break;
-    case Method::Cadzow:
-      ranges = poles_to_ranges(mpencil_poles(cadzow_denoise(m, K, s.max_iterations, 1e-3 * std::sqrt(s.tolerance)), K), df_);
-      break;
+    case Method::Prony:
+    case Method::MPencil:
+    case Method::Esprit:
+    case Method::Cadzow: ranges = pole_ranges(m, K); break;
     case Method::Omp: ranges = omp_ranges(dict_, m, K, 0); break;
     case Method::Lasso: {
       const double lmax = (dict_.psi.adjoint() * m).cwiseAbs().maxCoeff();

@@ -123,7 +123,9 @@ template <class RMat>
 bool principal_subspace(const RMat& C, Index K, RMat& e) {
   const Index P = C.rows();
   if (K >= P) return false;
-  const RMat C2 = C * C;
+  // Coefficient-based (lazy) products: at these sizes the blocked GEMM/GEMV kernels' set-up costs
+  // more than the arithmetic.
+  const RMat C2 = C.lazyProduct(C);
   // Start: the K columns of C^2 with the largest norms.
   Eigen::Matrix<double, Eigen::Dynamic, 1, 0, RMat::MaxRowsAtCompileTime, 1> nrm = C2.colwise().squaredNorm().transpose();
   e.resize(P, K);
@@ -147,10 +149,10 @@ bool principal_subspace(const RMat& C, Index K, RMat& e) {
   if (!orthonormalise(e)) return false;
   RMat next(P, K), proj(K, K);
   for (int it = 0; it < 40; ++it) {
-    next.noalias() = C2 * e;
+    next.noalias() = C2.lazyProduct(e);
     if (!orthonormalise(next)) return false;
-    proj.noalias() = e.transpose() * next;
-    const double move = (next - e * proj).norm();
+    proj.noalias() = e.transpose().lazyProduct(next);
+    const double move = (next - e.lazyProduct(proj)).norm();
     e = next;
     if (move <= 1e-13) return true;
   }
@@ -244,9 +246,9 @@ std::vector<cd> unitary_mpencil(const Eigen::VectorXcd& x, int K, int L) {
   CMat v = us.row(L).adjoint();
   const double d = 1.0 - v.squaredNorm();
   if (!(d > 1e-12)) return {};
-  CMat g = us.topRows(L).adjoint() * us.bottomRows(L);  // U1^H U2
-  CMat vg = v.adjoint() * g;
-  CMat psi = g + v * vg / d;
+  CMat g = us.topRows(L).adjoint().lazyProduct(us.bottomRows(L));  // U1^H U2
+  CMat vg = v.adjoint().lazyProduct(g);
+  CMat psi = g + v.lazyProduct(vg) / d;
   return small_eigenvalues(psi);
 }
 #pragma GCC diagnostic pop
@@ -292,6 +294,7 @@ std::vector<cd> mpencil_poles(const Eigen::VectorXcd& x, int K) {
   if (!usable(x, K)) return {};
   const int L = pencil_parameter(static_cast<int>(x.size()), K);
   // Covariance sizes up to kMaxStackP on the stack (the ToF and coded cases), else on the heap.
+  if (L + 1 <= 8) return unitary_mpencil<8>(x, K, L);
   if (L + 1 <= kMaxStackP) return unitary_mpencil<kMaxStackP>(x, K, L);
   return unitary_mpencil<Eigen::Dynamic>(x, K, L);
 }

@@ -185,6 +185,30 @@ TEST(Slo, RealAmplitudeRefinementReachesTheRealBound) {
   }
 }
 
+TEST(Slo, RefinementFitsTheCoefficientsThatCarryRangeInformation) {
+  // Range information of b_m for one return: |d b_m / d r|^2 / var(b_m) ~ m^2 |phi-hat_m|^2
+  // (eq. 4.12-4.13). The refinement keeps the fewest m = 1..M'' holding all but 1e-3 of it,
+  // never fewer than the pole step's M' (18 at min_phi_ratio 0.3).
+  const auto phi = mseq_phi_hat();
+  double total = 0;
+  for (int m = 1; m <= kOmega; ++m) total += m * m * std::norm(phi[kOmega + m]);
+  int expect = 0;
+  for (double acc = 0; acc < (1 - 1e-3) * total;) {
+    ++expect;
+    acc += expect * expect * std::norm(phi[kOmega + expect]);
+  }
+  SolverSettings s;
+  s.method = Method::MPencil;
+  s.K = 3;
+  const SloSolver slo(mseq_code(), kN, s);
+  EXPECT_EQ(slo.refinement_terms(), std::max(expect, 18));
+  EXPECT_LT(slo.refinement_terms(), kOmega);
+  std::printf("refinement terms M'' = %d of Omega = %d\n", slo.refinement_terms(), kOmega);
+  CorrelationCode plain = mseq_code();
+  plain.real_amplitudes = false;
+  EXPECT_EQ(SloSolver(plain, kN, s).refinement_terms(), 0);
+}
+
 TEST(Slo, UnusableCodeOrSamplesAreRefused) {
   SolverSettings s;
   s.K = 2;

@@ -39,10 +39,12 @@ struct CorrelationCode {
   // largest m with |phi-hat_j| >= min_phi_ratio max_{j>=1} |phi-hat_j| for all j <= m, since
   // dividing by a small phi-hat_m amplifies the noise by 1 / |phi-hat_m|. 0 uses all m.
   double min_phi_ratio = 0.3;
-  // beta_k real (a real code seeing reflectances, eq. 4.9): the pole methods' and nls' estimate
-  // is refined by weighted Gauss-Newton on (r_k, beta_k real) over every b_m, m = 1..Omega,
-  // weights |phi-hat_m|^2 (refine_real_amplitudes in slo.cpp): the ML estimate for white noise
-  // on the samples. false: complex amplitudes, no refinement (the thesis' plain pipeline).
+  // beta_k real (a real code seeing reflectances, eq. 4.9): the pole methods' and nls' ranges
+  // are refined by the weighted ML fit of (r_k, beta_k real) to b_m, m = 1..M'' (every
+  // coefficient that carries range information, SloSolver::refinement_terms), weights
+  // |phi-hat_m|^2 (real_amplitude_fit.h): the ML estimate for white noise on the samples. With a
+  // fixed K the pole step feeds the fit directly (no complex amplitude fit in between).
+  // false: complex amplitudes, no refinement (the thesis' plain pipeline).
   bool real_amplitudes = true;
 };
 
@@ -59,6 +61,9 @@ class SloSolver {
   Eigen::VectorXcd coefficients(std::span<const double> y) const;
   // Same status rules as PixelSolver (solve.h); residual and condition refer to b.
   PixelResult solve(std::span<const double> y) const;
+  // Pole methods with real_amplitudes: the M'' coefficients m = 1..M'' the refinement fits (the
+  // fewest holding all but 1e-3 of the range information sum_m |phi-hat_m|^2 m^2); else 0.
+  int refinement_terms() const { return code_.real_amplitudes ? static_cast<int>(weight_.size()) : 0; }
 
  private:
   CorrelationCode code_;
@@ -66,13 +71,11 @@ class SloSolver {
   SolverSettings settings_;
   Eigen::MatrixXcd pinv_;          // (2 Omega + 1) x N pseudo-inverse of V_IDFT
   Eigen::MatrixXd wre_, wim_;      // pole methods: Re, Im of rows m = 1..M' of D_{1/phi} V^+
-                                   // (m = 1..Omega with real_amplitudes: the refinement uses all)
-  std::vector<double> weight_;     // |phi-hat_m|^2 / max, m = 1..Omega (real_amplitudes)
+                                   // (m = 1..M'' >= M' with real_amplitudes: refinement_terms())
+  std::vector<double> weight_;     // |phi-hat_m|^2 / max, m = 1..M'' (real_amplitudes)
   std::vector<double> freqs_;      // m / T of the coefficients used
   RangeDictionary dict_;           // omp / lasso
-  std::optional<PixelSolver> inner_;  // pole methods and nls on b_m, m = 1..Omega
-  void refine_real_amplitudes(std::span<const std::complex<double>> b, double w1, double range_period,
-                              PixelResult& res) const;
+  std::optional<PixelSolver> inner_;  // pole methods and nls on b_m, m = 1..M'
   std::string error_;
 };
 

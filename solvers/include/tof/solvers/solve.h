@@ -36,6 +36,12 @@ class PixelSolver {
   const SolverSettings& settings() const { return settings_; }
   const RangeDictionary& dictionary() const { return dict_; }
   PixelResult solve(std::span<const std::complex<double>> m) const;
+  // The range stage of solve() at a fixed K for the pole methods (prony, mpencil, esprit,
+  // cadzow) on uniform frequencies: K ranges (unsorted), empty when the method is not a pole
+  // method, the frequencies are not uniform, m has fewer than 2K + 1 entries or the pole step
+  // fails. No amplitudes and no status: for callers that fit amplitudes their own way (the
+  // coded solver's real-amplitude refinement, slo.h).
+  std::vector<double> pole_ranges(const Eigen::VectorXcd& m, int K) const;
 
  private:
   PixelResult solve_k(const Eigen::VectorXcd& m, int K, double noise_var) const;
