@@ -46,6 +46,10 @@ inline cd mul(cd a, cd b) {
 // |z_i - z_k|), against eps cond(eigenvectors) for QR; for ToF poles on the unit circle one
 // resolution cell apart |p'| >= (2 pi / N)^2). Empty (the caller falls back to the complex
 // Schur QR) when a Newton step fails or the roots do not reproduce the trace and determinant.
+// |z| as sqrt(|z|^2): no hypot call; exact enough for comparisons of quantities far from the
+// overflow threshold (pole polynomial coefficients, |z| ~ 1).
+inline double mag(cd z) { return std::sqrt(std::norm(z)); }
+
 template <class CMat>
 std::vector<cd> cubic_eigenvalues(const CMat& m) {
   const cd c2 = -(m(0, 0) + m(1, 1) + m(2, 2));
@@ -60,9 +64,9 @@ std::vector<cd> cubic_eigenvalues(const CMat& m) {
   const cd p = c1 - c2 * sh, q = (2.0 * sh * sh - c1) * sh + c0;
   const cd disc = std::sqrt(0.25 * q * q + p * p * p / 27.0);
   const cd w1 = -0.5 * q + disc, w2 = -0.5 * q - disc;
-  const cd w = std::abs(w1) >= std::abs(w2) ? w1 : w2;
+  const cd w = std::norm(w1) >= std::norm(w2) ? w1 : w2;
   std::vector<cd> z(3);
-  if (std::abs(w) == 0) {
+  if (std::norm(w) == 0) {
     z = {-sh, -sh, -sh};  // p = q = 0: triple root
   } else {
     const cd u = std::pow(w, 1.0 / 3.0);
@@ -70,18 +74,18 @@ std::vector<cd> cubic_eigenvalues(const CMat& m) {
     const cd om(-0.5, std::sqrt(3.0) / 2.0), om2 = std::conj(om);
     z = {u + v - sh, u * om + v * om2 - sh, u * om2 + v * om - sh};
   }
-  const double scale = 1.0 + std::abs(c2) + std::abs(c1) + std::abs(c0);
+  const double scale = 1.0 + mag(c2) + mag(c1) + mag(c0);
   for (cd& r : z)
     for (int it = 0; it < 3; ++it) {
       const cd f = ((r + c2) * r + c1) * r + c0, df = (3.0 * r + 2.0 * c2) * r + c1;
-      if (std::abs(f) <= 1e-17 * scale) break;
-      if (!(std::abs(df) > 0)) return {};
+      if (mag(f) <= 1e-17 * scale) break;
+      if (!(std::norm(df) > 0)) return {};
       r -= f / df;
     }
   const cd sum = z[0] + z[1] + z[2], prod = z[0] * z[1] * z[2];
   for (const cd& r : z)
     if (!std::isfinite(r.real()) || !std::isfinite(r.imag())) return {};
-  if (std::abs(sum + c2) > 1e-10 * scale || std::abs(prod - det) > 1e-10 * scale) return {};
+  if (mag(sum + c2) > 1e-10 * scale || mag(prod - det) > 1e-10 * scale) return {};
   return z;
 }
 
@@ -97,7 +101,7 @@ std::vector<cd> small_eigenvalues(const CMat& a) {
     const cd t = a(0, 0) + a(1, 1), d = mul(a(0, 0), a(1, 1)) - mul(a(0, 1), a(1, 0));
     const cd disc = std::sqrt(mul(t, t) - 4.0 * d);
     const cd q = 0.5 * (std::real(std::conj(t) * disc) >= 0 ? t + disc : t - disc);
-    if (!(std::abs(q) > 0)) return {cd(0, 0), cd(0, 0)};
+    if (!(std::norm(q) > 0)) return {cd(0, 0), cd(0, 0)};
     return {q, d / q};
   }
   if (K == 3) {
@@ -203,7 +207,7 @@ std::vector<cd> unitary_mpencil(const Eigen::VectorXcd& x, int K, int L) {
     cd w[2];
     int cnt;
   };
-  std::array<QCol, (MaxP > 0 ? MaxP : 1)> qfixed{};
+  std::array<QCol, (MaxP > 0 ? MaxP : 1)> qfixed;  // entries 0..P-1 are all assigned below
   std::vector<QCol> qdyn;
   QCol* q = qfixed.data();
   if constexpr (MaxP <= 0) {
