@@ -515,10 +515,7 @@ def write_results(path, csv_dir, fig_dir, data, figs, commands_file, repo):
         L += ["`%s`:" % name, "", md_table(["column", "meaning"], cols), ""]
     L += ["All accuracy columns are deterministic from the seed (identical bytes for any thread count); "
           "columns marked TIMING are measurements.", ""]
-    tmp = path + ".tmp"
-    with open(tmp, "w") as f:
-        f.write("\n".join(L))
-    os.replace(tmp, path)
+    write_atomic(path, "\n".join(L))
 
 
 def shared_machine_note(kv):
@@ -534,15 +531,29 @@ def shared_machine_note(kv):
             "timing columns are upper bounds."]
 
 
-def main():
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+def write_atomic(path, text):
+    """Writes text to path through a temporary name, so a failed run leaves no half-written report."""
+    tmp = path + ".tmp"
+    with open(tmp, "w") as f:
+        f.write(text)
+    os.replace(tmp, path)
+
+
+def report_args(description, results_help):
+    """The report scripts' shared command line: CSV_DIR [--fig-dir] [--results] [--commands] [--repo].
+    Returns (args, fig_dir, commands_file) with the defaults CSV_DIR/fig and CSV_DIR/commands.txt."""
+    ap = argparse.ArgumentParser(description=description)
     ap.add_argument("csv_dir")
     ap.add_argument("--fig-dir")
-    ap.add_argument("--results", help="write the Markdown report here (e.g. docs/results.md)")
+    ap.add_argument("--results", help=results_help)
     ap.add_argument("--commands", help="text file with the command lines used (default CSV_DIR/commands.txt)")
     ap.add_argument("--repo", default=os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
     a = ap.parse_args()
-    fig_dir = a.fig_dir or os.path.join(a.csv_dir, "fig")
+    return a, a.fig_dir or os.path.join(a.csv_dir, "fig"), a.commands or os.path.join(a.csv_dir, "commands.txt")
+
+
+def main():
+    a, fig_dir, commands = report_args(__doc__.split("\n")[0], "write the Markdown report here (e.g. docs/results.md)")
     names = ["speed_accuracy", "mse_snr", "stability_separation", "stability_amplitude", "stability_order",
              "stability_separation_breakdown", "stability_amplitude_breakdown", "unwrap", "run_meta"]
     data = {n: read_csv(os.path.join(a.csv_dir, n + ".csv")) for n in names}
@@ -573,8 +584,7 @@ def main():
         if k != "breakdown_table":
             print("wrote", v, "(+ .svg)")
     if a.results:
-        write_results(a.results, a.csv_dir, fig_dir, data, figs,
-                      a.commands or os.path.join(a.csv_dir, "commands.txt"), a.repo)
+        write_results(a.results, a.csv_dir, fig_dir, data, figs, commands, a.repo)
         print("wrote", a.results)
 
 

@@ -16,13 +16,13 @@ multipath" sections of the Markdown report between the markers below, keeping th
 file (tools/plot/plot_bench.py writes the solver sections first; tools/plot/results.sh runs
 both). Needs Debian's python3-matplotlib (and numpy); nothing else.
 """
-import argparse
 import math
 import os
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from plot_bench import METHOD_COLORS, cpu_model, fnum, g, md_table, read_csv, save, sh, shared_machine_note, plt  # noqa: E402
+from plot_bench import (METHOD_COLORS, cpu_model, fnum, g, md_table, read_csv, report_args, save, sh,  # noqa: E402
+                        shared_machine_note, write_atomic, plt)
 
 BEGIN = "<!-- scenes:begin (tools/plot/plot_scenes.py) -->"
 END = "<!-- scenes:end -->"
@@ -286,14 +286,7 @@ def sections(csv_dir, fig_dir, results, board, cont, meta, figs, commands_file, 
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("csv_dir")
-    ap.add_argument("--fig-dir")
-    ap.add_argument("--results", help="replace / append the scene sections of this Markdown report")
-    ap.add_argument("--commands", help="command lines used (default CSV_DIR/commands.txt)")
-    ap.add_argument("--repo", default=os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
-    a = ap.parse_args()
-    fig_dir = a.fig_dir or os.path.join(a.csv_dir, "fig")
+    a, fig_dir, commands = report_args(__doc__.split("\n")[0], "replace / append the scene sections of this Markdown report")
     board = read_csv(os.path.join(a.csv_dir, "scoreboard.csv"))
     cont = read_csv(os.path.join(a.csv_dir, "continuous.csv"))
     meta = read_csv(os.path.join(a.csv_dir, "scenes_meta.csv"))
@@ -309,8 +302,7 @@ def main():
     for v in figs.values():
         print("wrote", v, "(+ .svg)")
     if a.results:
-        text = sections(a.csv_dir, fig_dir, a.results, board, cont, meta, figs,
-                        a.commands or os.path.join(a.csv_dir, "commands.txt"), a.repo)
+        text = sections(a.csv_dir, fig_dir, a.results, board, cont, meta, figs, commands, a.repo)
         old = open(a.results).read() if os.path.exists(a.results) else ""
         if BEGIN in old and END in old:
             head, rest = old.split(BEGIN, 1)
@@ -318,10 +310,7 @@ def main():
             new = head + text + tail
         else:
             new = old.rstrip("\n") + ("\n\n" if old else "") + text
-        tmp = a.results + ".tmp"
-        with open(tmp, "w") as f:
-            f.write(new)
-        os.replace(tmp, a.results)
+        write_atomic(a.results, new)
         print("wrote", a.results)
 
 
