@@ -23,6 +23,7 @@ add_library(tof_app
   app/solve_methods.cpp
   app/units.cpp
   app/video_commands.cpp
+  app/version.cpp
 )
 add_library(tof::app ALIAS tof_app)
 target_include_directories(tof_app PUBLIC ${PROJECT_SOURCE_DIR})

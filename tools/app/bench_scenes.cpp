@@ -22,12 +22,9 @@
 #include "tools/app/render_job.h"
 #include "tools/app/rig.h"
 #include "tools/app/solve_job.h"
+#include "tools/app/version.h"
 #include "tools/io/atomic_file.h"
 #include "tools/io/npy.h"
-
-#ifndef TOF_GIT_COMMIT
-#define TOF_GIT_COMMIT "unknown"
-#endif
 
 namespace tof::app {
 namespace fs = std::filesystem;
@@ -509,7 +506,7 @@ int run_scenes_bench(const ScenesBenchOptions& opt, std::ostream& log) {
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   std::string meta = "key,value\n";
   meta += fmt::format("mode,{}\nseed,{}\nthreads,{}\ncommit,{}\nloadavg_start,{}\nloadavg_end,{}\nseconds_total,{}\n",
-                      opt.quick ? "quick" : "full", opt.seed, opt.threads, TOF_GIT_COMMIT, num(load_start),
+                      opt.quick ? "quick" : "full", opt.seed, opt.threads, version_string(), num(load_start),
                       num(load_average()), num(total));
   meta += fmt::format("render_pixels_cap,{}\nsolve_pixels_cap,{}\nwork_dir,{}\n",
                       opt.max_render_pixels > 0 ? opt.max_render_pixels : (opt.quick ? kQuickRenderPixels : 0),

@@ -7,11 +7,8 @@
 
 #include "tof/solvers/calibrate.h"
 #include "tools/app/measurements.h"
+#include "tools/app/version.h"
 #include "tools/io/atomic_file.h"
-
-#ifndef TOF_GIT_COMMIT
-#define TOF_GIT_COMMIT "unknown"
-#endif
 
 namespace tof::app {
 
@@ -49,7 +46,7 @@ CalibrateSummary run_calibrate_job(const CalibrateJob& job) {
   nlohmann::json j;
   j["format"] = "tof-correlation-code";
   j["format_version"] = 1;
-  j["commit"] = TOF_GIT_COMMIT;
+  j["commit"] = version_string();
   j["source"] = m.source;
   j["notes"] = "estimated by tof calibrate (thesis sec. 4.4.1): phi_hat normalised to max_{m>=1} |phi_hat_m| = 1; "
                "phi_hat_0 holds the normalised mean level (gain and offset are not separable)";

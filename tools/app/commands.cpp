@@ -30,10 +30,6 @@
 #include "solvers_bench.h"
 #endif
 
-#ifndef TOF_GIT_COMMIT
-#define TOF_GIT_COMMIT "unknown"
-#endif
-
 namespace tof::app {
 namespace {
 
@@ -207,8 +203,6 @@ void run_solve(const SolveOptions& o) {
 }
 
 }  // namespace
-
-const char* version_string() { return TOF_GIT_COMMIT; }
 
 void add_commands(CLI::App& app) {
   add_video_commands(app);

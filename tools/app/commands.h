@@ -5,9 +5,10 @@ namespace CLI {
 class App;
 }
 
+#include "tools/app/version.h"  // version_string(), for main
+
 namespace tof::app {
 
-const char* version_string();
 // Registers render, eval, bench. Each sub-command's work runs as its CLI11 callback during
 // App::parse and throws on failure (std::exception with a message naming the file).
 void add_commands(CLI::App& app);

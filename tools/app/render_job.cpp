@@ -12,16 +12,13 @@
 #include "sim/scene/gltf_loader.h"
 #include "tools/app/camera_frames.h"
 #include "tools/app/measurements.h"
+#include "tools/app/version.h"
 #include "tof/conventions.h"
 #include "tof/solvers/four_bucket.h"
 #include "tof/solvers/unwrap.h"
 #include "tools/io/atomic_file.h"
 #include "tools/io/exr.h"
 #include "tools/io/npy.h"
-
-#ifndef TOF_GIT_COMMIT
-#define TOF_GIT_COMMIT "unknown"
-#endif
 
 namespace tof::app {
 namespace {
@@ -282,7 +279,7 @@ RenderJobSummary run_render_job(const RenderJob& job, const render::ProgressFn& 
   nlohmann::json meta;
   meta["format"] = "tof-render";
   meta["format_version"] = 1;
-  meta["commit"] = TOF_GIT_COMMIT;
+  meta["commit"] = version_string();
   meta["scene"] = job.scene_path;
   meta["scene_warnings"] = summary.scene_warnings;  // the loader's, then the render's
   meta["rig"] = rig_to_json(job.rig);

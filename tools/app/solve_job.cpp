@@ -14,12 +14,9 @@
 
 #include "tools/app/measurements.h"
 #include "tools/app/solve_methods.h"
+#include "tools/app/version.h"
 #include "tools/io/atomic_file.h"
 #include "tools/io/npy.h"
-
-#ifndef TOF_GIT_COMMIT
-#define TOF_GIT_COMMIT "unknown"
-#endif
 
 namespace tof::app {
 namespace fs = std::filesystem;
@@ -187,7 +184,7 @@ SolveSummary run_solve_job(const SolveJob& job) {
   nlohmann::json meta;
   meta["format"] = "tof-solve";
   meta["format_version"] = 2;
-  meta["commit"] = TOF_GIT_COMMIT;
+  meta["commit"] = version_string();
   meta["input"] = d.source;
   meta["width"] = d.W;
   meta["height"] = d.H;
