@@ -39,6 +39,39 @@ struct Pass {
   Mat S0, S1, S2;
 };
 
+// z_k^m = exp(-j w1 m r_k), m = 1, 2, ..., as c_k + j s_k by the recurrence z^{m+1} = z^m z,
+// with an exact restart every kRestart powers.
+template <int KS>
+struct Powers {
+  std::array<double, kCap<KS>> sc, ss, c, s;  // z_k and z_k^m
+  Powers(double w1, const VecT<KS>& r, int K) : w1_(w1), r_(r), K_(K) {
+    for (int k = 0; k < K; ++k) {
+      c[k] = sc[k] = std::cos(w1 * r(k));
+      s[k] = ss[k] = -std::sin(w1 * r(k));
+    }
+  }
+  // Before using power m: the exact value when a restart is due.
+  void at(int m) {
+    if (m > 1 && (m - 1) % kRestart == 0)
+      for (int k = 0; k < K_; ++k) {
+        c[k] = std::cos(w1_ * m * r_(k));
+        s[k] = -std::sin(w1_ * m * r_(k));
+      }
+  }
+  void next() {
+    for (int k = 0; k < K_; ++k) {
+      const double nc = c[k] * sc[k] - s[k] * ss[k];
+      s[k] = c[k] * ss[k] + s[k] * sc[k];
+      c[k] = nc;
+    }
+  }
+
+ private:
+  double w1_;
+  const VecT<KS>& r_;
+  int K_;
+};
+
 template <int KS>
 class Problem {
  public:
@@ -59,7 +92,7 @@ class Problem {
     const int K = KS == Eigen::Dynamic ? K_ : KS, M = static_cast<int>(b_.size());
     // Only the used entries are zeroed (pairs k < q packed row by row).
     constexpr int kPairs = kCap<KS> * (kCap<KS> - 1) / 2 + 1;
-    std::array<double, kCap<KS>> sc, ss, c, s, h, q1, q2;
+    std::array<double, kCap<KS>> h, q1, q2;
     std::array<double, kPairs> s0, s1, s2;
     const int pairs = K * (K - 1) / 2;
     std::fill_n(h.begin(), K, 0.0);
@@ -68,16 +101,10 @@ class Problem {
     std::fill_n(s0.begin(), pairs, 0.0);
     std::fill_n(s1.begin(), pairs, 0.0);
     std::fill_n(s2.begin(), pairs, 0.0);
-    for (int k = 0; k < K; ++k) {
-      c[k] = sc[k] = std::cos(w1_ * r(k));
-      s[k] = ss[k] = -std::sin(w1_ * r(k));
-    }
+    Powers<KS> z(w1_, r, K);
+    const auto &c = z.c, &s = z.s;
     for (int m = 1; m <= M; ++m) {
-      if (m > 1 && (m - 1) % kRestart == 0)
-        for (int k = 0; k < K; ++k) {
-          c[k] = std::cos(w1_ * m * r(k));
-          s[k] = -std::sin(w1_ * m * r(k));
-        }
+      z.at(m);
       const double br = b_[m - 1].real(), bi = b_[m - 1].imag();
       const double w = w_[m - 1], wm = w * m, wm2 = wm * m;
       for (int k = 0, kq = 0; k < K; ++k) {
@@ -92,11 +119,7 @@ class Problem {
           s2[kq] += wm2 * pr;
         }
       }
-      for (int k = 0; k < K; ++k) {  // z_k^{m+1} = z_k^m z_k
-        const double nc = c[k] * sc[k] - s[k] * ss[k];
-        s[k] = c[k] * ss[k] + s[k] * sc[k];
-        c[k] = nc;
-      }
+      z.next();
     }
     p.h.resize(K);
     p.q1.resize(K);
@@ -123,26 +146,16 @@ class Problem {
   // || b_m - sum_k beta_k z_k^m ||^2 over m = 1..terms, unweighted (the reported residual).
   double residual2(const Vec& r, const Vec& beta, int terms) const {
     const int K = KS == Eigen::Dynamic ? K_ : KS;
-    std::array<double, kCap<KS>> sc, ss, c, s;
-    for (int k = 0; k < K; ++k) {
-      c[k] = sc[k] = std::cos(w1_ * r(k));
-      s[k] = ss[k] = -std::sin(w1_ * r(k));
-    }
+    Powers<KS> z(w1_, r, K);
     double e2 = 0;
     for (int m = 1; m <= std::min(terms, static_cast<int>(b_.size())); ++m) {
-      if (m > 1 && (m - 1) % kRestart == 0)
-        for (int k = 0; k < K; ++k) {
-          c[k] = std::cos(w1_ * m * r(k));
-          s[k] = -std::sin(w1_ * m * r(k));
-        }
+      z.at(m);
       double er = b_[m - 1].real(), ei = b_[m - 1].imag();
       for (int k = 0; k < K; ++k) {
-        er -= beta(k) * c[k];
-        ei -= beta(k) * s[k];
-        const double nc = c[k] * sc[k] - s[k] * ss[k];
-        s[k] = c[k] * ss[k] + s[k] * sc[k];
-        c[k] = nc;
+        er -= beta(k) * z.c[k];
+        ei -= beta(k) * z.s[k];
       }
+      z.next();
       e2 += er * er + ei * ei;
     }
     return e2;
