@@ -65,8 +65,8 @@ SloSolver::SloSolver(CorrelationCode code, int N, SolverSettings settings)
     return;
   }
   if (m != Method::Omp && m != Method::Lasso) {
-    // Rows m = 1..M' of D_{1/phi} V^+ (eq. 4.12) split into real and imaginary parts: b_m for the
-    // pole methods costs 2 M' N real multiply-adds per pixel (the samples are real).
+    // Rows m = 1..M' of D_{1/phi} V^+ (eq. 4.12), folded (pole_coefficients): b_m for the pole
+    // methods costs M' N real multiply-adds per pixel (the samples are real).
     // With real amplitudes the refinement weighs b_m by w_m = |phi-hat_m|^2 (its inverse noise
     // variance); a return's range information is proportional to sum_m w_m m^2 (d b_m / d r ~ m),
     // so the refinement stops at the smallest M'' >= M' holding all but 1e-3 of it (the bound
@@ -80,20 +80,40 @@ SloSolver::SloSolver(CorrelationCode code, int N, SolverSettings settings)
       rows = omega_;
       while (rows > used_ && info[static_cast<std::size_t>(rows - 1)] >= (1 - 1e-3) * info[static_cast<std::size_t>(omega_)]) --rows;
     }
-    wre_.resize(rows, N_);
-    wim_.resize(rows, N_);
     double wmax = 0;
     for (int k = 0; k < rows; ++k) {
       weight_.push_back(std::norm(code_.phi_hat[static_cast<std::size_t>(omega_ + 1 + k)]));
       wmax = std::max(wmax, weight_.back());
     }
     for (double& w : weight_) w /= wmax;
+    // Fold each row w_m = D_{1/phi} V^+ (row m) about the middle sample (pole_coefficients):
+    // V(N-1-n, m) = e^{j m w0 (N-1) Ts} conj(V(n, m)), i.e. J V = conj(V) D, so
+    // V^+ J = conj(D) conj(V^+) and w_m(N-1-n) = c_m conj(w_m(n)), |c_m| = 1. c_m is taken from
+    // the rows themselves (least squares), which also absorbs phi-hat_m's phase.
+    const int half = (N_ + 1) / 2;
+    fold_re_.resize(rows, half);
+    fold_im_.resize(rows, half);
     for (int k = 0; k < rows; ++k) {
       const std::complex<double> p = code_.phi_hat[static_cast<std::size_t>(omega_ + 1 + k)];
+      const auto w = [&](int n) { return pinv_(omega_ + 1 + k, n) / p; };
+      std::complex<double> num = 0;
+      double wmax_row = 0;
       for (int n = 0; n < N_; ++n) {
-        const std::complex<double> w = pinv_(omega_ + 1 + k, n) / p;
-        wre_(k, n) = w.real();
-        wim_(k, n) = w.imag();
+        num += w(N_ - 1 - n) * w(n);  // c conj(w) w = c |w|^2
+        wmax_row = std::max(wmax_row, std::abs(w(n)));
+      }
+      const std::complex<double> c = num / std::abs(num), d = std::sqrt(c);
+      for (int n = 0; n < N_; ++n)
+        if (!(std::abs(w(N_ - 1 - n) - c * std::conj(w(n))) <= 1e-9 * wmax_row)) {
+          error_ = "samples: the least-squares DFT of the N samples is not conjugate-symmetric (degenerate "
+                   "period / sample period)";
+          return;
+        }
+      fold_phase_.push_back(d);
+      for (int n = 0; n < half; ++n) {
+        const std::complex<double> u = w(n) / d;
+        fold_re_(k, n) = u.real();
+        fold_im_(k, n) = u.imag();
       }
     }
     SolverSettings inner = settings_;
@@ -155,6 +175,31 @@ Eigen::VectorXcd SloSolver::coefficients(std::span<const double> y) const {
   return b;
 }
 
+void SloSolver::pole_coefficients(std::span<const double> y, std::span<std::complex<double>> out) const {
+  const int half = static_cast<int>(fold_re_.cols()), rows = static_cast<int>(fold_re_.rows());
+  // Stack buffers for the usual sizes (N <= 256 samples, <= 128 coefficients), else the heap.
+  constexpr int kStack = 128;
+  double stack[4 * kStack];
+  std::vector<double> heap;
+  double* buf = stack;
+  if (half > kStack || rows > kStack) {
+    heap.resize(2 * static_cast<std::size_t>(half + rows));
+    buf = heap.data();
+  }
+  Eigen::Map<Eigen::VectorXd> plus(buf, half), minus(buf + half, half), re(buf + 2 * half, rows), im(buf + 2 * half + rows, rows);
+  // Sums and differences of mirrored samples; the middle sample of an odd N pairs with itself
+  // (its u_m is real, so it enters the sum once and the difference not at all).
+  for (int n = 0; n < half; ++n) {
+    const double a = y[static_cast<std::size_t>(n)], b = y[static_cast<std::size_t>(N_ - 1 - n)];
+    const bool mid = n == N_ - 1 - n;
+    plus(n) = mid ? a : a + b;
+    minus(n) = mid ? 0.0 : a - b;
+  }
+  re.noalias() = fold_re_ * plus;
+  im.noalias() = fold_im_ * minus;
+  for (int k = 0; k < rows; ++k) out[static_cast<std::size_t>(k)] = fold_phase_[static_cast<std::size_t>(k)] * std::complex<double>(re(k), im(k));
+}
+
 PixelResult SloSolver::solve(std::span<const double> y) const {
   PixelResult res;
   res.status = Status::InvalidInput;
@@ -175,10 +220,8 @@ PixelResult SloSolver::solve(std::span<const double> y) const {
   if (m != Method::Omp && m != Method::Lasso) {
     // Pole estimation on b_m = M(m / T), m = 1..M' (eq. 4.12, 4.13): the phasor solvers at
     // frequencies m / T.
-    const Eigen::Map<const Eigen::VectorXd> yy(y.data(), N_);
-    const Eigen::VectorXd br = wre_ * yy, bi = wim_ * yy;
-    std::vector<std::complex<double>> bv(static_cast<std::size_t>(br.size()));
-    for (Index k = 0; k < br.size(); ++k) bv[static_cast<std::size_t>(k)] = {br(k), bi(k)};
+    std::vector<std::complex<double>> bv(fold_phase_.size());
+    pole_coefficients(y, bv);
     const double w1 = kTwoPi * 2.0 / (kSpeedOfLight * code_.period_s), period = 0.5 * kSpeedOfLight * code_.period_s;
     if (code_.real_amplitudes && !settings_.auto_K && m != Method::Nls) {
       // Fixed K: poles from b_m, m = 1..M', then the real-amplitude ML fit over m = 1..M'',

@@ -26,8 +26,8 @@ std::vector<cd> eigenvalues_of(const Eigen::MatrixXcd& a) {
 bool usable(const Eigen::VectorXcd& x, int K) { return K >= 1 && x.size() >= min_samples(K); }
 
 // ---- matrix pencil in the unitary (real-valued) formulation ----------------------------------
-// Covariance sizes L + 1 <= kMaxStackP use fixed-capacity (stack) matrices: at the sizes of ToF
-// (L + 1 = 7 for N = 19) heap allocation would cost as much as the arithmetic.
+// Covariance sizes L + 1 <= kMaxStackP use a stack workspace: at the sizes of ToF (L + 1 = 7
+// for N = 19) heap allocation would cost as much as the arithmetic.
 constexpr int kMaxStackP = 24;
 
 // a * conj(b) and a * b in real arithmetic (no NaN-recovery call of the C99 complex product).
@@ -69,7 +69,7 @@ std::vector<cd> cubic_eigenvalues(const CMat& m) {
   if (std::norm(w) == 0) {
     z = {-sh, -sh, -sh};  // p = q = 0: triple root
   } else {
-    const cd u = std::pow(w, 1.0 / 3.0);
+    const cd u = std::polar(std::cbrt(mag(w)), std::arg(w) / 3.0);  // principal cube root
     const cd v = -p / (3.0 * u);
     const cd om(-0.5, std::sqrt(3.0) / 2.0), om2 = std::conj(om);
     z = {u + v - sh, u * om + v * om2 - sh, u * om2 + v * om - sh};
@@ -115,50 +115,108 @@ std::vector<cd> small_eigenvalues(const CMat& a) {
   return z;
 }
 
-// Orthonormal basis (P x K, written to e) of the span of the K largest eigenvalues of the real
-// symmetric positive semidefinite C, by orthogonal iteration on C^2 (Golub & Van Loan, Matrix
-// Computations, sec. 8.2.4; convergence factor (lambda_{K+1} / lambda_K)^2 per step), started
-// from the K columns of C^2 of largest norm and orthonormalised by modified Gram-Schmidt, twice
-// (a column losing all but 1e-8 of its norm to the previous ones counts as vanished).
-// Stops when a step moves the basis by ||E' - E (E^T E')||_F <= 1e-13; returns false (the caller
-// then runs the full eigendecomposition) after 40 steps, or when a column vanishes. Only the
-// subspace is needed: the poles do not depend on the basis chosen in it.
-template <class RMat>
-bool principal_subspace(const RMat& C, Index K, RMat& e) {
-  const Index P = C.rows();
-  if (K >= P) return false;
-  // Coefficient-based (lazy) products: at these sizes the blocked GEMM/GEMV kernels' set-up costs
-  // more than the arithmetic.
-  const RMat C2 = C.lazyProduct(C);
-  // Start: the K columns of C^2 with the largest norms.
-  Eigen::Matrix<double, Eigen::Dynamic, 1, 0, RMat::MaxRowsAtCompileTime, 1> nrm = C2.colwise().squaredNorm().transpose();
-  e.resize(P, K);
-  for (Index k = 0; k < K; ++k) {
-    Index best;
-    nrm.maxCoeff(&best);
-    e.col(k) = C2.col(best);
-    nrm(best) = -1;
+// Workspace of the unitary matrix pencil for covariance size P: real and imaginary planes of
+// the forward covariance F and of U_s, the real C, C^2, two P x K bases and one P-vector, all
+// column-major. Plain doubles: a std::complex array would be zeroed on construction.
+struct PencilWork {
+  double *fr, *fi, *c, *c2, *e, *next, *vec, *ur, *ui;
+  static std::size_t doubles(Index P) { return static_cast<std::size_t>(8 * P * P + P); }
+  PencilWork(double* w, Index P) {
+    const Index p2 = P * P;
+    fr = w, fi = w + p2, c = w + 2 * p2, c2 = w + 3 * p2, e = w + 4 * p2, next = w + 5 * p2;
+    ur = w + 6 * p2, ui = w + 7 * p2, vec = w + 8 * p2;
   }
-  auto orthonormalise = [&](RMat& a) {
-    for (int pass = 0; pass < 2; ++pass)
-      for (Index k = 0; k < K; ++k) {
-        const double n0 = a.col(k).norm();
-        for (Index j = 0; j < k; ++j) a.col(k) -= a.col(j).dot(a.col(k)) * a.col(j);
-        const double n = a.col(k).norm();
+};
+
+// Orthonormal basis (P x K, in w.e) of the span of the K largest eigenvalues of the real
+// symmetric positive semidefinite C = w.c, by orthogonal iteration on C^2 (Golub & Van Loan,
+// Matrix Computations, sec. 8.2.4; convergence factor rho = (lambda_{K+1} / lambda_K)^2 per
+// step), started from the K columns of C^2 of largest norm and orthonormalised by modified
+// Gram-Schmidt, with a second pass for a column that lost more than 1 - 1/sqrt 2 of its norm
+// (Daniel, Gragg, Kaufman & Stewart 1976; "twice is enough"); a column losing all but 1e-8 of
+// its norm in a pass counts as vanished. Stops when the basis error left after a step, estimated
+// as rho move / (1 - rho) from the step ||E' - E (E^T E')||_F and the observed rho (the ratio of
+// two successive steps, when < 1/2), or the step itself is <= 1e-13; returns false (the caller
+// then runs the full eigendecomposition) after 40 steps, or when a column vanishes. Only the
+// subspace is needed: the poles do not depend on the basis chosen in it. Plain loops: at
+// P <= 24 Eigen's expression and kernel set-up cost more than the arithmetic.
+constexpr double kReorthogonalise = 0.7071067811865476;  // 1 / sqrt 2
+template <int FixedP, int FixedK>
+bool principal_subspace(Index P_, Index K_, const PencilWork& w) {
+  const Index P = FixedP > 0 ? FixedP : P_, K = FixedK > 0 ? FixedK : K_;
+  if (K >= P) return false;
+  const double* C = w.c;
+  double *c2 = w.c2, *e = w.e, *next = w.next, *vec = w.vec;
+  for (Index b = 0; b < P; ++b)
+    for (Index a = 0; a <= b; ++a) {
+      double acc = 0;
+      for (Index k = 0; k < P; ++k) acc += C[k * P + a] * C[b * P + k];  // C(a, k) = C(k, a)
+      c2[b * P + a] = c2[a * P + b] = acc;
+    }
+  const auto dot = [P](const double* a, const double* b) {
+    double acc = 0;
+    for (Index i = 0; i < P; ++i) acc += a[i] * b[i];
+    return acc;
+  };
+  // Start: the K columns of C^2 with the largest norms.
+  for (Index b = 0; b < P; ++b) vec[b] = dot(c2 + b * P, c2 + b * P);
+  for (Index k = 0; k < K; ++k) {
+    const Index best = std::max_element(vec, vec + P) - vec;
+    std::copy(c2 + best * P, c2 + best * P + P, e + k * P);
+    vec[best] = -1;
+  }
+  const auto orthonormalise = [&](double* a) {
+    for (Index k = 0; k < K; ++k) {
+      double* ak = a + k * P;
+      double n = std::sqrt(dot(ak, ak));
+      for (int pass = 0; pass < 2; ++pass) {
+        const double n0 = n;
+        for (Index j = 0; j < k; ++j) {
+          const double* aj = a + j * P;
+          const double t = dot(aj, ak);
+          for (Index i = 0; i < P; ++i) ak[i] -= t * aj[i];
+        }
+        n = std::sqrt(dot(ak, ak));
         if (!(n > 1e-8 * n0) || !(n > 0)) return false;  // (numerically) dependent column
-        a.col(k) /= n;
+        if (n >= kReorthogonalise * n0) break;
       }
+      for (Index i = 0; i < P; ++i) ak[i] /= n;
+    }
     return true;
   };
   if (!orthonormalise(e)) return false;
-  RMat next(P, K), proj(K, K);
+  double prev2 = 0;
   for (int it = 0; it < 40; ++it) {
-    next.noalias() = C2.lazyProduct(e);
+    for (Index k = 0; k < K; ++k) {  // next = C^2 E
+      double* nk = next + k * P;
+      std::fill(nk, nk + P, 0.0);
+      for (Index j = 0; j < P; ++j) {
+        const double t = e[k * P + j];
+        const double* col = c2 + j * P;
+        for (Index i = 0; i < P; ++i) nk[i] += col[i] * t;
+      }
+    }
     if (!orthonormalise(next)) return false;
-    proj.noalias() = e.transpose().lazyProduct(next);
-    const double move = (next - e.lazyProduct(proj)).norm();
-    e = next;
-    if (move <= 1e-13) return true;
+    double move2 = 0;  // ||E' - E (E^T E')||_F^2, column by column
+    for (Index k = 0; k < K; ++k) {
+      const double* nk = next + k * P;
+      std::copy(nk, nk + P, vec);
+      for (Index j = 0; j < K; ++j) {
+        const double* ej = e + j * P;
+        const double t = dot(ej, nk);
+        for (Index i = 0; i < P; ++i) vec[i] -= t * ej[i];
+      }
+      move2 += dot(vec, vec);
+    }
+    std::copy(next, next + P * K, e);
+    // The error left in E after this step is ~ rho move / (1 - rho), rho = move / previous move
+    // the observed convergence factor: stop when that or the move itself is <= 1e-13.
+    if (move2 <= 1e-26) return true;
+    if (it > 0) {  // a convergence factor needs two steps
+      const double rho2 = move2 / prev2;
+      if (rho2 < 0.25 && move2 * rho2 <= 1e-26 * (1 - std::sqrt(rho2)) * (1 - std::sqrt(rho2))) return true;
+    }
+    prev2 = move2;
   }
   return false;
 }
@@ -172,90 +230,121 @@ bool principal_subspace(const RMat& C, Index K, RMat& e) {
 //  2. R is centro-Hermitian (J conj(R) J = R), so C = Q^H R Q is real symmetric for the sparse
 //     unitary, left Pi-real Q of Haardt & Nossek eq. (7)-(8):
 //       Q_{2n} = [I jI; J -jJ] / sqrt 2,  Q_{2n+1} = [I 0 jI; 0 sqrt2 0; J 0 -jJ] / sqrt 2.
-//     C has R's eigenvalues, with eigenvectors Q e; a real symmetric eigenproblem is several
-//     times cheaper than the complex Hermitian one of R.
+//     Since J conj(Q) = Q, q_a^H J conj(F) J q_b = conj(q_a^H F q_b): C = 2 Re(Q^H F Q), so R
+//     itself is never formed. C has R's eigenvalues, with eigenvectors Q e; a real symmetric
+//     eigenproblem is several times cheaper than the complex Hermitian one of R.
 //  3. U_s = Q E_s (E_s: an orthonormal basis of the K principal eigenvectors' span of C, by
 //     principal_subspace, or the full eigendecomposition) is an orthonormal basis of the same
 //     signal subspace as the K principal eigenvectors (or left singular vectors) of X, so the
 //     poles are exactly those of the complex formulation: eig(U1^+ U2).
-// GCC 12 reports Eigen's fixed-capacity eigensolver workspace as maybe-uninitialized (a false
-// positive: SelfAdjointEigenSolver writes every entry it reads); silenced here only.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-template <int MaxP>
-std::vector<cd> unitary_mpencil(const Eigen::VectorXcd& x, int K, int L) {
-  using CMat = Eigen::Matrix<cd, Eigen::Dynamic, Eigen::Dynamic, 0, MaxP, MaxP>;
-  using RMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, MaxP, MaxP>;
-  const Index n = x.size(), P = L + 1, M = n - L, h = P / 2;
-  // 1. Forward covariance F (upper triangle by the recursion, lower by Hermitian symmetry).
-  CMat F(P, P);
+template <int FixedP, int FixedK>
+std::vector<cd> unitary_mpencil(const Eigen::VectorXcd& x, int K_, int L_, const PencilWork& w) {
+  const Index P = FixedP > 0 ? FixedP : L_ + 1, L = P - 1, K = FixedK > 0 ? FixedK : K_;
+  const Index n = x.size(), M = n - L, h = P / 2;
+  const auto xr = [&](Index i) { return x(i).real(); };
+  const auto xi = [&](Index i) { return x(i).imag(); };
+  // 1. Upper triangle of F (F(i,k) at fr/fi[k P + i], i <= k); F(i,k), i > k, is conj(F(k,i)).
   for (Index k = 0; k < P; ++k) {
-    cd acc = 0;
-    for (Index j = 0; j < M; ++j) acc += mul_conj(x(j), x(j + k));
-    F(0, k) = acc;
+    double ar = 0, ai = 0;
+    for (Index j = 0; j < M; ++j) {  // x_j conj(x_{j+k})
+      ar += xr(j) * xr(j + k) + xi(j) * xi(j + k);
+      ai += xi(j) * xr(j + k) - xr(j) * xi(j + k);
+    }
+    w.fr[k * P] = ar;
+    w.fi[k * P] = ai;
   }
   for (Index i = 0; i < L; ++i)
-    for (Index k = i; k < L; ++k) F(i + 1, k + 1) = F(i, k) - mul_conj(x(i), x(k)) + mul_conj(x(M + i), x(M + k));
-  for (Index i = 1; i < P; ++i)
-    for (Index k = 0; k < i; ++k) F(i, k) = std::conj(F(k, i));
-  // 2. C(a, b) = Re(q_a^H R q_b), R(i, k) = F(i, k) + conj(F(L-i, L-k)). Column c of Q has the
-  //    entries w at rows p: c < h: (c, s), (P-1-c, s); P odd, c = h: (h, 1); c = P-h+i (i < h):
-  //    (i, j s), (P-1-i, -j s); s = 1 / sqrt 2.
-  const double s = std::sqrt(0.5);
-  struct QCol {
-    Index p[2];
-    cd w[2];
-    int cnt;
+    for (Index k = i; k < L; ++k) {
+      const Index a = M + i, b = M + k;
+      w.fr[(k + 1) * P + i + 1] = w.fr[k * P + i] - (xr(i) * xr(k) + xi(i) * xi(k)) + (xr(a) * xr(b) + xi(a) * xi(b));
+      w.fi[(k + 1) * P + i + 1] = w.fi[k * P + i] - (xi(i) * xr(k) - xr(i) * xi(k)) + (xi(a) * xr(b) - xr(a) * xi(b));
+    }
+  for (Index k = 0; k < P; ++k)  // lower triangle by Hermitian symmetry
+    for (Index i = k + 1; i < P; ++i) {
+      w.fr[k * P + i] = w.fr[i * P + k];
+      w.fi[k * P + i] = -w.fi[i * P + k];
+    }
+  const auto fr = [&](Index i, Index k) { return w.fr[k * P + i]; };
+  const auto fi = [&](Index i, Index k) { return w.fi[k * P + i]; };
+  // 2. C(a, b) = 2 Re(q_a^H F q_b), q_c the columns of Q: for c < h, s (e_c + e_c'); P odd, c = h:
+  //    e_h; c = P-h+i (i < h): j s (e_i - e_i'); s = 1/sqrt 2, i' = P-1-i. Expanded per pair of
+  //    column kinds (A: c < h, M: the middle, B: the rest), with row indices i of q_a and k of
+  //    q_b: AA: Re(F_ik + F_ik' + F_i'k + F_i'k'); AM: sqrt2 Re(F_ih + F_i'h);
+  //    AB: -Im(F_ik - F_ik' + F_i'k - F_i'k'); MM: 2 Re F_hh; MB: -sqrt2 Im(F_hk - F_hk');
+  //    BB: Re(F_ik - F_ik' - F_i'k + F_i'k').
+  const double s = std::sqrt(0.5), r2 = std::sqrt(2.0);
+  enum Kind { A, Mid, B };
+  const auto kind = [&](Index c, Index& i) {
+    if (c < h) return i = c, A;
+    if (P % 2 == 1 && c == h) return i = h, Mid;
+    return i = c - (P - h), B;
   };
-  std::array<QCol, (MaxP > 0 ? MaxP : 1)> qfixed;  // entries 0..P-1 are all assigned below
-  std::vector<QCol> qdyn;
-  QCol* q = qfixed.data();
-  if constexpr (MaxP <= 0) {
-    qdyn.resize(static_cast<std::size_t>(P));
-    q = qdyn.data();
-  }
-  for (Index c = 0; c < h; ++c) q[c] = QCol{{c, P - 1 - c}, {cd(s, 0), cd(s, 0)}, 2};
-  if (P % 2 == 1) q[h] = QCol{{h, h}, {cd(1, 0), cd(0, 0)}, 1};
-  for (Index i = 0; i < h; ++i) q[P - h + i] = QCol{{i, P - 1 - i}, {cd(0, s), cd(0, -s)}, 2};
-  auto r = [&](Index i, Index k) { return F(i, k) + std::conj(F(L - i, L - k)); };
-  RMat C(P, P);
-  for (Index a = 0; a < P; ++a)
-    for (Index b = a; b < P; ++b) {
-      cd acc = 0;
-      for (int u = 0; u < q[a].cnt; ++u)
-        for (int v = 0; v < q[b].cnt; ++v) acc += mul(mul_conj(q[b].w[v], q[a].w[u]), r(q[a].p[u], q[b].p[v]));
-      C(a, b) = C(b, a) = acc.real();  // the imaginary part is zero (rounding)
+  for (Index b = 0; b < P; ++b) {
+    Index k;
+    const Kind kb = kind(b, k);
+    const Index kc = P - 1 - k;
+    for (Index a = 0; a <= b; ++a) {
+      Index i;
+      const Kind ka = kind(a, i);
+      const Index ic = P - 1 - i;
+      double v;
+      if (ka == A && kb == A) v = fr(i, k) + fr(i, kc) + fr(ic, k) + fr(ic, kc);
+      else if (ka == A && kb == Mid) v = r2 * (fr(i, h) + fr(ic, h));
+      else if (ka == A) v = -(fi(i, k) - fi(i, kc) + fi(ic, k) - fi(ic, kc));
+      else if (ka == Mid && kb == Mid) v = 2.0 * fr(h, h);
+      else if (ka == Mid) v = -r2 * (fi(h, k) - fi(h, kc));
+      else v = fr(i, k) - fr(i, kc) - fr(ic, k) + fr(ic, kc);
+      w.c[b * P + a] = w.c[a * P + b] = v;
     }
+  }
   // 3. Orthonormal basis E_s of the K-dimensional principal subspace of C, U_s = Q E_s.
-  RMat es;
-  if (!principal_subspace(C, K, es)) {
-    Eigen::SelfAdjointEigenSolver<RMat> full(C);  // eigenvalues ascending: the last K columns
+  if (!principal_subspace<FixedP, FixedK>(P, K, w)) {
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> full(Eigen::Map<const Eigen::MatrixXd>(w.c, P, P));
     if (full.info() != Eigen::Success) return {};
-    es = full.eigenvectors().rightCols(K);
+    Eigen::Map<Eigen::MatrixXd>(w.e, P, K) = full.eigenvectors().rightCols(K);  // eigenvalues ascending
   }
-  CMat us(P, K);
   for (Index k = 0; k < K; ++k) {
-    const Index col = k;
+    const double* ek = w.e + k * P;
+    double *ur = w.ur + k * P, *ui = w.ui + k * P;
     for (Index i = 0; i < h; ++i) {
-      const double e1 = es(i, col), e2 = es(P - h + i, col);
-      us(i, k) = cd(s * e1, s * e2);
-      us(P - 1 - i, k) = cd(s * e1, -s * e2);
+      const double e1 = s * ek[i], e2 = s * ek[P - h + i];
+      ur[i] = e1, ui[i] = e2;
+      ur[P - 1 - i] = e1, ui[P - 1 - i] = -e2;
     }
-    if (P % 2 == 1) us(h, k) = cd(es(h, col), 0);
+    if (P % 2 == 1) ur[h] = ek[h], ui[h] = 0;
   }
   // 4. Shift invariance: least squares U1 Psi = U2 (U1 = rows 0..L-1, U2 = rows 1..L),
   //    eig(Psi) = z_k (Hua & Sarkar 1990). U^H U = I gives U1^H U1 = I - v v^H with v^H the last
   //    row of U, whose inverse is I + v v^H / (1 - |v|^2) (Sherman-Morrison): no K x K
   //    factorisation. Empty when |v| ~ 1 (U1 rank deficient).
-  CMat v = us.row(L).adjoint();
-  const double d = 1.0 - v.squaredNorm();
+  const auto u = [&](Index r, Index k) { return cd(w.ur[k * P + r], w.ui[k * P + r]); };
+  double v2 = 0;
+  for (Index k = 0; k < K; ++k) v2 += std::norm(u(L, k));
+  const double d = 1.0 - v2;
   if (!(d > 1e-12)) return {};
-  CMat g = us.topRows(L).adjoint().lazyProduct(us.bottomRows(L));  // U1^H U2
-  CMat vg = v.adjoint().lazyProduct(g);
-  CMat psi = g + v.lazyProduct(vg) / d;
-  return small_eigenvalues(psi);
+  const auto pole_matrix = [&](auto psi) {
+    for (Index b = 0; b < K; ++b)
+      for (Index a = 0; a < K; ++a) {
+        double gr = 0, gi = 0;  // g(a, b) = (U1^H U2)(a, b)
+        const double *ar = w.ur + a * P, *ai = w.ui + a * P, *br = w.ur + b * P + 1, *bi = w.ui + b * P + 1;
+        for (Index r = 0; r < L; ++r) {
+          gr += ar[r] * br[r] + ai[r] * bi[r];
+          gi += ar[r] * bi[r] - ai[r] * br[r];
+        }
+        psi(a, b) = cd(gr, gi);
+      }
+    // Psi = g + v (v^H g) / d, v = conj(row L of U): (v^H g)(b) = sum_a U(L, a) g(a, b).
+    for (Index b = 0; b < K; ++b) {
+      cd vg = 0;
+      for (Index a = 0; a < K; ++a) vg += mul(u(L, a), psi(a, b));
+      vg /= d;
+      for (Index a = 0; a < K; ++a) psi(a, b) += mul(std::conj(u(L, a)), vg);
+    }
+    return small_eigenvalues(psi);
+  };
+  if (K <= 3) return pole_matrix(Eigen::Matrix<cd, Eigen::Dynamic, Eigen::Dynamic, 0, 3, 3>(K, K));
+  return pole_matrix(Eigen::MatrixXcd(K, K));
 }
-#pragma GCC diagnostic pop
 
 }  // namespace
 
@@ -297,10 +386,20 @@ std::vector<cd> prony_poles(const Eigen::VectorXcd& x, int K) {
 std::vector<cd> mpencil_poles(const Eigen::VectorXcd& x, int K) {
   if (!usable(x, K)) return {};
   const int L = pencil_parameter(static_cast<int>(x.size()), K);
-  // Covariance sizes up to kMaxStackP on the stack (the ToF and coded cases), else on the heap.
-  if (L + 1 <= 8) return unitary_mpencil<8>(x, K, L);
-  if (L + 1 <= kMaxStackP) return unitary_mpencil<kMaxStackP>(x, K, L);
-  return unitary_mpencil<Eigen::Dynamic>(x, K, L);
+  // Workspace on the stack for covariance sizes up to kMaxStackP (the ToF and coded cases),
+  // else on the heap; left uninitialised (every entry read is written first).
+  const std::size_t need = PencilWork::doubles(L + 1);
+  constexpr std::size_t kStack = 8 * kMaxStackP * kMaxStackP + kMaxStackP;
+  if (need <= kStack) {
+    double buf[kStack];
+    const PencilWork w(buf, L + 1);
+    // Compile-time sizes for the common ToF case (K = 3, N = 19 phasors or 19 coefficients of the
+    // coded case: L + 1 = 7): the short loops unroll.
+    if (L + 1 == 7 && K == 3) return unitary_mpencil<7, 3>(x, K, L, w);
+    return unitary_mpencil<0, 0>(x, K, L, w);
+  }
+  std::vector<double> heap(need);
+  return unitary_mpencil<0, 0>(x, K, L, PencilWork(heap.data(), L + 1));
 }
 
 std::vector<cd> esprit_poles(const Eigen::VectorXcd& x, int K) {

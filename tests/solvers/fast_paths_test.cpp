@@ -52,30 +52,35 @@ std::vector<cd> sorted_by_arg(std::vector<cd> z) {
 
 // N covers odd and even covariance sizes L + 1 (7, 8, 9, 11) and the heap path beyond 24
 // (N = 76: L + 1 = 26; N = 73: 25); K = 1, 2 use the closed-form eigenvalues, K >= 3 the QR.
+// Noise 0.02 leaves a wide eigen-gap (the orthogonal iteration converges in 1 - 2 steps); at
+// 0.3 the gap is narrow and it takes several, which tests its stopping rule.
 TEST(MpencilFastPath, MatchesTextbookComplexFormOnNoisyData) {
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> u(0.0, 1.0);
-  for (int N : {7, 13, 19, 21, 25, 31, 59, 73, 76})
-    for (int K = 1; K <= 4 && 2 * K + 1 <= N; ++K) {
-      const std::vector<double> f = test::uniform_frequencies(20e6, 10e6, N);
-      const double R = kSpeedOfLight / (2 * 10e6), cell = R / (N - 1);
-      for (int trial = 0; trial < 20; ++trial) {
-        // K ranges on a jittered grid with at least 2 resolution cells between neighbours.
-        std::vector<double> r;
-        const double start = u(rng) * R;
-        for (int k = 0; k < K; ++k) r.push_back(std::fmod(start + k * (R / K) + 0.3 * u(rng) * cell, R));
-        std::vector<cd> a;
-        for (int k = 0; k < K; ++k) a.push_back(std::polar(0.5 + 0.5 * u(rng), 6.28 * u(rng)));
-        std::vector<cd> x = test::synth(f, r, a);
-        test::add_noise(x, 0.02, rng);
-        const Eigen::VectorXcd xv = Eigen::Map<const Eigen::VectorXcd>(x.data(), N);
-        const std::vector<cd> got = sorted_by_arg(mpencil_poles(xv, K)), want = sorted_by_arg(reference_mpencil(x, K));
-        ASSERT_EQ(got.size(), static_cast<std::size_t>(K)) << "N=" << N << " K=" << K;
-        // Same estimator: agreement to rounding, amplified at most by the conditioning of the
-        // K-dimensional subspace (eigen-gap) and of Psi's eigenvalues; 1e-9 is >1e5 eps.
-        for (int k = 0; k < K; ++k) EXPECT_LT(std::abs(got[k] - want[k]), 1e-9) << "N=" << N << " K=" << K << " trial " << trial;
+  for (double noise : {0.02, 0.3}) {
+    for (int N : {7, 13, 19, 21, 25, 31, 59, 73, 76})
+      for (int K = 1; K <= 4 && 2 * K + 1 <= N; ++K) {
+        const std::vector<double> f = test::uniform_frequencies(20e6, 10e6, N);
+        const double R = kSpeedOfLight / (2 * 10e6), cell = R / (N - 1);
+        for (int trial = 0; trial < 20; ++trial) {
+          // K ranges on a jittered grid with at least 2 resolution cells between neighbours.
+          std::vector<double> r;
+          const double start = u(rng) * R;
+          for (int k = 0; k < K; ++k) r.push_back(std::fmod(start + k * (R / K) + 0.3 * u(rng) * cell, R));
+          std::vector<cd> a;
+          for (int k = 0; k < K; ++k) a.push_back(std::polar(0.5 + 0.5 * u(rng), 6.28 * u(rng)));
+          std::vector<cd> x = test::synth(f, r, a);
+          test::add_noise(x, noise, rng);
+          const Eigen::VectorXcd xv = Eigen::Map<const Eigen::VectorXcd>(x.data(), N);
+          const std::vector<cd> got = sorted_by_arg(mpencil_poles(xv, K)), want = sorted_by_arg(reference_mpencil(x, K));
+          ASSERT_EQ(got.size(), static_cast<std::size_t>(K)) << "N=" << N << " K=" << K;
+          // Same estimator: agreement to rounding, amplified at most by the conditioning of the
+          // K-dimensional subspace (eigen-gap) and of Psi's eigenvalues; 1e-9 is >1e5 eps.
+          for (int k = 0; k < K; ++k)
+            EXPECT_LT(std::abs(got[k] - want[k]), 1e-9) << "noise " << noise << " N=" << N << " K=" << K << " trial " << trial;
+        }
       }
-    }
+  }
 }
 
 Eigen::MatrixXcd reference_vandermonde(const std::vector<double>& f, const std::vector<double>& r) {

@@ -209,6 +209,47 @@ TEST(Slo, RefinementFitsTheCoefficientsThatCarryRangeInformation) {
   EXPECT_EQ(SloSolver(plain, kN, s).refinement_terms(), 0);
 }
 
+// The folded product of the pole path (pole_coefficients) against b = D_{1/phi} V^+ y solved here
+// by SVD least squares on V(n, m) = exp(j m w0 n Ts) built entry by entry (eq. 4.11, 4.12):
+// odd and even N, samples spanning exactly one period (V a DFT) and not (Ts = 0.93 T / N).
+TEST(Slo, FoldedPoleCoefficientsEqualTheLeastSquaresCoefficients) {
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> g(0.0, 1.0);
+  const auto phi = mseq_phi_hat();
+  for (int N : {59, 60, 73})
+    for (double span : {1.0, 0.93}) {
+      CorrelationCode c = mseq_code();
+      c.sample_period_s = span * kT / N;
+      SolverSettings s;
+      s.method = Method::MPencil;
+      s.K = 3;
+      const SloSolver slo(c, N, s);
+      ASSERT_TRUE(slo.error().empty()) << slo.error();
+      const double w0 = kTwoPi / kT;
+      Eigen::MatrixXcd v(N, 2 * kOmega + 1);
+      for (int n = 0; n < N; ++n)
+        for (int m = -kOmega; m <= kOmega; ++m) v(n, m + kOmega) = std::polar(1.0, w0 * m * n * c.sample_period_s);
+      std::vector<double> y(N);
+      Eigen::VectorXcd yc(N);
+      for (int n = 0; n < N; ++n) yc(n) = y[n] = g(rng);
+      const Eigen::JacobiSVD<Eigen::MatrixXcd> svd(v, Eigen::ComputeThinU | Eigen::ComputeThinV);
+      const Eigen::VectorXcd b = svd.solve(yc);
+      // Two least-squares solvers agree to ~ eps cond(V) (V is square and ill-conditioned for
+      // N = 59 samples over 0.93 of a period).
+      const double cond = svd.singularValues()(0) / svd.singularValues()(2 * kOmega);
+      std::vector<cd> got(slo.pole_terms());
+      slo.pole_coefficients(y, got);
+      ASSERT_GE(slo.pole_terms(), 18);
+      double bmax = 0;
+      for (int m = 1; m <= slo.pole_terms(); ++m) bmax = std::max(bmax, std::abs(b(kOmega + m) / phi[kOmega + m]));
+      for (int m = 1; m <= slo.pole_terms(); ++m) {
+        const cd want = b(kOmega + m) / phi[kOmega + m];
+        EXPECT_LT(std::abs(got[m - 1] - want), 1e-14 * cond * bmax) << "N=" << N << " span " << span << " m=" << m << " cond " << cond;
+      }
+      std::printf("N = %d, samples over %.2f T: cond(V) %.3g\n", N, span, cond);
+    }
+}
+
 TEST(Slo, UnusableCodeOrSamplesAreRefused) {
   SolverSettings s;
   s.K = 2;

@@ -59,6 +59,13 @@ class SloSolver {
   const RangeDictionary& dictionary() const { return dict_; }
   // Fourier coefficients b_m (m = -Omega..Omega) of one pixel's samples (eq. 4.12).
   Eigen::VectorXcd coefficients(std::span<const double> y) const;
+  // Pole methods: b_m for m = 1..pole_terms() (= coefficients(y) at those m, to rounding) into
+  // out (size >= pole_terms()), in half the multiply-adds of a dense product: uniform sampling
+  // makes each row of D_{1/phi} V^+ conjugate-symmetric about the middle sample up to a unit
+  // phase, w_m(N-1-n) = c_m conj(w_m(n)), so b_m = d_m sum_n (Re u_m(n) (y_n + y_{N-1-n}) +
+  // j Im u_m(n) (y_n - y_{N-1-n})) over the first half, d_m^2 = c_m, u_m = w_m / d_m.
+  int pole_terms() const { return static_cast<int>(fold_phase_.size()); }
+  void pole_coefficients(std::span<const double> y, std::span<std::complex<double>> out) const;
   // Same status rules as PixelSolver (solve.h); residual and condition refer to b.
   PixelResult solve(std::span<const double> y) const;
   // Pole methods with real_amplitudes: the M'' coefficients m = 1..M'' the refinement fits (the
@@ -70,8 +77,11 @@ class SloSolver {
   int N_ = 0, omega_ = 0, used_ = 0;  // used_: M', coefficients m = 1..M' for pole methods
   SolverSettings settings_;
   Eigen::MatrixXcd pinv_;          // (2 Omega + 1) x N pseudo-inverse of V_IDFT
-  Eigen::MatrixXd wre_, wim_;      // pole methods: Re, Im of rows m = 1..M' of D_{1/phi} V^+
-                                   // (m = 1..M'' >= M' with real_amplitudes: refinement_terms())
+  // Pole methods: rows m = 1..M' of D_{1/phi} V^+ (m = 1..M'' >= M' with real_amplitudes,
+  // refinement_terms()) folded about the middle sample (pole_coefficients): Re u_m, Im u_m over
+  // the first ceil(N / 2) samples, and d_m.
+  Eigen::MatrixXd fold_re_, fold_im_;
+  std::vector<std::complex<double>> fold_phase_;
   std::vector<double> weight_;     // |phi-hat_m|^2 / max, m = 1..M'' (real_amplitudes)
   std::vector<double> freqs_;      // m / T of the coefficients used
   RangeDictionary dict_;           // omp / lasso

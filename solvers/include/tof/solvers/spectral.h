@@ -40,11 +40,12 @@ std::vector<std::complex<double>> prony_poles(const Eigen::VectorXcd& x, int K);
 // symmetric for the sparse unitary Q of Haardt & Nossek eq. (7)-(8); U_s = Q E_s with E_s the K
 // principal eigenvectors of C. This is the same subspace, hence the same poles (to rounding), as
 // the complex SVD of X. The subspace comes from orthogonal iteration on C^2 (Golub & Van Loan
-// sec. 8.2.4; stopped when a step moves the basis by <= 1e-13, else the full real symmetric
-// eigendecomposition); R is built in O(N L) from the Toeplitz structure of the snapshots, and
-// every matrix lives on the stack for L + 1 <= 24. The K x K pole matrix uses Sherman-Morrison for
-// U1^+ and closed-form eigenvalues for K <= 3 (quadratic; Cardano + Newton polishing, with the
-// complex Schur QR as fallback), the QR otherwise.
+// sec. 8.2.4; stopped when the estimated basis error left is <= 1e-13, else the full real
+// symmetric eigendecomposition); R is built in O(N L) from the Toeplitz structure of the
+// snapshots (C = 2 Re(Q^H F Q) from the forward part F alone), in plain loops on a stack workspace
+// for L + 1 <= 24. The K x K pole matrix uses Sherman-Morrison for U1^+ and closed-form
+// eigenvalues for K <= 3 (quadratic; Cardano + Newton polishing, with the complex Schur QR as
+// fallback), the QR otherwise.
 std::vector<std::complex<double>> mpencil_poles(const Eigen::VectorXcd& x, int K);
 
 // TLS-ESPRIT (Roy & Kailath 1989) on the forward-backward sample covariance
