@@ -160,20 +160,44 @@ constexpr double kNormalCond = 1e3;
 bool fit_normal(const Eigen::MatrixXcd& v, const Eigen::VectorXcd& m, double max_condition, PixelResult& res) {
   using CMat = Eigen::Matrix<cd, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxNormalK, kMaxNormalK>;
   using CVec = Eigen::Matrix<cd, Eigen::Dynamic, 1, 0, kMaxNormalK, 1>;
-  const Index K = v.cols();
-  if (K < 1 || K > kMaxNormalK || v.rows() < K) return false;
+  const Index K = v.cols(), N = v.rows();
+  if (K < 1 || K > kMaxNormalK || N < K) return false;
+  // G and V^H m in plain loops over V's columns (at K <= 8 and N ~ 20 Eigen's GEMM set-up costs
+  // more than the arithmetic); G in full (extreme_eigenvalues and the Cholesky read the lower
+  // triangle).
+  const auto col = [&](Index k) { return v.data() + k * N; };
+  const auto dot = [N](const cd* a, const cd* b) {  // a^H b
+    double re = 0, im = 0;
+    for (Index n = 0; n < N; ++n) {
+      re += a[n].real() * b[n].real() + a[n].imag() * b[n].imag();
+      im += a[n].real() * b[n].imag() - a[n].imag() * b[n].real();
+    }
+    return cd(re, im);
+  };
   CMat g(K, K);
-  g.noalias() = v.adjoint() * v;
-  const CVec h = v.adjoint() * m;
+  CVec h(K);
+  for (Index k = 0; k < K; ++k) {
+    for (Index q = k; q < K; ++q) {
+      g(k, q) = dot(col(k), col(q));
+      g(q, k) = std::conj(g(k, q));
+    }
+    h(k) = dot(col(k), m.data());
+  }
   double lmin, lmax;
   if (!detail::extreme_eigenvalues(g, lmin, lmax)) return false;
   if (!(lmin > 0) || !(lmax <= kNormalCond * kNormalCond * lmin)) return false;
-  const Eigen::LLT<CMat, Eigen::Lower> llt(g);
-  if (llt.info() != Eigen::Success) return false;
+  const detail::SmallCholesky<CMat> llt(g);
+  if (!llt.ok()) return false;
   const CVec a = llt.solve(h);
   res.condition = std::sqrt(lmax / lmin);
   for (Index k = 0; k < K; ++k) res.amplitudes[static_cast<std::size_t>(k)] = a(k);
-  res.residual = (m - v * a).norm();
+  double r2 = 0;
+  for (Index n = 0; n < N; ++n) {
+    cd e = m(n);
+    for (Index k = 0; k < K; ++k) e -= col(k)[n] * a(k);
+    r2 += std::norm(e);
+  }
+  res.residual = std::sqrt(r2);
   if (res.condition > max_condition) res.status = Status::IllConditioned;
   return true;
 }

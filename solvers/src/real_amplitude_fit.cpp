@@ -171,72 +171,8 @@ class Problem {
   double W0_ = 0, W2_ = 0, B2_ = 0;
 };
 
-// Cholesky factorisation A = L L^T of a small symmetric matrix in plain loops (unrolled for
-// fixed K; Eigen's LLT goes through its blocked triangular kernels even at 3 x 3). ok() is false
-// when A is not (numerically) positive definite.
 template <int KS>
-class SmallCholesky {
- public:
-  using Mat = MatT<KS>;
-  using Vec = VecT<KS>;
-  explicit SmallCholesky(const Mat& a) : l_(a) {
-    const Eigen::Index n = a.rows();
-    for (Eigen::Index j = 0; j < n; ++j) {
-      double d = l_(j, j);
-      for (Eigen::Index k = 0; k < j; ++k) d -= l_(j, k) * l_(j, k);
-      if (!(d > 0)) return;
-      l_(j, j) = std::sqrt(d);
-      for (Eigen::Index i = j + 1; i < n; ++i) {
-        double v = l_(i, j);
-        for (Eigen::Index k = 0; k < j; ++k) v -= l_(i, k) * l_(j, k);
-        l_(i, j) = v / l_(j, j);
-      }
-    }
-    ok_ = true;
-  }
-  bool ok() const { return ok_; }
-  // A^-1 b (forward then back substitution).
-  Vec solve(const Vec& b) const {
-    const Eigen::Index n = l_.rows();
-    Vec y = b;
-    for (Eigen::Index i = 0; i < n; ++i) {
-      for (Eigen::Index k = 0; k < i; ++k) y(i) -= l_(i, k) * y(k);
-      y(i) /= l_(i, i);
-    }
-    for (Eigen::Index i = n - 1; i >= 0; --i) {
-      for (Eigen::Index k = i + 1; k < n; ++k) y(i) -= l_(k, i) * y(k);
-      y(i) /= l_(i, i);
-    }
-    return y;
-  }
-  Mat solve_columns(const Mat& b) const {
-    Mat x = b;
-    for (Eigen::Index c = 0; c < b.cols(); ++c) x.col(c) = solve(Vec(b.col(c)));
-    return x;
-  }
-  // diag(A^-1)_i = sum_k (L^-1)_{k i}^2, column i of L^-1 by forward substitution.
-  Vec inverse_diagonal() const {
-    const Eigen::Index n = l_.rows();
-    Vec d = Vec::Zero(n), y = Vec::Zero(n);
-    for (Eigen::Index i = 0; i < n; ++i) {
-      for (Eigen::Index k = 0; k < i; ++k) y(k) = 0;
-      y(i) = 1.0 / l_(i, i);
-      double acc = y(i) * y(i);
-      for (Eigen::Index k = i + 1; k < n; ++k) {
-        double v = 0;
-        for (Eigen::Index j = i; j < k; ++j) v -= l_(k, j) * y(j);
-        y(k) = v / l_(k, k);
-        acc += y(k) * y(k);
-      }
-      d(i) = acc;
-    }
-    return d;
-  }
-
- private:
-  Mat l_;
-  bool ok_ = false;
-};
+using SmallCholesky = detail::SmallCholesky<MatT<KS>>;
 
 // The profile of C over beta at the ranges of a pass: beta* = S0^-1 h, C* = B2 - h.beta*, and
 // the range system of Newton's method on the profile (variable projection, Golub & Pereyra

@@ -1,5 +1,6 @@
-// Internal: extreme eigenvalues of a small Hermitian (or real symmetric) matrix, shared by the
-// normal-equation amplitude fit (model.cpp) and the real-amplitude refinement.
+// Internal: extreme eigenvalues and Cholesky factorisation of a small Hermitian (or real
+// symmetric) matrix, shared by the normal-equation amplitude fit (model.cpp) and the
+// real-amplitude refinement.
 #pragma once
 
 #include <algorithm>
@@ -60,5 +61,77 @@ bool extreme_eigenvalues(const Mat& g, double& lmin, double& lmax) {
   lmax = es.eigenvalues()(n - 1);
   return true;
 }
+
+// Cholesky factorisation A = L L^H of a small Hermitian (or real symmetric) positive definite
+// matrix in plain loops, reading the lower triangle (unrolled for fixed sizes; Eigen's LLT goes
+// through its blocked triangular kernels even at 3 x 3). ok() is false when A is not
+// (numerically) positive definite.
+template <class Mat>
+class SmallCholesky {
+ public:
+  using Scalar = typename Mat::Scalar;
+  using Vec = Eigen::Matrix<Scalar, Mat::RowsAtCompileTime, 1, 0, Mat::MaxRowsAtCompileTime, 1>;
+  explicit SmallCholesky(const Mat& a) : l_(a) {
+    using Eigen::numext::conj, std::norm, std::real;
+    const Eigen::Index n = a.rows();
+    for (Eigen::Index j = 0; j < n; ++j) {
+      double d = real(l_(j, j));
+      for (Eigen::Index k = 0; k < j; ++k) d -= norm(l_(j, k));
+      if (!(d > 0)) return;
+      l_(j, j) = std::sqrt(d);
+      for (Eigen::Index i = j + 1; i < n; ++i) {
+        Scalar v = l_(i, j);
+        for (Eigen::Index k = 0; k < j; ++k) v -= l_(i, k) * conj(l_(j, k));
+        l_(i, j) = v / real(l_(j, j));
+      }
+    }
+    ok_ = true;
+  }
+  bool ok() const { return ok_; }
+  // A^-1 b (forward substitution with L, back substitution with L^H).
+  Vec solve(const Vec& b) const {
+    using Eigen::numext::conj, std::real;
+    const Eigen::Index n = l_.rows();
+    Vec y = b;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      for (Eigen::Index k = 0; k < i; ++k) y(i) -= l_(i, k) * y(k);
+      y(i) /= real(l_(i, i));
+    }
+    for (Eigen::Index i = n - 1; i >= 0; --i) {
+      for (Eigen::Index k = i + 1; k < n; ++k) y(i) -= conj(l_(k, i)) * y(k);
+      y(i) /= real(l_(i, i));
+    }
+    return y;
+  }
+  Mat solve_columns(const Mat& b) const {
+    Mat x = b;
+    for (Eigen::Index c = 0; c < b.cols(); ++c) x.col(c) = solve(Vec(b.col(c)));
+    return x;
+  }
+  // diag(A^-1)_i = sum_k |(L^-1)_{k i}|^2, column i of L^-1 by forward substitution.
+  Eigen::Matrix<double, Mat::RowsAtCompileTime, 1, 0, Mat::MaxRowsAtCompileTime, 1> inverse_diagonal() const {
+    using std::norm, std::real;
+    const Eigen::Index n = l_.rows();
+    Eigen::Matrix<double, Mat::RowsAtCompileTime, 1, 0, Mat::MaxRowsAtCompileTime, 1> d(n);
+    Vec y = Vec::Zero(n);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      for (Eigen::Index k = 0; k < i; ++k) y(k) = Scalar(0);
+      y(i) = 1.0 / real(l_(i, i));
+      double acc = norm(y(i));
+      for (Eigen::Index k = i + 1; k < n; ++k) {
+        Scalar v = Scalar(0);
+        for (Eigen::Index j = i; j < k; ++j) v -= l_(k, j) * y(j);
+        y(k) = v / real(l_(k, k));
+        acc += norm(y(k));
+      }
+      d(i) = acc;
+    }
+    return d;
+  }
+
+ private:
+  Mat l_;
+  bool ok_ = false;
+};
 
 }  // namespace tof::solvers::detail
