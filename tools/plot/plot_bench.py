@@ -450,7 +450,8 @@ def write_results(path, csv_dir, fig_dir, data, figs, commands_file, repo):
     if pm and po:
         rows.append(["issue 3 target: mpencil < 5 us/pixel, K = 3, eta = 3 (phasor N = 19)", "-",
                      "%s us/pixel" % g(fnum(pm["seconds_per_pixel"]) * 1e6)])
-        rows.append(["issue 3 target: mpencil >= 16.7x faster than OMP with lower error (phasor eta = 3)", "16.7x",
+        rows.append(["mpencil speed-up over OMP, and MSE ratio (phasor eta = 3; not the 16.7x comparison, which is the "
+                     "coded case above: OMP's dictionary is small at N = 19)", "-",
                      "%.1fx, MSE ratio %s" % (fnum(po["seconds_per_pixel"]) / fnum(pm["seconds_per_pixel"]), g(pm["mse_ratio_vs_omp"]))])
         if pl:
             rows.append(["LASSO time per pixel (phasor eta = 3)", "-", "%s s" % g(pl["seconds_per_pixel"])])
