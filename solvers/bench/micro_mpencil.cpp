@@ -2,8 +2,9 @@
 // (issue 3 item 7), not a test. Same data as `tof bench solvers --only speed_accuracy`
 // (K = 3, amplitudes 1, 0.6, 0.45; phasor kind N = 2 eta K + 1, f_n = 20 MHz + n 10 MHz,
 // sigma = 0.01; coded kind: 31-chip M-sequence, N = 59, sigma_y = 2.5e-3), timed stage by stage:
-// mpencil_poles alone, PixelSolver::solve (poles + amplitudes + status), SloSolver coefficients
-// and solve, and slo omp on the same samples. Seconds per pixel are the minimum over repetitions
+// mpencil_poles alone, PixelSolver::solve (poles + amplitudes + status), SloSolver pole coefficients,
+// the real-amplitude refinement alone, the plain pipeline, solve, and slo omp on the same samples.
+// Seconds per pixel are the minimum over repetitions
 // of a serial loop over `pixels` pixels, in the calling
 // thread's CPU time (CLOCK_THREAD_CPUTIME_ID), which is less disturbed by other processes
 // sharing the cores.
@@ -98,13 +99,9 @@ int main(int argc, char** argv) {
   const SloSolver plain(plain_code, kCodedN, s);
   s.method = Method::Omp;
   const SloSolver omp(code, kCodedN, s);
-  // The refinement's inputs: b_m, m = 1..M'' (SloSolver::refinement_terms), weights
-  // |phi-hat_m|^2 / max, and the plain pipeline's estimate as the start.
-  const int terms = slo.refinement_terms();
-  std::vector<double> w;
-  for (int m = 1; m <= terms; ++m) w.push_back(std::norm(code.phi_hat[static_cast<std::size_t>(kCodedOmega + m)]));
-  const double wmax = *std::max_element(w.begin(), w.end());
-  for (double& v : w) v /= wmax;
+  // The refinement's inputs: b_m, m = 1..M'' (SloSolver::refinement_terms, pole_coefficients),
+  // its weights, and the plain pipeline's estimate as the start.
+  const std::span<const double> w = slo.refinement_weights();
   const double w1 = 2.0 * tof::kTwoPi / (tof::kSpeedOfLight * code.period_s);
   for (const double sigma_y : {2.5e-3, 2.5e-4}) {
     std::vector<std::vector<double>> ys(pixels);
@@ -117,8 +114,8 @@ int main(int argc, char** argv) {
     std::vector<std::vector<cd>> bs(pixels);
     std::vector<PixelResult> starts(pixels);
     for (int t = 0; t < pixels; ++t) {
-      const Eigen::VectorXcd b = slo.coefficients(ys[t]);
-      bs[t].assign(b.data() + kCodedOmega + 1, b.data() + kCodedOmega + 1 + terms);
+      bs[t].resize(static_cast<std::size_t>(slo.pole_terms()));
+      slo.pole_coefficients(ys[t], bs[t]);
       starts[t] = plain.solve(ys[t]);
     }
     RealFitStats sum;
@@ -134,12 +131,16 @@ int main(int argc, char** argv) {
       }
       sink = sink + r.residual;
     });
-    const double t_coef = time_cpu(pixels, reps, [&](int i) { sink = sink + std::abs(slo.coefficients(ys[i])(30)); });
+    std::vector<cd> bbuf(static_cast<std::size_t>(slo.pole_terms()));
+    const double t_coef = time_cpu(pixels, reps, [&](int i) {
+      slo.pole_coefficients(ys[i], bbuf);
+      sink = sink + std::abs(bbuf[0]);
+    });
     const double t_plain = time_cpu(pixels, reps, [&](int i) { sink = sink + plain.solve(ys[i]).residual; });
     const double t_slo = time_cpu(pixels, reps, [&](int i) { sink = sink + slo.solve(ys[i]).residual; });
     const double t_omp = mode == "--slo-only" ? 0 : time_cpu(pixels, std::max(1, reps / 3), [&](int i) { sink = sink + omp.solve(ys[i]).residual; });
     const double nf = std::max(fitted, 1);
-    std::printf("coded N=59 sigma_y=%.2g  coefficients %7.3f us   pipeline %7.3f us   refinement %7.3f us (%.2f solves, %.2f passes, "
+    std::printf("coded N=59 sigma_y=%.2g  pole coefficients %7.3f us   pipeline %7.3f us   refinement %7.3f us (%.2f solves, %.2f passes, "
                 "%.2f Gauss-Newton per pixel)   slo mpencil %7.3f us   slo omp %7.3f us   ratio %.2f (thread CPU)\n",
                 sigma_y, t_coef * 1e6, t_plain * 1e6, t_refine * 1e6, sum.iterations / nf, sum.evaluations / nf, sum.gauss_newton / nf,
                 t_slo * 1e6, t_omp * 1e6, t_omp / t_slo);

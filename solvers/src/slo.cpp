@@ -233,11 +233,9 @@ PixelResult SloSolver::solve(std::span<const double> y) const {
       bool finite = static_cast<int>(out.ranges.size()) == settings_.K;
       for (double r : out.ranges) finite = finite && std::isfinite(r);
       if (finite && refine_real_amplitudes(bv, weight_, w1, period, used_, out)) {
-        out.status = out.condition > settings_.max_condition ? Status::IllConditioned : Status::Ok;
-        double amax = 0;
-        for (const auto& a : out.amplitudes) amax = std::max(amax, std::abs(a.real()));
-        for (const auto& a : out.amplitudes)
-          if (out.status == Status::Ok && std::abs(a.real()) < 1e-6 * amax) out.status = Status::KUncertain;
+        out.status = out.condition > settings_.max_condition ? Status::IllConditioned
+                     : negligible_return(out.amplitudes)             ? Status::KUncertain
+                                                                     : Status::Ok;
         return out;
       }
       // The pole step or the fit failed: the general path below reports why.

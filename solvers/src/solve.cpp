@@ -205,12 +205,9 @@ PixelResult PixelSolver::solve(std::span<const cd> data) const {
     if (uncertain) res.status = Status::KUncertain;
     // A return with (almost) no energy means fewer than K returns are present: below 3 sigma
     // of its matched-filter output when sigma is known, else below 1e-6 of the strongest.
-    double amax = 0;
-    for (const cd& a : res.amplitudes) amax = std::max(amax, std::abs(a));
-    for (const cd& a : res.amplitudes) {
+    for (const cd& a : res.amplitudes)
       if (sigma > 0 && std::abs(a) * std::sqrt(static_cast<double>(n)) < 3.0 * sigma) res.status = Status::KUncertain;
-      if (std::abs(a) < 1e-6 * amax) res.status = Status::KUncertain;
-    }
+    if (negligible_return(res.amplitudes)) res.status = Status::KUncertain;
   }
   if (res.status == Status::IllConditioned || res.status == Status::BelowNoiseFloor) {
     // Keep the estimate (it is finite) but make sure nothing non-finite leaks.
@@ -221,6 +218,14 @@ PixelResult PixelSolver::solve(std::span<const cd> data) const {
     if (!std::isfinite(res.residual)) res.residual = 0;
   }
   return res;
+}
+
+bool negligible_return(std::span<const std::complex<double>> amplitudes) {
+  double amax = 0;
+  for (const auto& a : amplitudes) amax = std::max(amax, std::abs(a));
+  for (const auto& a : amplitudes)
+    if (std::abs(a) < 1e-6 * amax) return true;
+  return false;
 }
 
 Result solve(const PhasorMeasurement& in, const SolverSettings& settings) {

@@ -71,6 +71,8 @@ class SloSolver {
   // Pole methods with real_amplitudes: the M'' coefficients m = 1..M'' the refinement fits (the
   // fewest holding all but 1e-3 of the range information sum_m |phi-hat_m|^2 m^2); else 0.
   int refinement_terms() const { return code_.real_amplitudes ? static_cast<int>(weight_.size()) : 0; }
+  // The refinement's weights |phi-hat_m|^2 / max, m = 1..refinement_terms().
+  std::span<const double> refinement_weights() const { return weight_; }
 
  private:
   CorrelationCode code_;

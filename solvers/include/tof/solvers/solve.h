@@ -54,6 +54,10 @@ class PixelSolver {
   std::string error_;
 };
 
+// True when some |a_k| < 1e-6 max |a|: a return with (almost) no energy, so fewer than K returns
+// are present (step 5 above; also the coded solver's fixed-K path).
+bool negligible_return(std::span<const std::complex<double>> amplitudes);
+
 // Runs settings.method over every pixel of `in` with TBB (deterministic and bit-identical for
 // any thread count: pixels are independent and each is solved sequentially). On unusable
 // settings or measurement (null data, H/W/F <= 0, frequency count != F), returns a Result whose
