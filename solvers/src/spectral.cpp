@@ -30,10 +30,7 @@ bool usable(const Eigen::VectorXcd& x, int K) { return K >= 1 && x.size() >= min
 // for N = 19) heap allocation would cost as much as the arithmetic.
 constexpr int kMaxStackP = 24;
 
-// a * conj(b) and a * b in real arithmetic (no NaN-recovery call of the C99 complex product).
-inline cd mul_conj(cd a, cd b) {
-  return {a.real() * b.real() + a.imag() * b.imag(), a.imag() * b.real() - a.real() * b.imag()};
-}
+// a * b in real arithmetic (no NaN-recovery call of the C99 complex product).
 inline cd mul(cd a, cd b) {
   return {a.real() * b.real() - a.imag() * b.imag(), a.imag() * b.real() + a.real() * b.imag()};
 }
@@ -209,8 +206,8 @@ bool principal_subspace(Index P_, Index K_, const PencilWork& w) {
       move2 += dot(vec, vec);
     }
     std::copy(next, next + P * K, e);
-    // The error left in E after this step is ~ rho move / (1 - rho), rho = move / previous move
-    // the observed convergence factor: stop when that or the move itself is <= 1e-13.
+    // The error left in E after this step is ~ rho move / (1 - rho), with rho = move / previous
+    // move the observed convergence factor: stop when that or the move itself is <= 1e-13.
     if (move2 <= 1e-26) return true;
     if (it > 0) {  // a convergence factor needs two steps
       const double rho2 = move2 / prev2;
