@@ -1,5 +1,6 @@
 // tools/io: .npy round trips (checked against numpy itself where available), atomic writes,
 // EXR round trips.
+#include <algorithm>
 #include <complex>
 #include <cstdio>
 #include <cstdlib>
@@ -7,6 +8,10 @@
 #include <fstream>
 #include <string>
 #include <vector>
+
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <gtest/gtest.h>
 
@@ -123,6 +128,133 @@ TEST(AtomicFile, FailureLeavesNothing) {
     EXPECT_NE(std::string(e.what()).find(p), std::string::npos);
   }
   EXPECT_TRUE(files_in(d).empty());
+  fs::remove_all(d);
+}
+
+// A FIFO (or device) given as an output name: rename(2) would replace the node with our file
+// (as root, `--out /dev/null` replaced the system's /dev/null). It must be refused, untouched.
+TEST(AtomicFile, RefusesToReplaceAFifo) {
+  const auto d = temp_dir("fifo");
+  const std::string p = (d / "out.mp4").string();
+  ASSERT_EQ(::mkfifo(p.c_str(), 0600), 0);
+  try {
+    tof::io::write_file_atomic(p, "x");
+    FAIL() << "no error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(p), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("FIFO"), std::string::npos) << e.what();
+  }
+  struct stat st {};
+  ASSERT_EQ(::stat(p.c_str(), &st), 0);
+  EXPECT_TRUE(S_ISFIFO(st.st_mode));
+  EXPECT_EQ(files_in(d), std::vector<std::string>{"out.mp4"});  // no temporary left
+  // The EXR writer and a bare commit of a finished temporary refuse it too.
+  EXPECT_THROW(tof::io::write_exr(p, 1, 1, {"Y"}, {1.0f}), std::runtime_error);
+  const std::string tmp = (d / "t").string();
+  std::ofstream(tmp) << "x";
+  EXPECT_THROW(tof::io::commit_temporary(tmp, p), std::runtime_error);
+  EXPECT_FALSE(fs::exists(tmp));
+  ASSERT_EQ(::stat(p.c_str(), &st), 0);
+  EXPECT_TRUE(S_ISFIFO(st.st_mode));
+  // A folder where a file goes is refused as well; a regular file is replaced.
+  fs::create_directories(d / "dir.json");
+  EXPECT_THROW(tof::io::write_file_atomic((d / "dir.json").string(), "x"), std::runtime_error);
+  tof::io::write_file_atomic((d / "f.json").string(), "1");
+  tof::io::write_file_atomic((d / "f.json").string(), "2");
+  std::ifstream in(d / "f.json");
+  std::string s;
+  std::getline(in, s);
+  EXPECT_EQ(s, "2");
+  fs::remove_all(d);
+}
+
+// Temporaries of a process that died are recognised by name and pid and removed; those of a
+// live process (this one) and other files are kept.
+TEST(AtomicFile, RemovesTemporariesOfDeadProcessesOnly) {
+  const auto d = temp_dir("stale");
+  const pid_t child = ::fork();
+  if (child == 0) ::_exit(0);
+  ASSERT_GT(child, 0);
+  ASSERT_EQ(::waitpid(child, nullptr, 0), child);  // reaped: its pid names no process now
+  const std::string dead = std::to_string(child), self = std::to_string(::getpid());
+  for (const std::string& n : {".phasors.tmp" + dead + ".npy", ".meta.tmp" + dead, ".phasors.tmp" + self + ".npy",
+                               std::string(".tmp123.npy"), std::string(".x.tmpabc.npy"), std::string("phasors.npy")})
+    std::ofstream(d / n) << "x";
+  fs::create_directories(d / (".out.tmp" + dead));
+  std::ofstream(d / (".out.tmp" + dead) / "a.npy") << "x";
+  long pid = 0;
+  EXPECT_TRUE(tof::io::is_stale_temporary(".phasors.tmp" + dead + ".npy", &pid));
+  EXPECT_EQ(pid, child);
+  EXPECT_FALSE(tof::io::is_stale_temporary(".phasors.tmp" + self + ".npy"));
+  EXPECT_FALSE(tof::io::is_stale_temporary("phasors.npy"));
+  EXPECT_EQ(tof::io::remove_stale_temporaries(d.string()), 3);
+  auto left = files_in(d);
+  std::sort(left.begin(), left.end());
+  EXPECT_EQ(left, (std::vector<std::string>{".phasors.tmp" + self + ".npy", ".tmp123.npy", ".x.tmpabc.npy", "phasors.npy"}));
+  fs::remove_all(d);
+}
+
+// A re-render into a finished folder left old files beside new ones (an old transient.npy the
+// new run did not make; after a kill, an old meta.json beside new arrays). A TemporaryFolder is
+// complete or absent: until commit() the old folder is untouched, after it only the new files.
+TEST(TemporaryFolder, ReplacesTheOldFolderWholeOrNotAtAll) {
+  const auto d = temp_dir("tmpfolder");
+  const fs::path out = d / "out";
+  auto ours = [](const std::string& dir) { return fs::exists(fs::path(dir) / "meta.json") || fs::is_empty(dir); };
+  {
+    tof::io::TemporaryFolder f(out.string(), ours);  // absent: created at commit
+    EXPECT_FALSE(fs::exists(out));
+    std::ofstream(fs::path(f.path()) / "meta.json") << "1";
+    std::ofstream(fs::path(f.path()) / "transient.npy") << "old";
+    f.commit();
+  }
+  EXPECT_TRUE(fs::exists(out / "transient.npy"));
+  {
+    tof::io::TemporaryFolder f(out.string(), ours);
+    std::ofstream(fs::path(f.path()) / "meta.json") << "2";
+    // Not committed (the run failed): the old folder is as it was, the temporary gone.
+  }
+  EXPECT_TRUE(fs::exists(out / "transient.npy"));
+  EXPECT_EQ(files_in(d), std::vector<std::string>{"out"});
+  {
+    tof::io::TemporaryFolder f(out.string(), ours);
+    std::ofstream(fs::path(f.path()) / "meta.json") << "3";
+    f.commit();
+  }
+  EXPECT_EQ(files_in(out), std::vector<std::string>{"meta.json"});  // no old transient.npy
+  EXPECT_EQ(files_in(d), std::vector<std::string>{"out"});          // no temporary left
+  std::ifstream in(out / "meta.json");
+  std::string s;
+  std::getline(in, s);
+  EXPECT_EQ(s, "3");
+  // A folder that is not ours is refused before any work, and kept.
+  fs::create_directories(d / "mine");
+  std::ofstream(d / "mine" / "notes.txt") << "x";
+  EXPECT_THROW(tof::io::TemporaryFolder((d / "mine").string(), ours), std::runtime_error);
+  EXPECT_TRUE(fs::exists(d / "mine" / "notes.txt"));
+  // So is a FIFO or a regular file under the folder's name.
+  ASSERT_EQ(::mkfifo((d / "pipe").c_str(), 0600), 0);
+  EXPECT_THROW(tof::io::TemporaryFolder((d / "pipe").string(), ours), std::runtime_error);
+  fs::remove_all(d);
+}
+
+// OpenImageIO stamps a wall-clock capDate / DateTime into EXR headers unless told not to: two
+// writes of the same pixels, a second apart, must still be byte-identical.
+TEST(Exr, SameImageGivesIdenticalBytes) {
+  const auto d = temp_dir("exr_bytes");
+  const std::vector<float> px{1.0f, 2.0f, 3.0f, 4.0f};
+  auto bytes = [](const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
+  tof::io::write_exr((d / "a.exr").string(), 2, 2, {"Y"}, px);
+  ::sleep(1);  // a clock stamp would differ by a second (not a timing threshold: any delay shows it)
+  tof::io::write_exr((d / "b.exr").string(), 2, 2, {"Y"}, px);
+  const std::string a = bytes(d / "a.exr"), b = bytes(d / "b.exr");
+  EXPECT_FALSE(a.empty());
+  EXPECT_EQ(a, b);
+  EXPECT_EQ(a.find("capDate"), std::string::npos);
+  EXPECT_EQ(a.find("DateTime"), std::string::npos);
   fs::remove_all(d);
 }
 

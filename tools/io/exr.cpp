@@ -1,6 +1,10 @@
 #include "tools/io/exr.h"
 
+#include <cstdint>
 #include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <iterator>
 #include <stdexcept>
 
 #include <OpenImageIO/imageio.h>
@@ -8,6 +12,59 @@
 #include "tools/io/atomic_file.h"
 
 namespace tof::io {
+namespace {
+
+std::uint64_t get_u64(const std::string& b, std::size_t at) {
+  std::uint64_t v = 0;
+  for (int k = 7; k >= 0; --k) v = (v << 8) | static_cast<unsigned char>(b[at + k]);
+  return v;
+}
+
+void put_u64(std::string& b, std::size_t at, std::uint64_t v) {
+  for (int k = 0; k < 8; ++k) b[at + k] = static_cast<char>((v >> (8 * k)) & 0xff);
+}
+
+}  // namespace
+
+bool strip_exr_attribute(std::string& file, const std::string& attribute) {
+  // Single-part scanline layout (OpenEXR file layout): magic, version, attributes
+  // (name\0 type\0 int32 size, value) up to an empty name, then one uint64 file offset per chunk.
+  if (file.size() < 8 || std::memcmp(file.data(), "v/1\x01", 4) != 0) return false;
+  const std::uint32_t version = static_cast<unsigned char>(file[4]) | static_cast<unsigned char>(file[5]) << 8 |
+                                static_cast<unsigned char>(file[6]) << 16 | static_cast<unsigned char>(file[7]) << 24;
+  if (version & (0x200u | 0x800u | 0x1000u)) return false;  // tiled, deep or multi-part: not ours
+  std::size_t at = 8, cut_at = 0, cut_len = 0;
+  while (true) {
+    if (at >= file.size()) return false;
+    if (file[at] == '\0') break;
+    const std::size_t name_end = file.find('\0', at);
+    if (name_end == std::string::npos) return false;
+    const std::size_t type_end = file.find('\0', name_end + 1);
+    if (type_end == std::string::npos || type_end + 5 > file.size()) return false;
+    std::uint32_t size = 0;
+    for (int k = 3; k >= 0; --k) size = (size << 8) | static_cast<unsigned char>(file[type_end + 1 + k]);
+    const std::size_t next = type_end + 5 + size;
+    if (next > file.size()) return false;
+    if (file.compare(at, name_end - at, attribute) == 0 && name_end - at == attribute.size()) {
+      cut_at = at;
+      cut_len = next - at;
+    }
+    at = next;
+  }
+  if (cut_len == 0) return true;  // nothing to remove
+  const std::size_t table = at + 1;
+  if (table + 8 > file.size()) return false;
+  const std::uint64_t first = get_u64(file, table);
+  if (first <= table || (first - table) % 8 != 0 || first > file.size()) return false;
+  const std::size_t chunks = (first - table) / 8;
+  for (std::size_t c = 0; c < chunks; ++c) {
+    const std::uint64_t off = get_u64(file, table + 8 * c);
+    if (off < first || off >= file.size()) return false;
+    put_u64(file, table + 8 * c, off - cut_len);
+  }
+  file.erase(cut_at, cut_len);
+  return true;
+}
 
 void write_exr(const std::string& path, int width, int height, const std::vector<std::string>& channel_names,
                const std::vector<float>& planar) {
@@ -35,7 +92,20 @@ void write_exr(const std::string& path, int width, int height, const std::vector
     std::remove(tmp.c_str());
     throw std::runtime_error(path + ": EXR write failed: " + err);
   }
-  commit_temporary(tmp, path);
+  // OpenImageIO stamps the wall-clock time as capDate; drop it so that the same pixels give
+  // the same bytes (docs/formats.md: outputs are byte-reproducible for a seed).
+  std::string bytes;
+  {
+    std::ifstream in(tmp, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    ok = static_cast<bool>(in) || in.eof();
+  }
+  if (!ok || !strip_exr_attribute(bytes, "capDate")) {
+    std::remove(tmp.c_str());
+    throw std::runtime_error(path + ": internal error: cannot remove capDate from the EXR header OpenImageIO wrote");
+  }
+  std::remove(tmp.c_str());
+  write_file_atomic(path, bytes);
 }
 
 std::vector<float> read_exr(const std::string& path, int& width, int& height, std::vector<std::string>& channel_names) {
