@@ -73,6 +73,14 @@ struct TransientSettings {
 // kMaxDefaultBins cover the path lengths the scene bounds allow.
 inline constexpr int kMaxDefaultBins = 1024;
 inline constexpr int kMaxBins = 1 << 20;  // validation limit on an explicit bin count
+// Bounds on the other render settings (docs/formats.md, "Limits"): beyond them a value is a typo, not
+// a render, and would overflow or run for days.
+inline constexpr int kMaxSpp = 1 << 20;          // samples per pixel
+inline constexpr int kMaxTileSize = 4096;        // pixels per tile side
+inline constexpr double kMaxFrequencyHz = 1e13;  // modulation frequency (keeps 2 pi f L / c finite)
+inline constexpr double kMinBinWidthM = 1e-6;    // histogram bin width (~3.3 fs of path length)
+inline constexpr double kMaxBaselineM = 1e3;     // |each component| of the camera emitter's offset
+inline constexpr double kMaxEmitterIntensityWsr = 1e12;  // camera emitter intensity
 
 // Reflection model applied to every material.
 enum class BrdfModel {

@@ -30,11 +30,12 @@ double point_box_farthest(const glm::dvec3& p, const scene::Bounds& b) {
 void validate(const RenderSettings& s) {
   if (s.width <= 0) bad("width must be > 0, got " + str(s.width));
   if (s.height <= 0) bad("height must be > 0, got " + str(s.height));
-  if (s.spp <= 0) bad("spp must be > 0, got " + str(s.spp));
+  if (s.spp <= 0 || s.spp > kMaxSpp) bad("spp must be in [1, " + str(kMaxSpp) + "], got " + str(s.spp));
   if (s.threads < 0) bad("threads must be >= 0 (0 = all), got " + str(s.threads));
   if (s.max_bounces < 1) bad("max_bounces must be >= 1, got " + str(s.max_bounces));
   if (s.rr_start < 1) bad("rr_start must be >= 1, got " + str(s.rr_start));
-  if (s.tile_size <= 0) bad("tile_size must be > 0, got " + str(s.tile_size));
+  if (s.tile_size <= 0 || s.tile_size > kMaxTileSize)
+    bad("tile_size must be in [1, " + str(kMaxTileSize) + "], got " + str(s.tile_size));
   if (s.max_returns > 255) bad("max_returns must be <= 255, got " + str(s.max_returns));
   if (s.bounce_classes.empty() || s.bounce_classes.size() > 16)
     bad("bounce_classes must have 1 to 16 entries, got " + str(s.bounce_classes.size()));
@@ -49,8 +50,8 @@ void validate(const RenderSettings& s) {
     bad("return_depth must be in [0, 16], got " + str(s.return_depth));
   for (std::size_t i = 0; i < s.frequencies_hz.size(); ++i) {
     const double f = s.frequencies_hz[i];
-    if (!(f > 0) || !std::isfinite(f))
-      bad("frequencies_hz[" + str(i) + "] must be finite and > 0, got " + str(f));
+    if (!(f > 0) || !(f <= kMaxFrequencyHz))
+      bad("frequencies_hz[" + str(i) + "] must be in (0, " + str(kMaxFrequencyHz) + "] Hz, got " + str(f));
   }
   const TransientSettings& t = s.transient;
   if (std::isnan(t.start_m) || std::isinf(t.start_m))
@@ -58,12 +59,17 @@ void validate(const RenderSettings& s) {
   if (std::isnan(t.bin_width_m) || std::isinf(t.bin_width_m))
     bad("transient.bin_width_m must be finite (or <= 0 for the default), got " +
         str(t.bin_width_m));
+  if (t.bin_width_m > 0 && t.bin_width_m < kMinBinWidthM)
+    bad("transient.bin_width_m must be >= " + str(kMinBinWidthM) + " m (or <= 0 for the default), got " +
+        str(t.bin_width_m));
   if (t.bins > kMaxBins)
     bad("transient.bins must be <= " + str(kMaxBins) + ", got " + str(t.bins));
   if (t.enabled) {
     const double cells = static_cast<double>(s.width) * s.height * std::max(t.bins, 1) *
                          channel_names(s).size();
-    if (cells > 2e9) bad("transient histogram too large: width*height*bins*channels = " + str(cells));
+    if (cells > 2e9)
+      bad("transient histogram too large: width*height*bins*channels = " + str(cells) +
+          " cells, more than the limit 2e9 (8 GB of float32); reduce the width, height or bins");
   }
 }
 
@@ -88,7 +94,13 @@ TransientAxis transient_axis(const scene::Bounds& b, const glm::dvec3& cam, cons
   if (t.bins > 0) {
     a.bins = t.bins;
   } else {
-    a.bins = std::max(1, static_cast<int>(std::ceil(span / a.bin_width_m)));
+    // In double first: span / width can exceed int (a tiny --bin-width over a large scene).
+    const double need = std::ceil(span / a.bin_width_m) + 1;
+    if (!(need <= kMaxBins))
+      bad("transient axis: a bin width of " + str(a.bin_width_m) + " m over the scene's " + str(span) +
+          " m of path lengths needs " + str(need) + " bins, more than " + str(kMaxBins) +
+          "; give a wider bin width or an explicit bin count");
+    a.bins = std::max(1, static_cast<int>(need - 1));
     // Guard against a float rounding pushing the farthest path into bin `bins`.
     if (a.start_m + a.bins * a.bin_width_m <= lmax) ++a.bins;
   }

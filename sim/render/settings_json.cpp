@@ -57,26 +57,32 @@ RenderSettings settings_from_json(const json& j, const std::string& where,
   r.get_int("width", s.width, 1);
   r.get_int("height", s.height, 1);
   r.get_int("spp", s.spp, 1);
+  if (s.spp > kMaxSpp) r.fail("spp", "expected an integer in [1, " + std::to_string(kMaxSpp) + "], got " + std::to_string(s.spp));
   r.get("seed", s.seed);
   r.get_int("threads", s.threads, 0);
   r.get_int("max_bounces", s.max_bounces, 1);
   r.get_int("rr_start", s.rr_start, 1);
   if (r.get("frequencies_hz", s.frequencies_hz)) {
     for (std::size_t i = 0; i < s.frequencies_hz.size(); ++i)
-      if (!(s.frequencies_hz[i] > 0))
-        r.fail("frequencies_hz", i, "expected a frequency > 0 Hz, got " + std::to_string(s.frequencies_hz[i]));
+      if (!(s.frequencies_hz[i] > 0 && s.frequencies_hz[i] <= kMaxFrequencyHz))
+        r.fail("frequencies_hz", i, "expected a frequency in (0, 1e13] Hz, got " + json(s.frequencies_hz[i]).dump());
   }
   r.get("steady", s.steady);
   if (auto t = r.object("transient")) {
     t->get("enabled", s.transient.enabled);
     t->get("start_m", s.transient.start_m);
-    t->get("bin_width_m", s.transient.bin_width_m);
+    if (t->get("bin_width_m", s.transient.bin_width_m) && s.transient.bin_width_m > 0 &&
+        s.transient.bin_width_m < kMinBinWidthM)
+      t->fail("bin_width_m", "expected a bin width >= 1e-6 m (or <= 0 for the default), got " +
+                                 json(s.transient.bin_width_m).dump());
     t->get_int("bins", s.transient.bins, 0);
     if (s.transient.bins > kMaxBins)
       t->fail("bins", "expected at most " + std::to_string(kMaxBins) + " bins, got " + std::to_string(s.transient.bins));
     t->finish();
   }
   r.get_int("tile_size", s.tile_size, 1);
+  if (s.tile_size > kMaxTileSize)
+    r.fail("tile_size", "expected an integer in [1, " + std::to_string(kMaxTileSize) + "], got " + std::to_string(s.tile_size));
   r.get_int("max_returns", s.max_returns, 0);
   r.get_int("return_depth", s.return_depth, 0);
   r.get("path_classes", s.path_classes);
@@ -108,8 +114,12 @@ CameraEmitterSettings emitter_settings_from_json(const json& j, const std::strin
   if (r.get("baseline_m", b)) {
     if (b.size() != 3) r.fail("baseline_m", "expected an array of 3 numbers (metres), got " + std::to_string(b.size()));
     s.baseline_m = {b[0], b[1], b[2]};
+    for (std::size_t i = 0; i < 3; ++i)
+      if (!(std::abs(b[i]) <= kMaxBaselineM))
+        r.fail("baseline_m", i, "expected an offset in [-1000, 1000] m, got " + json(b[i]).dump());
   }
-  r.get_checked("intensity_w_sr", s.intensity_w_sr, [](double v) { return v >= 0; }, "a number >= 0");
+  r.get_checked("intensity_w_sr", s.intensity_w_sr, [](double v) { return v >= 0 && v <= kMaxEmitterIntensityWsr; },
+                "a number in [0, 1e12] W/sr");
   r.get_checked("cone_half_angle", s.cone_half_angle,
                 [](double v) { return v > 0 && v <= 3.14159265358979323846; }, "an angle in (0, pi] radians");
   r.get_enum<scene::Emitter::Profile>("profile", s.profile,

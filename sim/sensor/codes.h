@@ -22,6 +22,11 @@ namespace tof::sensor {
 
 // ---- linear feedback shift registers -------------------------------------------------------
 
+// Bounds on a chip code a rig may ask for (docs/sensor.md): its phi-hat costs chips x harmonics
+// operations, so an LFSR of degree 24 (16.7 M chips) would run for hours, degree 32 exhaust memory.
+inline constexpr int kMaxLfsrDegree = 16;
+inline constexpr int kMaxChips = (1 << kMaxLfsrDegree) - 1;
+
 // A primitive polynomial of degree 2..32 over GF(2): bit i is the coefficient of x^i (bits
 // `degree` and 0 are set). Table: Xilinx XAPP052 taps, each verified primitive (order 2^n - 1)
 // offline and, for degrees <= 20, by the test suite. Throws std::invalid_argument otherwise.

@@ -7,8 +7,9 @@
 namespace tof::sensor {
 
 void validate(const LockInSettings& s, std::size_t num_frequencies) {
-  if (s.phase_steps < 3)
-    throw std::invalid_argument("phase_steps: expected an integer >= 3, got " + std::to_string(s.phase_steps));
+  if (s.phase_steps < 3 || s.phase_steps > kMaxPhaseSteps)
+    throw std::invalid_argument("phase_steps: expected an integer in [3, " + std::to_string(kMaxPhaseSteps) + "], got " +
+                                std::to_string(s.phase_steps));
   if (s.phase_offsets.empty()) return;
   if (s.phase_offsets.size() != num_frequencies)
     throw std::invalid_argument("phase_offsets: expected one list per frequency (" + std::to_string(num_frequencies) +

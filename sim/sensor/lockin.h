@@ -15,8 +15,12 @@
 
 namespace tof::sensor {
 
+// Upper bound on phase steps per frequency (docs/sensor.md): real sensors use 3 to 8; more is
+// a typo that would make an EXR of hundreds of thousands of channels.
+inline constexpr int kMaxPhaseSteps = 1024;
+
 struct LockInSettings {
-  int phase_steps = 4;  // Q >= 3
+  int phase_steps = 4;  // Q in [3, kMaxPhaseSteps]
   // Per-frequency phase offsets theta_q in radians. Empty: theta_q = 2 pi q / Q for every
   // frequency. Otherwise one list of Q offsets per frequency.
   std::vector<std::vector<double>> phase_offsets;

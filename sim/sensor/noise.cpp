@@ -66,11 +66,11 @@ void validate(const SensorSettings& s) {
   need(s.pixel_pitch_m > 0 && s.pixel_pitch_m < 1e-2, "pixel_pitch_m", "a pitch in (0, 1e-2) m");
   need(s.fill_factor > 0 && s.fill_factor <= 1, "fill_factor", "a value in (0, 1]");
   need(s.quantum_efficiency > 0 && s.quantum_efficiency <= 1, "quantum_efficiency", "a value in (0, 1]");
-  need(s.full_well_e > 0 && std::isfinite(s.full_well_e), "full_well_e", "a positive number");
+  need(s.full_well_e > 0 && s.full_well_e <= kMaxElectrons, "full_well_e", "a number in (0, 1e12] electrons");
   need(s.modulation_contrast >= 0 && s.modulation_contrast <= 1, "modulation_contrast", "a value in [0, 1]");
   need(s.exposure_s > 0 && std::isfinite(s.exposure_s), "exposure_s", "a positive number");
   need(s.auto_exposure_fill > 0 && s.auto_exposure_fill <= 1, "auto_exposure_fill", "a value in (0, 1]");
-  need(s.read_noise_e >= 0 && std::isfinite(s.read_noise_e), "read_noise_e", "a number >= 0");
+  need(s.read_noise_e >= 0 && s.read_noise_e <= kMaxElectrons, "read_noise_e", "a number in [0, 1e12] electrons");
   need(s.dark_current_e_per_s >= 0 && std::isfinite(s.dark_current_e_per_s), "dark_current_e_per_s", "a number >= 0");
   need(s.f_number > 0 && std::isfinite(s.f_number), "f_number", "a positive number");
   need(s.focal_length_m >= 0 && std::isfinite(s.focal_length_m), "focal_length_m", "a number >= 0");

@@ -28,6 +28,10 @@ enum class AmbientPreset {
   Custom,    // ambient_photons_per_s_per_pixel, or ambient_irradiance_w_m2 on ambient_albedo
 };
 
+// Upper bound on every electron count a rig gives (full well, read noise; docs/sensor.md):
+// far above any real pixel, low enough that squares and sums of counts stay finite.
+inline constexpr double kMaxElectrons = 1e12;
+
 struct SensorSettings {
   // CamSim / WurblPT defaults (REFERENCE.md).
   double wavelength_m = 880e-9;

@@ -41,7 +41,9 @@ CodeSpec code_from(Fields f) {
   f.get("chips", c.chips);
   if (auto l = f.object("lfsr")) {
     l->get_int("degree", c.lfsr_degree, 2);
-    if (c.lfsr_degree > 32) l->fail("degree", "expected an integer in 2..32");
+    if (c.lfsr_degree > kMaxLfsrDegree)
+      l->fail("degree", "expected an integer in 2.." + std::to_string(kMaxLfsrDegree) + " (a code of at most " +
+                            std::to_string(kMaxChips) + " chips), got " + std::to_string(c.lfsr_degree));
     l->get("polynomial", c.lfsr_polynomial);
     long long init = c.lfsr_initial_state;
     if (l->get("initial_state", init) && (init < 1 || init > 0xFFFFFFFFll)) l->fail("initial_state", "expected 1..2^32-1");
@@ -58,6 +60,8 @@ CodeSpec code_from(Fields f) {
   if (c.kind == CodeKind::Chips) {
     if (c.chips.empty() && c.lfsr_degree == 0) f.fail("chips", "kind chips needs \"chips\" or \"lfsr\"");
     if (!c.chips.empty()) {
+      if (c.chips.size() > static_cast<std::size_t>(kMaxChips))
+        f.fail("chips", "expected at most " + std::to_string(kMaxChips) + " chips, got " + std::to_string(c.chips.size()));
       try {
         chips_from_string(c.chips);
       } catch (const std::invalid_argument& e) {
@@ -106,13 +110,15 @@ SensorSettings sensor_settings_from_json(const nlohmann::json& j, const std::str
   f.get_checked("pixel_pitch_m", s.pixel_pitch_m, [](double v) { return v > 0 && v < 1e-2; }, "a pitch in (0, 1e-2) m");
   f.get_checked("fill_factor", s.fill_factor, [](double v) { return v > 0 && v <= 1; }, "a value in (0, 1]");
   f.get_checked("quantum_efficiency", s.quantum_efficiency, [](double v) { return v > 0 && v <= 1; }, "a value in (0, 1]");
-  f.get_checked("full_well_e", s.full_well_e, positive, "a positive number of electrons");
+  f.get_checked("full_well_e", s.full_well_e, [](double v) { return v > 0 && v <= kMaxElectrons; },
+                "a number of electrons in (0, 1e12]");
   f.get_checked("modulation_contrast", s.modulation_contrast, unit, "a value in [0, 1]");
   f.get_checked("exposure_s", s.exposure_s, positive, "a positive exposure");
   f.get("auto_exposure", s.auto_exposure);
   f.get_checked("auto_exposure_fill", s.auto_exposure_fill, [](double v) { return v > 0 && v <= 1; },
                 "a fraction of the full well in (0, 1]");
-  f.get_checked("read_noise_e", s.read_noise_e, non_negative, "a number >= 0");
+  f.get_checked("read_noise_e", s.read_noise_e, [](double v) { return v >= 0 && v <= kMaxElectrons; },
+                "a number of electrons in [0, 1e12]");
   f.get_checked("dark_current_e_per_s", s.dark_current_e_per_s, non_negative, "a number >= 0");
   f.get_checked("f_number", s.f_number, positive, "a positive f-number");
   f.get_checked("focal_length_m", s.focal_length_m, non_negative, "a number >= 0 (0 = no cos^4 falloff)");

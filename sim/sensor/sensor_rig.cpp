@@ -19,6 +19,9 @@ Code make_code(const CodeSpec& c, double f) {
   Code out;
   if (is_chips(c)) {
     std::vector<std::uint8_t> chips;
+    if (c.lfsr_degree > kMaxLfsrDegree)
+      throw std::invalid_argument("sensor: code: lfsr degree must be in 2.." + std::to_string(kMaxLfsrDegree) + ", got " +
+                                  std::to_string(c.lfsr_degree));
     if (c.lfsr_degree > 0) {
       const std::uint64_t poly = c.lfsr_polynomial ? c.lfsr_polynomial : primitive_polynomial(c.lfsr_degree);
       chips = lfsr_sequence(poly, c.lfsr_initial_state, c.lfsr_form);
@@ -55,7 +58,8 @@ void validate(const SensorRig& r) {
   if (r.mode == SensorMode::LockIn && is_chips(r.code))
     throw std::invalid_argument("sensor: mode lockin needs a sinusoid or square code (use mode coded for chips)");
   if (r.mode == SensorMode::Coded) {
-    if (r.samples < 1) throw std::invalid_argument("sensor: samples must be >= 1 in mode coded");
+    if (r.samples < 1 || r.samples > kMaxChips)
+      throw std::invalid_argument("sensor: samples must be in 1.." + std::to_string(kMaxChips) + " in mode coded");
     correlation_spec(r);
   }
   if (r.mode == SensorMode::Impulse) {

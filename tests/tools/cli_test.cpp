@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
 #include "tests/cli_util.h"
@@ -198,6 +200,27 @@ TEST(Cli, SameSeedSameBytesAtAnyThreadCount) {
     sa << fa.rdbuf();
     sb << fb.rdbuf();
     EXPECT_EQ(sa.str(), sb.str()) << f;
+  }
+  fs::remove_all(a);
+  fs::remove_all(b);
+}
+
+// EXR headers carried OpenImageIO's wall-clock capDate, so `"exr": true` dataset items were not
+// byte-reproducible. Two renders a second apart must give identical EXR bytes.
+TEST(Cli, SameSeedSameExrBytes) {
+  const fs::path a = temp_dir("e1"), b = temp_dir("e2");
+  const std::string common = "render " + scene("plane.gltf") + " --width 8 --height 6 --spp 1 --seed 4 ";
+  ASSERT_EQ(run(common + "--out " + a.string()).status, 0);
+  ::sleep(1);  // a clock stamp would differ (the second resolution of capDate); no time is asserted
+  ASSERT_EQ(run(common + "--out " + b.string()).status, 0);
+  for (const char* f : {"steady.exr", "frames.exr", "range.exr", "phasors.exr"}) {
+    std::ifstream fa(a / f, std::ios::binary), fb(b / f, std::ios::binary);
+    std::stringstream sa, sb;
+    sa << fa.rdbuf();
+    sb << fb.rdbuf();
+    EXPECT_FALSE(sa.str().empty()) << f;
+    EXPECT_EQ(sa.str(), sb.str()) << f;
+    EXPECT_EQ(sa.str().find("capDate"), std::string::npos) << f;
   }
   fs::remove_all(a);
   fs::remove_all(b);

@@ -1,5 +1,6 @@
 #include "tools/app/commands.h"
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -42,7 +43,8 @@ glm::dvec3 parse_vec3(const std::vector<double>& v, const char* option) {
 struct RigOptions {
   std::string rig;
   std::optional<int> width, height, spp, threads;
-  std::uint64_t seed = 1;
+  std::string seed_text = "1";
+  std::uint64_t seed() const { return parse_seed(seed_text, "--seed"); }
 };
 
 void add_rig_options(CLI::App* sub, RigOptions& o) {
@@ -50,12 +52,24 @@ void add_rig_options(CLI::App* sub, RigOptions& o) {
   sub->add_option("--width", o.width, "Image width in pixels (overrides the rig)");
   sub->add_option("--height", o.height, "Image height in pixels (overrides the rig)");
   sub->add_option("--spp", o.spp, "Samples per pixel (overrides the rig)");
-  sub->add_option("--seed", o.seed, "Random seed; the same seed gives the same outputs for any --threads");
+  sub->add_option("--seed", o.seed_text, "Random seed in [0, 2^64 - 1]; the same seed gives the same outputs for any --threads");
   sub->add_option("--threads", o.threads, "Worker threads (0 = all cores)");
+}
+
+// An integer option's range, checked where it enters so that the error names the option.
+void check_range(const std::optional<int>& v, const char* option, long long lo, long long hi) {
+  if (v && (*v < lo || *v > hi))
+    throw std::invalid_argument(std::string(option) + ": expected an integer in [" + std::to_string(lo) + ", " +
+                                std::to_string(hi) + "], got " + std::to_string(*v));
 }
 
 // The rig file with the shared overrides applied (not yet validated).
 Rig rig_with_overrides(const RigOptions& o) {
+  check_range(o.width, "--width", 1, 16384);
+  check_range(o.height, "--height", 1, 16384);
+  check_range(o.spp, "--spp", 1, render::kMaxSpp);
+  check_range(o.threads, "--threads", 0, 4096);
+  o.seed();  // refuses an out-of-range --seed before any work
   Rig rig = o.rig.empty() ? Rig{} : load_rig(o.rig);
   if (o.width) rig.width = *o.width;
   if (o.height) rig.height = *o.height;
@@ -69,13 +83,27 @@ struct RenderOptions : RigOptions {
   std::vector<double> frequencies;
   bool transient = false;
   std::string t_start, bin_width;
-  int bins = 0;
+  std::optional<int> bins;
   std::vector<double> camera_position, camera_target, baseline;
   std::optional<double> yfov;
   bool no_exr = false;
 };
 
 void run_render(const RenderOptions& o) {
+  check_range(o.max_bounces, "--max-bounces", 1, 1024);
+  check_range(o.phase_steps, "--phase-steps", 3, sensor::kMaxPhaseSteps);
+  check_range(o.bins, "--bins", 1, render::kMaxBins);
+  for (std::size_t i = 0; i < o.frequencies.size(); ++i)
+    if (!(o.frequencies[i] > 0 && o.frequencies[i] <= render::kMaxFrequencyHz))
+      throw std::invalid_argument("--frequencies: value " + std::to_string(i + 1) + " (" + fmt::format("{}", o.frequencies[i]) +
+                                  "): expected a frequency in (0, 1e13] Hz");
+  if (!o.baseline.empty()) {
+    const glm::dvec3 b = parse_vec3(o.baseline, "--baseline");
+    for (int i = 0; i < 3; ++i)
+      if (!(std::abs(b[i]) <= render::kMaxBaselineM))
+        throw std::invalid_argument("--baseline: expected offsets in [-1000, 1000] m, got " + fmt::format("{}", b[i]));
+  }
+  if (o.yfov && !(*o.yfov > 0 && *o.yfov < 180)) throw std::invalid_argument("--yfov: expected an angle in (0, 180) degrees");
   RenderJob job;
   job.scene_path = o.scene;
   job.out_dir = o.out;
@@ -93,13 +121,30 @@ void run_render(const RenderOptions& o) {
   }
   if (!o.baseline.empty()) rig.emitter.baseline_m = parse_vec3(o.baseline, "--baseline");
   validate(rig);
-  job.seed = o.seed;
+  job.seed = o.seed();
   job.threads = o.threads.value_or(0);
   job.transient = rig.render.transient;  // the rig's histogram, overridden by the options
-  job.transient.enabled = job.transient.enabled || o.transient || !o.t_start.empty() || !o.bin_width.empty() || o.bins > 0;
-  if (!o.t_start.empty()) job.transient.start_m = parse_path_length(o.t_start);
-  if (!o.bin_width.empty()) job.transient.bin_width_m = parse_path_length(o.bin_width);
-  if (o.bins > 0) job.transient.bins = o.bins;
+  job.transient.enabled = job.transient.enabled || o.transient || !o.t_start.empty() || !o.bin_width.empty() || o.bins;
+  auto length_option = [](const std::string& text, const char* option) {
+    try {
+      return parse_path_length(text);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(std::string(option) + ": " + e.what());
+    }
+  };
+  if (!o.t_start.empty()) {
+    job.transient.start_m = length_option(o.t_start, "--t-start");
+    if (!(job.transient.start_m >= 0 && job.transient.start_m <= 1e9))
+      throw std::invalid_argument("--t-start: expected a path length in [0, 1e9] m (or the time it takes light), got '" +
+                                  o.t_start + "'");
+  }
+  if (!o.bin_width.empty()) {
+    job.transient.bin_width_m = length_option(o.bin_width, "--bin-width");
+    if (!(job.transient.bin_width_m >= render::kMinBinWidthM && job.transient.bin_width_m <= 1e9))
+      throw std::invalid_argument("--bin-width: expected a bin width in [1e-6, 1e9] m of path length (3.3 fs and up), got '" +
+                                  o.bin_width + "'");
+  }
+  if (o.bins) job.transient.bins = *o.bins;
   if (!o.camera_position.empty() || !o.camera_target.empty()) {
     CameraSpec c = rig.camera.value_or(CameraSpec{});
     if (o.camera_position.empty() || o.camera_target.empty())
@@ -110,6 +155,7 @@ void run_render(const RenderOptions& o) {
     job.camera_override = c;
   }
   job.write_exr = !o.no_exr;
+  job.note = [](const std::string& line) { std::printf("%s\n", line.c_str()); std::fflush(stdout); };
 
   ProgressBar bar("render");
   const auto summary = run_render_job(job, [&](std::int64_t d, std::int64_t t) { bar.update(d, t); });
@@ -123,6 +169,9 @@ void run_render(const RenderOptions& o) {
               (st.camera_rays + st.extension_rays + st.shadow_rays) / std::max(st.seconds, 1e-9),
               static_cast<unsigned long long>(st.camera_rays), static_cast<unsigned long long>(st.extension_rays),
               static_cast<unsigned long long>(st.shadow_rays), o.out.c_str());
+  if (summary.saturated_fraction >= 0)
+    std::printf("saturated: %.3g %% of the pixels (warning above %.3g %%)\n", 100 * summary.saturated_fraction,
+                100 * kSaturationWarnFraction);
 }
 
 struct BenchOptions : RigOptions {
@@ -137,7 +186,7 @@ void run_bench_render(const BenchOptions& o) {
   const scene::Scene scene = scene::load_gltf(o.scene);
   const Viewpoint view = resolve_viewpoint(scene, rig, std::nullopt);
   render::RenderSettings rs = render_settings(rig);
-  rs.seed = o.seed;
+  rs.seed = o.seed();
   rs.threads = o.threads.value_or(0);
   const render::BenchResult b = render::bench_render(scene, view.camera, view.emitter, rs);
   const auto& st = b.render;
@@ -226,7 +275,9 @@ void add_commands(CLI::App& app) {
   auto* bsc = bench->add_subcommand("solvers", "Solver speed and accuracy against the Cramer-Rao bound (CSV per experiment)");
   bsc->add_option("--out", bs->out, "Output folder for the CSVs")->capture_default_str();
   bsc->add_flag("--full", bs->full, "The papers' trial counts (default: quick)");
-  bsc->add_option("--seed", bs->seed, "Random seed (accuracy columns are deterministic from it)");
+  bsc->add_option_function<std::string>(
+      "--seed", [bs](const std::string& t) { bs->seed = parse_seed(t, "--seed"); },
+      "Random seed in [0, 2^64 - 1] (accuracy columns are deterministic from it)");
   bsc->add_option("--threads", bs->threads, "Worker threads (0 = all cores)");
   bsc->add_option("--only", bs->only, "Run only these experiments");
   bsc->callback([bs] {
@@ -256,7 +307,9 @@ void add_commands(CLI::App& app) {
   bnc->add_option("--work", bn->work_dir, "Renders and solver outputs (default OUT/work)");
   bnc->add_option("--scenes", bn->scenes_dir, "Folder with <scene>.gltf and rigs/<scene>.json")->capture_default_str();
   bnc->add_flag("--full", [bn](std::int64_t) { bn->quick = false; }, "The rigs' resolution and spp, all pixels (default: quick)");
-  bnc->add_option("--seed", bn->seed, "Random seed (accuracy columns are deterministic from it)");
+  bnc->add_option_function<std::string>(
+      "--seed", [bn](const std::string& t) { bn->seed = parse_seed(t, "--seed"); },
+      "Random seed in [0, 2^64 - 1] (accuracy columns are deterministic from it)");
   bnc->add_option("--threads", bn->threads, "Worker threads (0 = all cores)");
   bnc->add_option("--only", bn->only, "Only these scenes, comma separated")->delimiter(',');
   bnc->add_flag("--no-continuous", [bn](std::int64_t) { bn->continuous = false; }, "Skip the continuous-multipath experiment");

@@ -102,6 +102,8 @@ Manifest load_manifest(const std::string& path) {
   f.get("name", m.name);
   f.get("seed", m.seed);
   f.get_int("items", m.items, 1);
+  if (m.items > kMaxItems)
+    f.fail("items", "expected an integer in [1, " + std::to_string(kMaxItems) + "], got " + std::to_string(m.items));
   f.require("scenes", m.scenes);
   f.require("rigs", m.rigs);
   if (m.scenes.empty()) f.fail("scenes", "expected at least one glTF scene");
@@ -178,6 +180,25 @@ nlohmann::json manifest_to_json(const Manifest& m) {
   nlohmann::json spp = nlohmann::json::object();
   for (const auto& [k, v] : m.spp) spp[k] = v;
   j["quality_spp"] = spp;
+  // Everything else that changes items, so that a resume under an edited manifest is refused.
+  const PoseSampler& p = m.poses;
+  nlohmann::json list = nlohmann::json::array();
+  for (const CameraSpec& c : p.list)
+    list.push_back({{"position", vec(c.position)}, {"target", vec(c.target)}, {"up", vec(c.up)}, {"yfov_deg", c.yfov_deg}});
+  const char* kinds[] = {"scene", "list", "random"};
+  j["poses"] = {{"sampler", kinds[static_cast<int>(p.kind)]},
+                {"list", list},
+                {"position_min", vec(p.position_min)},
+                {"position_max", vec(p.position_max)},
+                {"target", p.target ? vec(*p.target) : nlohmann::json(nullptr)},
+                {"target_jitter_m", p.target_jitter_m},
+                {"yfov_deg", {p.yfov_deg_min, p.yfov_deg_max}}};
+  const MaterialRandomization& r = m.materials;
+  j["materials"] = {{"albedo", r.albedo ? nlohmann::json{r.albedo_min, r.albedo_max} : nlohmann::json(nullptr)},
+                    {"roughness", r.roughness ? nlohmann::json{r.roughness_min, r.roughness_max} : nlohmann::json(nullptr)}};
+  auto opt = [](const auto& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); };
+  j["noise"] = {{"enabled", opt(m.noise.enabled)}, {"exposure_s", opt(m.noise.exposure_s)},
+                {"read_noise_e", opt(m.noise.read_noise_e)}};
   return j;
 }
 
@@ -247,6 +268,7 @@ void render_item(const Manifest& m, const ItemPlan& plan, const std::string& qua
   job.write_transient = m.transient;
   job.write_exr = m.exr;
   job.record_timing = false;  // item files must not depend on the machine or the shard
+  job.atomic_folder = false;  // tmp is this item's own temporary folder, renamed by run_dataset
   if (plan.camera) {
     CameraSpec c = *plan.camera;
     if (m.poses.kind == PoseSampler::Kind::Random && !m.poses.target) {
@@ -324,11 +346,22 @@ DatasetSummary run_dataset(const Manifest& m, const DatasetOptions& o, const Dat
         if (idx % o.shard.count == o.shard.index) fs::remove_all(e.path());
       }
     }
-    const nlohmann::json mj = manifest_to_json(m);
+    nlohmann::json mj = manifest_to_json(m);
+    mj["quality"] = quality;  // the one rendered (--quality beats the manifest's)
     const fs::path mf = fs::path(o.out_dir) / "manifest.json";
-    if (!fs::exists(mf)) io::write_file_atomic(mf.string(), mj.dump(2) + "\n");
-    else if (json::read_file(mf.string()) != mj)
-      throw std::runtime_error(mf.string() + ": this folder holds a dataset of another manifest; use a new --out");
+    if (!fs::exists(mf)) {
+      io::write_file_atomic(mf.string(), mj.dump(2) + "\n");
+    } else {
+      const nlohmann::json old = json::read_file(mf.string());
+      std::string differs;
+      for (const auto& [k, v] : mj.items())
+        if (!old.contains(k) || old.at(k) != v) differs += (differs.empty() ? "" : ", ") + k;
+      for (const auto& [k, v] : old.items())
+        if (!mj.contains(k)) differs += (differs.empty() ? "" : ", ") + k;
+      if (!differs.empty())
+        throw std::runtime_error(mf.string() + ": this folder holds a dataset of another manifest (it differs in " +
+                                 differs + "); resuming would mix items of both: use a new --out");
+    }
     std::vector<int> mine;
     for (int i = o.shard.index; i < m.items; i += o.shard.count) mine.push_back(i);
     sum.planned = static_cast<int>(mine.size());

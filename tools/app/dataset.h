@@ -45,6 +45,9 @@ struct NoiseOverride {
   std::optional<double> read_noise_e;
 };
 
+// Upper bound on a manifest's item count (docs/datasets.md): more is a typo, not a dataset.
+inline constexpr int kMaxItems = 1000000;
+
 struct Manifest {
   std::string file;  // where it was read from; scene and rig paths are relative to its folder
   std::string name = "dataset";

@@ -1,7 +1,9 @@
 #include "tools/app/render_job.h"
 
 #include <cmath>
+#include <complex>
 #include <cstdio>
+#include <type_traits>
 #include <filesystem>
 #include <stdexcept>
 
@@ -19,6 +21,7 @@
 #include "tools/io/atomic_file.h"
 #include "tools/io/exr.h"
 #include "tools/io/npy.h"
+#include "tof/json_fields.h"
 
 namespace tof::app {
 namespace {
@@ -100,6 +103,21 @@ struct TransientWindow {
   }
 };
 
+// Throws naming the array and the first bad element when `v` holds a NaN or an infinity: a
+// value overflowed (an absurd intensity, frequency or noise level) and nothing is written.
+template <class T>
+void require_finite(const std::vector<T>& v, const char* name) {
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    bool ok;
+    if constexpr (std::is_same_v<T, std::complex<float>>) ok = std::isfinite(v[i].real()) && std::isfinite(v[i].imag());
+    else ok = std::isfinite(v[i]);
+    if (!ok)
+      throw std::runtime_error(std::string(name) + ": element " + std::to_string(i) + " of " + std::to_string(v.size()) +
+                               " is not finite (a value in the scene or rig is too large to compute with); "
+                               "nothing was written");
+  }
+}
+
 TransientWindow transient_window(const render::RenderResult& res, bool crop) {
   TransientWindow w;
   w.T = static_cast<std::size_t>(std::max(res.axis.bins, 0));
@@ -147,8 +165,36 @@ Viewpoint resolve_viewpoint(const scene::Scene& scene, const Rig& rig,
   return v;
 }
 
+bool is_replaceable_render_folder(const std::string& dir) {
+  std::error_code ec;
+  if (fs::is_empty(dir, ec) && !ec) return true;
+  const fs::path meta = fs::path(dir) / "meta.json";
+  if (!fs::is_regular_file(meta, ec)) return false;
+  try {
+    return json::read_file(meta.string()).value("format", "") == "tof-render";
+  } catch (const std::exception&) {
+    return false;  // unreadable: not known to be ours
+  }
+}
+
 RenderJobSummary run_render_job(const RenderJob& job, const render::ProgressFn& progress) {
   validate(job.rig);
+  // The final settings (the job's histogram replaces the rig's), checked before any work:
+  // ranges, then the memory the render, sensor and outputs need (rig.h, check_memory).
+  render::RenderSettings rs = settings_for_rig(job.rig);
+  rs.seed = job.seed;
+  rs.threads = job.threads;
+  const bool sensor_transient = rs.transient.enabled;
+  rs.transient = job.transient;
+  rs.transient.enabled = rs.transient.enabled || sensor_transient;
+  check_memory(job.rig, rs);
+  render::validate(rs);
+  if (job.note) job.note(estimate_memory(job.rig, rs).summary());
+  // The output folder: complete or absent (refused here, before the work, if it may not be replaced).
+  std::optional<io::TemporaryFolder> folder;
+  if (job.atomic_folder) folder.emplace(job.out_dir, is_replaceable_render_folder);
+  const std::string out_dir = folder ? folder->path() : job.out_dir;
+
   const std::shared_ptr<const scene::Scene> loaded =
       job.scene ? job.scene : std::make_shared<const scene::Scene>(scene::load_gltf(job.scene_path));
   const scene::Scene& scene = *loaded;
@@ -159,12 +205,6 @@ RenderJobSummary run_render_job(const RenderJob& job, const render::ProgressFn& 
   summary.emitter_source = view.emitter_source;
   summary.scene_warnings = scene.warnings;
 
-  render::RenderSettings rs = settings_for_rig(job.rig);
-  rs.seed = job.seed;
-  rs.threads = job.threads;
-  const bool sensor_transient = rs.transient.enabled;
-  rs.transient = job.transient;
-  rs.transient.enabled = rs.transient.enabled || sensor_transient;
   const render::RenderResult res = render::render(scene, view.camera, view.emitter, rs, progress);
   const int W = res.width, H = res.height;
   const std::size_t F = res.frequencies_hz.size(), C = res.channels.size();
@@ -190,9 +230,33 @@ RenderJobSummary run_render_job(const RenderJob& job, const render::ProgressFn& 
   // The camera sees the total channel. Noise draws use their own seed stream (docs/sensor.md).
   const CameraFrames frames = make_camera_frames(job.rig, res, job.seed ^ 0x5E4D5E4D5E4D5E4DULL);
   const Estimates est = estimate(frames, job.rig.frequencies_hz, npix);
+  require_finite(res.phasors, "phasors.npy");
+  require_finite(res.steady, "steady.npy");
+  require_finite(res.transient, "transient.npy");
+  require_finite(frames.frames, "frames.npy");
+  require_finite(frames.noisy_e, "frames_electrons.npy");
+  require_finite(est.amplitude, "amplitude_est.npy");
 
-  io::ensure_directory(job.out_dir);
-  auto path = [&](const char* name) { return (fs::path(job.out_dir) / name).string(); };
+  // Saturation: say how much of the image a sensor rig clipped (docs/sensor.md).
+  std::size_t saturated_pixels = 0, saturated_samples = 0;
+  if (frames.has_sensor) {
+    std::vector<std::uint8_t> any(npix, 0);
+    for (std::size_t i = 0; i < frames.flags.size(); ++i)
+      if (frames.flags[i]) ++saturated_samples, any[i % npix] = 1;
+    saturated_pixels = static_cast<std::size_t>(std::count(any.begin(), any.end(), 1));
+    summary.saturated_fraction = npix ? static_cast<double>(saturated_pixels) / npix : 0.0;
+    if (summary.saturated_fraction > kSaturationWarnFraction) {
+      char buf[256];
+      std::snprintf(buf, sizeof buf,
+                    "%.3g %% of the pixels have a saturated or clipped sample (saturation_mask.npy); their ranges "
+                    "are not to be trusted: lower the exposure or emitter power, or use auto_exposure",
+                    100 * summary.saturated_fraction);
+      summary.scene_warnings.push_back(buf);
+    }
+  }
+
+  if (!folder) io::ensure_directory(out_dir);
+  auto path = [&](const char* name) { return (fs::path(out_dir) / name).string(); };
   const std::size_t Hs = H, Ws = W, Q = job.rig.lockin.phase_steps, Frig = job.rig.frequencies_hz.size();
   const bool has_estimates = !frames.lockin.empty();
   nlohmann::json arrays;
@@ -324,6 +388,15 @@ RenderJobSummary run_render_job(const RenderJob& job, const render::ProgressFn& 
   meta["spp"] = rs.spp;
   meta["seed"] = rs.seed;
   meta["max_bounces"] = rs.max_bounces;
+  if (frames.has_sensor)
+    meta["saturation"] = {{"saturated_pixel_fraction", summary.saturated_fraction},
+                          {"saturated_pixels", saturated_pixels},
+                          {"saturated_sample_fraction",
+                           frames.flags.empty() ? 0.0 : static_cast<double>(saturated_samples) / frames.flags.size()},
+                          {"warn_above_fraction", kSaturationWarnFraction},
+                          {"definition", "a pixel counts when any of its samples is saturated or clipped (saturation.npy != 0)"}};
+  else
+    meta["saturation"] = nullptr;
   // Raw frames: what each channel of frames.npy / frames.exr is (issue 4 item 6).
   meta["raw_frames"] = raw_frames_json(frames, exr_frame_names, job.write_exr);
 
@@ -343,8 +416,9 @@ RenderJobSummary run_render_job(const RenderJob& job, const render::ProgressFn& 
       for (std::size_t i = 0; i < frames.flags.size(); ++i) sat[i % npix] |= frames.flags[i];
       ra.saturation_mask = &sat;
     }
-    const Measurement m = measurement_from_render(meta, path("meta.json"), ra);
-    write_measurements(job.out_dir, m);
+    // Errors name the final meta.json (the temporary folder is gone after a failure).
+    const Measurement m = measurement_from_render(meta, (fs::path(job.out_dir) / "meta.json").string(), ra);
+    write_measurements(out_dir, m);
     arrays["measurements.npy"] = {{"shape", {Hs, Ws, static_cast<std::size_t>(m.S)}},
                                   {"axes", "H,W,S"},
                                   {"unit", m.units},
@@ -395,6 +469,7 @@ RenderJobSummary run_render_job(const RenderJob& job, const render::ProgressFn& 
                    {"transient_out_of_range", res.stats.transient_out_of_range},
                    {"transient_out_of_range_weight", res.stats.transient_out_of_range_weight}};
   io::write_file_atomic(path("meta.json"), meta.dump(2) + "\n");
+  if (folder) folder->commit();
   return summary;
 }
 

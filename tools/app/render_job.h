@@ -2,6 +2,7 @@
 // four-bucket range and write every output of docs/formats.md into one folder.
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -26,6 +27,13 @@ struct RenderJob {
   bool write_transient = true;   // transient.npy when the render kept a histogram
   bool crop_transient = false;   // store only the bins [lo, hi) that hold light (meta.json says)
   bool record_timing = true;     // false: meta.json stats.seconds is null (byte-identical reruns)
+  // true: out_dir is complete or absent (io::TemporaryFolder: built as a hidden sibling, swapped
+  // into place when complete; an existing out_dir is replaced only if it is a tof render folder
+  // or empty). false: write straight into out_dir, which the caller made and commits itself
+  // (tof dataset's item folders).
+  bool atomic_folder = true;
+  // Told one line before the render starts: the memory estimate (MemoryEstimate::summary).
+  std::function<void(const std::string&)> note;
 };
 
 struct RenderJobSummary {
@@ -34,7 +42,16 @@ struct RenderJobSummary {
   std::string camera_source;   // "scene /nodes/3", "rig", "command line"
   std::string emitter_source;  // "scene /nodes/5" or "camera (baseline ...)"
   std::vector<std::string> scene_warnings;  // the loader's (ignored features), also in meta.json
+  // Sensor rigs: fraction of pixels with a saturated or clipped sample (saturation_mask.npy != 0),
+  // also in meta.json "saturation"; a warning above kSaturationWarnFraction. -1: no sensor model.
+  double saturated_fraction = -1;
 };
+
+inline constexpr double kSaturationWarnFraction = 0.01;
+
+// True when `dir` may be replaced by a new render: it is empty or holds a meta.json of format
+// "tof-render".
+bool is_replaceable_render_folder(const std::string& dir);
 
 // The camera and emitter a render uses: the command line's camera, else the scene's first
 // perspective camera, else the rig's; the scene's tof_emitter light, else a source at the
@@ -48,8 +65,10 @@ Viewpoint resolve_viewpoint(const scene::Scene& scene, const Rig& rig,
                             const std::optional<CameraSpec>& camera_override);
 
 // Runs the job. Throws scene::SceneError / std::runtime_error / std::invalid_argument with a
-// message naming the file at fault; every output is written to a temporary name and renamed
-// when complete, meta.json last, so a folder with meta.json is a finished run.
+// message naming the file at fault. Refuses, before allocating, a render whose memory estimate
+// exceeds the limit (check_memory), and writes nothing when the render produced a non-finite
+// value. Every output is written to a temporary name and renamed when complete, meta.json
+// last; with atomic_folder the whole folder appears at once, replacing the old one.
 RenderJobSummary run_render_job(const RenderJob& job, const render::ProgressFn& progress);
 
 }  // namespace tof::app

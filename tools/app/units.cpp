@@ -29,4 +29,17 @@ double parse_path_length(const std::string& text) {
   return metres;
 }
 
+std::uint64_t parse_seed(const std::string& text, const std::string& option) {
+  const std::string expected = option + ": expected an integer in [0, 18446744073709551615] (2^64 - 1), got '" + text + "'";
+  if (text.empty() || text.size() > 20) throw std::invalid_argument(expected);
+  std::uint64_t v = 0;
+  for (char ch : text) {
+    if (ch < '0' || ch > '9') throw std::invalid_argument(expected);
+    const std::uint64_t d = static_cast<std::uint64_t>(ch - '0');
+    if (v > (UINT64_MAX - d) / 10) throw std::invalid_argument(expected);  // would wrap past 2^64 - 1
+    v = v * 10 + d;
+  }
+  return v;
+}
+
 }  // namespace tof::app

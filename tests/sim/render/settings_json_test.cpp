@@ -1,4 +1,6 @@
 // JSON form of RenderSettings: round trip, defaults, located errors.
+#include <cmath>
+
 #include <gtest/gtest.h>
 
 #include "sim/render/settings_json.h"
@@ -86,6 +88,55 @@ TEST(SettingsJson, ErrorsNameThePointer) {
             std::string::npos);
   EXPECT_NE(error_of(json{{"steady", 1}}).find("/render/steady: expected true or false"), std::string::npos);
   EXPECT_NE(error_of(json::array()).find("/render: expected an object"), std::string::npos);
+}
+
+// Values beyond the documented limits (docs/formats.md "Limits") overflowed or ran for days:
+// tile_size 2147483647 rendered black (int overflow in the tile loop), a frequency of 1e308 Hz
+// gave NaN phasors, a baseline of 1e308 m Inf positions. Each is refused at its pointer.
+TEST(SettingsJson, AbsurdValuesAreRefusedAtTheirPointer) {
+  auto has = [](const std::string& msg, const std::string& part) { return msg.find(part) != std::string::npos; };
+  std::string e = error_of(json{{"tile_size", 2147483647}});
+  EXPECT_TRUE(has(e, "/render/tile_size") && has(e, "4096")) << e;
+  e = error_of(json{{"spp", 2147483647}});
+  EXPECT_TRUE(has(e, "/render/spp") && has(e, "1048576")) << e;
+  e = error_of(json{{"frequencies_hz", {20e6, 1e308}}});
+  EXPECT_TRUE(has(e, "/render/frequencies_hz/1") && has(e, "1e13")) << e;
+  e = error_of(json{{"transient", {{"bin_width_m", 1e-12}}}});
+  EXPECT_TRUE(has(e, "/render/transient/bin_width_m") && has(e, "1e-6")) << e;
+  // At the limits themselves the values are accepted.
+  EXPECT_EQ(error_of(json{{"tile_size", kMaxTileSize}, {"spp", kMaxSpp}, {"frequencies_hz", {kMaxFrequencyHz}}}), "");
+  try {
+    emitter_settings_from_json(json{{"baseline_m", {1e308, 0, 0}}}, "rig.json", "/emitter");
+    FAIL() << "no error";
+  } catch (const std::exception& ex) {
+    EXPECT_TRUE(has(ex.what(), "/emitter/baseline_m/0")) << ex.what();
+  }
+  // The settings struct's own validation (used by every caller) has the same bounds.
+  RenderSettings s;
+  s.tile_size = 2147483647;
+  EXPECT_THROW(validate(s), std::invalid_argument);
+  s = RenderSettings{};
+  s.frequencies_hz = {1e308};
+  EXPECT_THROW(validate(s), std::invalid_argument);
+}
+
+// A bin width far below the scene's span: the bin count was computed in int and wrapped (1e-12 m
+// over a few metres became 2 bins). The axis must refuse what needs more than kMaxBins.
+TEST(SettingsJson, TinyBinWidthOverflowIsRefusedNotWrapped) {
+  RenderSettings s;
+  s.transient.enabled = true;
+  s.transient.bin_width_m = kMinBinWidthM;  // valid on its own
+  const scene::Bounds box{glm::dvec3(-1e3), glm::dvec3(1e3)};  // ~7 km of path: 7e9 bins of 1 um
+  EXPECT_THROW(transient_axis(box, glm::dvec3(0, 0, 5e3), glm::dvec3(0, 0, 5e3), s, 0), std::invalid_argument);
+  // A span that fits: bins = ceil(span / width) (+1 guard bin), computed here independently.
+  s.transient.bin_width_m = 0.01;
+  s.max_bounces = 1;
+  const scene::Bounds unit{glm::dvec3(0), glm::dvec3(1)};
+  const TransientAxis a = transient_axis(unit, glm::dvec3(0.5, 0.5, 3), glm::dvec3(0.5, 0.5, 3), s, 0);
+  const double lmin = 2 * 2.0, lmax = 2 * std::sqrt(0.25 + 0.25 + 9.0);
+  EXPECT_DOUBLE_EQ(a.start_m, lmin);
+  EXPECT_GE(a.bins, static_cast<int>(std::ceil((lmax - lmin) / 0.01)));
+  EXPECT_LE(a.bins, static_cast<int>(std::ceil((lmax - lmin) / 0.01)) + 1);
 }
 
 TEST(SettingsJson, EmitterSettings) {

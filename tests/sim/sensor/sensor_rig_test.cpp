@@ -136,6 +136,45 @@ TEST(SensorJson, ErrorsNameTheFileAndPointer) {
   EXPECT_THROW(sensor_rig_from_json(j, "k.json"), tof::json::JsonError);
 }
 
+// An LFSR of degree 24 hung (16.7 M chips x harmonics for phi-hat), degree 32 ended in
+// bad_alloc; a read noise of 1e300 electrons gave Inf frames. Each is refused at its pointer
+// with the limit (docs/sensor.md), and the struct validation refuses them too.
+TEST(SensorJson, AbsurdCodesAndCountsAreRefused) {
+  auto pointer_of = [](const nlohmann::json& j) -> std::string {
+    try {
+      sensor_rig_from_json(j, "c.json");
+    } catch (const tof::json::JsonError& e) {
+      return e.pointer() + " " + e.what();
+    }
+    return "";
+  };
+  auto j = load("coded-mseq31")["sensor"];
+  j["code"]["lfsr"] = {{"degree", 24}};
+  std::string e = pointer_of(j);
+  EXPECT_EQ(e.rfind("/sensor/code/lfsr/degree ", 0), 0u) << e;
+  EXPECT_NE(e.find("2..16"), std::string::npos) << e;
+  j["code"]["lfsr"] = {{"degree", kMaxLfsrDegree}};
+  EXPECT_EQ(pointer_of(j), "");  // the limit itself is accepted
+  j = load("coded-mseq31")["sensor"];
+  j["code"].erase("lfsr");
+  j["code"]["chips"] = std::string(kMaxChips + 1, '1');
+  EXPECT_EQ(pointer_of(j).rfind("/sensor/code/chips ", 0), 0u);
+  j = load("kinect-v2")["sensor"];
+  j["pixel"]["read_noise_e"] = 1e300;
+  EXPECT_EQ(pointer_of(j).rfind("/sensor/pixel/read_noise_e ", 0), 0u);
+  j["pixel"]["read_noise_e"] = 3.0;
+  j["pixel"]["full_well_e"] = 1e300;
+  EXPECT_EQ(pointer_of(j).rfind("/sensor/pixel/full_well_e ", 0), 0u);
+  SensorSettings px;
+  px.read_noise_e = 1e300;
+  EXPECT_THROW(validate(px), std::invalid_argument);
+  CodeSpec c;
+  c.kind = CodeKind::Chips;
+  c.lfsr_degree = 24;
+  c.chip_rate_hz = 1e8;
+  EXPECT_THROW(make_code(c, 0), std::invalid_argument);
+}
+
 TEST(SensorRigChain, CodedRigOnAPlaneMatchesDirectEvaluation) {
   // coded-mseq31 through clean_samples (route (b)) vs y_n = w phi_M(t_n - tau) (band-limited phi,
   // same harmonics): one return at range 2.3 m.
