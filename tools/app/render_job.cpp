@@ -177,24 +177,10 @@ bool is_replaceable_render_folder(const std::string& dir) {
   }
 }
 
-RenderJobSummary run_render_job(const RenderJob& job, const render::ProgressFn& progress) {
-  validate(job.rig);
-  // The final settings (the job's histogram replaces the rig's), checked before any work:
-  // ranges, then the memory the render, sensor and outputs need (rig.h, check_memory).
-  render::RenderSettings rs = settings_for_rig(job.rig);
-  rs.seed = job.seed;
-  rs.threads = job.threads;
-  const bool sensor_transient = rs.transient.enabled;
-  rs.transient = job.transient;
-  rs.transient.enabled = rs.transient.enabled || sensor_transient;
-  check_memory(job.rig, rs);
-  render::validate(rs);
-  if (job.note) job.note(estimate_memory(job.rig, rs).summary());
-  // The output folder: complete or absent (refused here, before the work, if it may not be replaced).
-  std::optional<io::TemporaryFolder> folder;
-  if (job.atomic_folder) folder.emplace(job.out_dir, is_replaceable_render_folder);
-  const std::string out_dir = folder ? folder->path() : job.out_dir;
-
+// Renders the job into `out_dir` (a temporary folder or the caller's) and writes every output,
+// meta.json last.
+static RenderJobSummary render_into(const RenderJob& job, const render::ProgressFn& progress,
+                             const render::RenderSettings& rs, const std::string& out_dir, bool made_folder) {
   const std::shared_ptr<const scene::Scene> loaded =
       job.scene ? job.scene : std::make_shared<const scene::Scene>(scene::load_gltf(job.scene_path));
   const scene::Scene& scene = *loaded;
@@ -255,7 +241,7 @@ RenderJobSummary run_render_job(const RenderJob& job, const render::ProgressFn& 
     }
   }
 
-  if (!folder) io::ensure_directory(out_dir);
+  if (!made_folder) io::ensure_directory(out_dir);
   auto path = [&](const char* name) { return (fs::path(out_dir) / name).string(); };
   const std::size_t Hs = H, Ws = W, Q = job.rig.lockin.phase_steps, Frig = job.rig.frequencies_hz.size();
   const bool has_estimates = !frames.lockin.empty();
@@ -469,8 +455,43 @@ RenderJobSummary run_render_job(const RenderJob& job, const render::ProgressFn& 
                    {"transient_out_of_range", res.stats.transient_out_of_range},
                    {"transient_out_of_range_weight", res.stats.transient_out_of_range_weight}};
   io::write_file_atomic(path("meta.json"), meta.dump(2) + "\n");
-  if (folder) folder->commit();
   return summary;
+}
+
+RenderJobSummary run_render_job(const RenderJob& job, const render::ProgressFn& progress) {
+  validate(job.rig);
+  // The final settings (the job's histogram replaces the rig's), checked before any work:
+  // ranges, then the memory the render, sensor and outputs need (rig.h, check_memory).
+  render::RenderSettings rs = settings_for_rig(job.rig);
+  rs.seed = job.seed;
+  rs.threads = job.threads;
+  const bool sensor_transient = rs.transient.enabled;
+  rs.transient = job.transient;
+  rs.transient.enabled = rs.transient.enabled || sensor_transient;
+  check_memory(job.rig, rs);
+  render::validate(rs);
+  if (job.note) job.note(estimate_memory(job.rig, rs).summary());
+  // The output folder: complete or absent (refused here, before the work, if it may not be replaced).
+  std::optional<io::TemporaryFolder> folder;
+  if (job.atomic_folder) folder.emplace(job.out_dir, is_replaceable_render_folder);
+  const std::string out_dir = folder ? folder->path() : job.out_dir;
+
+  try {
+    RenderJobSummary summary = render_into(job, progress, rs, out_dir, folder.has_value());
+    if (folder) folder->commit();
+    return summary;
+  } catch (const std::exception& e) {
+    // Name the files the user asked for, not the temporary folder (removed on the way out).
+    std::string what = e.what();
+    if (!folder) throw;
+    bool renamed = false;
+    for (std::size_t at = what.find(out_dir); at != std::string::npos; at = what.find(out_dir, at + job.out_dir.size())) {
+      what.replace(at, out_dir.size(), job.out_dir);
+      renamed = true;
+    }
+    if (!renamed) throw;
+    throw std::runtime_error(what);
+  }
 }
 
 }  // namespace tof::app
