@@ -6,6 +6,7 @@ add_library(tof_scene
   scene.cpp
   gltf_prepass.cpp
   gltf_loader.cpp
+  gltf_materials.cpp
 )
 add_library(tof::scene ALIAS tof_scene)
 target_include_directories(tof_scene PUBLIC ${PROJECT_SOURCE_DIR})

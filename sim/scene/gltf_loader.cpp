@@ -12,24 +12,47 @@
 #include <limits>
 #include <map>
 
+#include <sys/stat.h>
+
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/quaternion.hpp>
 #include <glm/gtc/type_ptr.hpp>
 #include <tiny_gltf.h>
 
+#include "sim/scene/gltf_loader_impl.h"
 #include "sim/scene/gltf_prepass.h"
 
 namespace tof::scene {
 
+namespace detail {
+
+std::string idx(const std::string& base, size_t i) { return base + "/" + std::to_string(i); }
+
+std::string num(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.9g", v);
+  return buf;
+}
+
+}  // namespace detail
+
 namespace {
 
+using detail::idx;
+using detail::num;
 using detail::RawGltf;
 
 // Largest number of values (count * components) accepted for an accessor without a bufferView
 // (all zeros, possibly sparse), so that a hostile count cannot allocate unbounded memory.
 constexpr std::uint64_t kMaxImplicitValues = std::uint64_t(1) << 24;
 
-std::string idx(const std::string& base, size_t i) { return base + "/" + std::to_string(i); }
+std::string vec_str(const glm::dvec3& v) { return "(" + num(v.x) + ", " + num(v.y) + ", " + num(v.z) + ")"; }
+
+// Inside the coordinate range of scene.h (false for NaN too).
+bool in_range(const glm::dvec3& p) {
+  return std::abs(p.x) <= kMaxCoordinate && std::abs(p.y) <= kMaxCoordinate && std::abs(p.z) <= kMaxCoordinate;
+}
+const std::string kRangeText = "outside the supported range |x|, |y|, |z| <= 1e+07 m (docs/scenes.md)";
 
 int component_size(int component_type) {
   switch (component_type) {
@@ -110,51 +133,9 @@ double decode(const unsigned char* p, int component_type, bool normalized) {
   }
 }
 
-// An accessor's elements, count * ncomp values, row-major.
-struct AccessorData {
-  size_t count = 0;
-  int ncomp = 0;
-  std::vector<double> v;
-};
+}  // namespace
 
-class Loader {
- public:
-  Loader(std::string path, const tinygltf::Model& m, Scene& s) : path_(std::move(path)), m_(m), s_(s) {}
-
-  void run();
-
- private:
-  [[noreturn]] void fail(const std::string& pointer, const std::string& msg) const {
-    throw SceneError({path_, pointer}, msg);
-  }
-  void warn(const std::string& pointer, const std::string& msg) {
-    s_.warnings.push_back(SourceLoc{path_, pointer}.str() + ": " + msg);
-  }
-
-  // Byte span [offset, offset + stride * (count - 1) + elem) of a buffer view, validated.
-  const unsigned char* view_span(int view, std::uint64_t offset, std::uint64_t stride_or_0,
-                                 std::uint64_t elem, std::uint64_t count,
-                                 const std::string& user_ptr, std::uint64_t* stride_out) const;
-  AccessorData read_accessor(int index, const std::string& user_ptr) const;
-  void check_accessor_format(int index, const std::string& user_ptr,
-                             const std::vector<int>& types, const std::vector<int>& components,
-                             bool require_normalized_ints, const char* what) const;
-
-  void traverse_scene();
-  void add_primitive(int node, const glm::dmat4& world, int mesh, int prim);
-  void add_camera(int node, const glm::dmat4& world);
-  void add_light(int node, const glm::dmat4& world, int light);
-  void convert_materials();
-  void parse_material_extensions(const tinygltf::Material& gm, const std::string& mptr, Material& mat);
-  int texture_for(const tinygltf::TextureInfo& info, bool srgb, const std::string& ptr);
-  glm::dmat4 local_matrix(int node) const;
-
-  std::string path_;
-  const tinygltf::Model& m_;
-  Scene& s_;
-  std::map<std::pair<int, bool>, int> texture_cache_;  // (glTF image, sRGB) -> Scene::textures
-  std::string scene_ptr_;
-};
+namespace detail {
 
 void Loader::check_accessor_format(int index, const std::string& user_ptr,
                                    const std::vector<int>& types,
@@ -313,7 +294,66 @@ glm::dmat4 Loader::local_matrix(int node) const {
   return t * r * sc;  // M = T * R * S (sec. 3.5.3)
 }
 
+void Loader::check_node_graph() {
+  // Iterative depth-first search over every node's children (whatever the scenes say):
+  // colour 1 = on the current path, 2 = finished. An edge to a node on the path closes a cycle.
+  const size_t n = m_.nodes.size();
+  std::vector<char> colour(n, 0);
+  struct Frame { size_t node; size_t next; };
+  for (size_t start = 0; start < n; ++start) {
+    if (colour[start]) continue;
+    std::vector<Frame> path{{start, 0}};
+    colour[start] = 1;
+    while (!path.empty()) {
+      Frame& f = path.back();
+      const auto& children = m_.nodes[f.node].children;
+      if (f.next == children.size()) {
+        colour[f.node] = 2;
+        path.pop_back();
+        continue;
+      }
+      const size_t c = f.next++;
+      const int ch = children[c];
+      const std::string cptr = idx(idx("/nodes", f.node) + "/children", c);
+      if (ch < 0 || static_cast<size_t>(ch) >= n)
+        fail(cptr, "node index " + std::to_string(ch) + " out of range (" + std::to_string(n) + " nodes)");
+      const auto chu = static_cast<size_t>(ch);
+      if (colour[chu] == 1) {
+        std::string cycle;
+        bool on = false;
+        for (const Frame& g : path) {
+          on = on || g.node == chu;
+          if (on) cycle += std::to_string(g.node) + " -> ";
+        }
+        fail(cptr, "node cycle " + cycle + std::to_string(chu) +
+                       " (the node hierarchy must be a forest, glTF 2.0 sec. 3.5.1)");
+      }
+      if (colour[chu] == 0) {
+        colour[chu] = 1;
+        path.push_back({chu, 0});
+      }
+    }
+  }
+}
+
+void Loader::warn_unreached(const std::vector<char>& visited) {
+  std::string list;
+  size_t count = 0;
+  for (size_t i = 0; i < m_.nodes.size(); ++i) {
+    const tinygltf::Node& nd = m_.nodes[i];
+    if (visited[i] || (nd.mesh < 0 && nd.camera < 0 && !nd.extensions.count("KHR_lights_punctual"))) continue;
+    if (++count <= 8)
+      list += (list.empty() ? "" : ", ") + idx("/nodes", i) +
+              (nd.mesh >= 0 ? " (mesh)" : nd.camera >= 0 ? " (camera)" : " (light)");
+  }
+  if (count == 0) return;
+  if (count > 8) list += " and " + std::to_string(count - 8) + " more";
+  warn(scene_ptr_, std::to_string(count) + " node(s) with content are not in the rendered scene and are "
+                   "ignored: " + list);
+}
+
 void Loader::traverse_scene() {
+  check_node_graph();
   std::vector<int> roots;
   if (m_.defaultScene >= 0 || !m_.scenes.empty()) {
     const int si = m_.defaultScene >= 0 ? m_.defaultScene : 0;
@@ -371,6 +411,7 @@ void Loader::traverse_scene() {
       stack.push_back({ch, world, idx(nptr + "/children", c)});
     }
   }
+  warn_unreached(visited);
 }
 
 void Loader::add_primitive(int node, const glm::dmat4& world, int mesh_index, int prim_index) {
@@ -395,10 +436,15 @@ void Loader::add_primitive(int node, const glm::dmat4& world, int mesh_index, in
   check_accessor_format(pos_acc, pos_user, {TINYGLTF_TYPE_VEC3}, {TINYGLTF_COMPONENT_TYPE_FLOAT}, false, "POSITION");
   const AccessorData pos = read_accessor(pos_acc, pos_user);
   const size_t nv = pos.count;
-  for (size_t k = 0; k < pos.v.size(); ++k)
+  for (size_t k = 0; k < pos.v.size(); ++k) {
     if (!std::isfinite(pos.v[k]))
       fail(idx("/accessors", static_cast<size_t>(pos_acc)),
            "non-finite POSITION component at element " + std::to_string(k / 3));
+    if (std::abs(pos.v[k]) > kMaxCoordinate)
+      fail(idx("/accessors", static_cast<size_t>(pos_acc)),
+           "POSITION component " + num(pos.v[k]) + " at element " + std::to_string(k / 3) +
+               " is outside [-" + num(kMaxCoordinate) + ", " + num(kMaxCoordinate) + "] m");
+  }
 
   // Triangles in file order (sec. 3.7.2.1 for strips and fans).
   std::vector<std::uint64_t> ids;
@@ -456,10 +502,11 @@ void Loader::add_primitive(int node, const glm::dmat4& world, int mesh_index, in
   out.positions.resize(nv);
   for (size_t k = 0; k < nv; ++k) {
     const glm::dvec4 w = world * glm::dvec4(pos.v[3 * k], pos.v[3 * k + 1], pos.v[3 * k + 2], 1.0);
+    if (!in_range(glm::dvec3(w)))
+      fail(idx("/nodes", static_cast<size_t>(node)),
+           "places vertex " + std::to_string(k) + " of " + pptr + " at " + vec_str(glm::dvec3(w)) +
+               ", " + kRangeText);
     out.positions[k] = glm::vec3(w);
-    if (!std::isfinite(out.positions[k].x) || !std::isfinite(out.positions[k].y) ||
-        !std::isfinite(out.positions[k].z))
-      fail(idx("/nodes", static_cast<size_t>(node)), "transformed position overflows float");
   }
 
   // Area-weighted vertex normals of the world-space mesh: sum of (b - a) x (c - a), normalised.
@@ -514,6 +561,10 @@ void Loader::add_primitive(int node, const glm::dmat4& world, int mesh_index, in
       out.uvs[k] = glm::vec2(static_cast<float>(ua.v[2 * k]), static_cast<float>(ua.v[2 * k + 1]));
       if (!std::isfinite(out.uvs[k].x) || !std::isfinite(out.uvs[k].y))
         fail(idx("/accessors", static_cast<size_t>(uv_it->second)), "non-finite TEXCOORD_0 at element " + std::to_string(k));
+      if (std::abs(out.uvs[k].x) > kMaxTexcoord || std::abs(out.uvs[k].y) > kMaxTexcoord)
+        fail(idx("/accessors", static_cast<size_t>(uv_it->second)),
+             "TEXCOORD_0 (" + num(out.uvs[k].x) + ", " + num(out.uvs[k].y) + ") at element " +
+                 std::to_string(k) + " is outside [-" + num(kMaxTexcoord) + ", " + num(kMaxTexcoord) + "]");
     }
   }
 
@@ -535,7 +586,9 @@ void Loader::add_camera(int node, const glm::dmat4& world) {
   }
   if (s_.camera) return;  // the first perspective camera in traversal order wins
   const auto& pc = c.perspective;
-  if (!(pc.yfov > 0 && pc.yfov < 3.14159265358979)) fail(cptr + "/perspective/yfov", "expected a number in (0, pi), got " + std::to_string(pc.yfov));
+  if (!(pc.yfov >= kMinYfov && pc.yfov <= kMaxYfov))
+    fail(cptr + "/perspective/yfov", "expected a number in [" + num(kMinYfov) + ", " + num(kMaxYfov) +
+                                         "] (radians), got " + num(pc.yfov));
   if (!(pc.aspectRatio >= 0 && std::isfinite(pc.aspectRatio))) fail(cptr + "/perspective/aspectRatio", "expected a positive number");
   if (!(pc.znear > 0 && std::isfinite(pc.znear))) fail(cptr + "/perspective/znear", "expected a positive number");
   // Camera frame: the world matrix with scale (and shear) removed by Gram-Schmidt on the
@@ -547,6 +600,8 @@ void Loader::add_camera(int node, const glm::dmat4& world) {
   const glm::dvec3 x = glm::normalize(cx - glm::dot(cx, z) * z);
   glm::dvec3 y = glm::cross(z, x);
   if (glm::dot(y, cy) < 0) warn(nptr, "mirrored camera transform; the mirror is dropped");
+  if (!in_range(glm::dvec3(world[3])))
+    fail(nptr, "places the camera at " + vec_str(glm::dvec3(world[3])) + ", " + kRangeText);
   Camera cam;
   cam.camera_to_world = glm::dmat4(glm::dvec4(x, 0), glm::dvec4(y, 0), glm::dvec4(z, 0), world[3]);
   cam.camera_to_world[3][3] = 1.0;
@@ -568,7 +623,12 @@ void Loader::add_light(int node, const glm::dmat4& world, int light) {
     const tinygltf::Value& f = extras.Get("tof_emitter");
     return f.IsBool() && f.Get<bool>();
   };
-  if (!flagged(m_.nodes[static_cast<size_t>(node)].extras) && !flagged(L.extras)) return;
+  if (!flagged(m_.nodes[static_cast<size_t>(node)].extras) && !flagged(L.extras)) {
+    warn(lptr, (L.type.empty() ? std::string("light") : L.type + " light") + " of node " + nptr +
+                   " ignored: only the light flagged \"extras\": {\"tof_emitter\": true} (on the "
+                   "light or its node) illuminates the scene");
+    return;
+  }
   if (L.type == "directional")
     fail(lptr, "a directional light cannot be the ToF emitter (tof_emitter needs a point or spot light)");
   if (L.type != "point" && L.type != "spot") fail(lptr + "/type", "unknown light type '" + L.type + "'");
@@ -578,15 +638,18 @@ void Loader::add_light(int node, const glm::dmat4& world, int light) {
   e.type = L.type == "spot" ? Emitter::Type::Spot : Emitter::Type::Point;
   const glm::dvec4 p = world * glm::dvec4(0, 0, 0, 1);
   e.position = glm::dvec3(p);
+  if (!in_range(e.position)) fail(nptr, "places the light at " + vec_str(e.position) + ", " + kRangeText);
   const glm::dvec3 d = glm::dmat3(world) * glm::dvec3(0, 0, -1);  // lights point along local -Z
   if (!(glm::length(d) > 1e-12)) fail(nptr, "light node has a degenerate world transform");
   e.direction = glm::normalize(d);
-  if (!(L.intensity >= 0 && std::isfinite(L.intensity))) fail(lptr + "/intensity", "expected a non-negative number");
+  if (!(L.intensity >= 0 && L.intensity <= kMaxIntensity))
+    fail(lptr + "/intensity", "expected a number in [0, " + num(kMaxIntensity) + "] (W/sr), got " + num(L.intensity));
   e.intensity = L.intensity;
   if (!L.color.empty()) {
     if (L.color.size() != 3) fail(lptr + "/color", "expected 3 numbers");
-    for (double c : L.color)
-      if (!(c >= 0 && std::isfinite(c))) fail(lptr + "/color", "expected non-negative numbers");
+    for (size_t c = 0; c < 3; ++c)
+      if (!(L.color[c] >= 0 && L.color[c] <= 1))  // KHR_lights_punctual: linear rgb in [0, 1]
+        fail(idx(lptr + "/color", c), "expected a number in [0, 1], got " + num(L.color[c]));
     e.color = glm::dvec3(L.color[0], L.color[1], L.color[2]);
   }
   if (e.type == Emitter::Type::Spot) {
@@ -604,216 +667,6 @@ void Loader::add_light(int node, const glm::dmat4& world, int light) {
   s_.emitter = e;
 }
 
-int Loader::texture_for(const tinygltf::TextureInfo& info, bool srgb, const std::string& ptr) {
-  if (info.index < 0) return -1;
-  if (static_cast<size_t>(info.index) >= m_.textures.size()) fail(ptr + "/index", "texture index out of range");
-  if (info.texCoord != 0) warn(ptr + "/texCoord", "only TEXCOORD_0 is read; texCoord " + std::to_string(info.texCoord) + " uses TEXCOORD_0");
-  if (info.extensions.count("KHR_texture_transform")) warn(ptr + "/extensions/KHR_texture_transform", "ignored");
-  const tinygltf::Texture& t = m_.textures[static_cast<size_t>(info.index)];
-  const std::string tptr = idx("/textures", static_cast<size_t>(info.index));
-  if (t.source < 0 || static_cast<size_t>(t.source) >= m_.images.size())
-    fail(tptr + "/source", "image index " + std::to_string(t.source) + " missing or out of range");
-  const auto key = std::make_pair(t.source, srgb);
-  if (auto it = texture_cache_.find(key); it != texture_cache_.end()) return it->second;
-  const tinygltf::Image& im = m_.images[static_cast<size_t>(t.source)];
-  const std::string iptr = idx("/images", static_cast<size_t>(t.source));
-  if (im.image.empty() || im.width <= 0 || im.height <= 0)
-    fail(iptr, "image could not be loaded or decoded" + (im.uri.empty() || im.uri.rfind("data:", 0) == 0 ? std::string() : " ('" + im.uri + "')"));
-  const int bytes = im.bits == 16 ? 2 : im.bits == 8 ? 1 : 0;
-  if (bytes == 0 || im.component < 1 || im.component > 4 ||
-      im.image.size() != static_cast<size_t>(im.width) * im.height * im.component * bytes)
-    fail(iptr, "unsupported decoded image layout (bits " + std::to_string(im.bits) + ", components " + std::to_string(im.component) + ")");
-  Texture tex;
-  tex.width = im.width;
-  tex.height = im.height;
-  tex.loc = {path_, iptr};
-  tex.rgba.assign(static_cast<size_t>(im.width) * im.height * 4, 1.0f);
-  auto srgb_to_linear = [](double c) {  // IEC 61966-2-1 sRGB EOTF
-    return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4);
-  };
-  const size_t npx = static_cast<size_t>(im.width) * im.height;
-  for (size_t px = 0; px < npx; ++px) {
-    double ch[4] = {0, 0, 0, 1};
-    for (int c = 0; c < im.component; ++c) {
-      const unsigned char* q = &im.image[(px * im.component + c) * bytes];
-      ch[c] = bytes == 1 ? q[0] / 255.0 : (q[0] | (q[1] << 8)) / 65535.0;
-    }
-    if (im.component <= 2) {  // grey (+ alpha)
-      if (im.component == 2) ch[3] = ch[1];
-      ch[1] = ch[2] = ch[0];
-    }
-    for (int c = 0; c < 4; ++c)
-      tex.rgba[px * 4 + c] = static_cast<float>(srgb && c < 3 ? srgb_to_linear(ch[c]) : ch[c]);
-  }
-  s_.textures.push_back(std::move(tex));
-  const int id = static_cast<int>(s_.textures.size()) - 1;
-  texture_cache_[key] = id;
-  return id;
-}
-
-namespace {
-std::string num(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.9g", v);
-  return buf;
-}
-}  // namespace
-
-// KHR_materials_transmission / _ior / _volume / _diffuse_transmission and the project extensions
-// TOF_materials_fluorescence / TOF_materials_subsurface (docs/materials.md).
-// Every bad value fails with its JSON pointer; unknown keys and ignored textures are warned.
-void Loader::parse_material_extensions(const tinygltf::Material& gm, const std::string& mptr,
-                                       Material& mat) {
-  auto ext = [&](const char* name) -> const tinygltf::Value* {
-    auto it = gm.extensions.find(name);
-    if (it == gm.extensions.end()) return nullptr;
-    if (!it->second.IsObject()) fail(mptr + "/extensions/" + name, "expected an object");
-    return &it->second;
-  };
-  // Reads key `k` of object `v` (pointer `ptr`) as a number that satisfies `ok`, or `def`.
-  auto number = [&](const tinygltf::Value& v, const std::string& ptr, const char* k, double def,
-                    auto ok, const char* what) {
-    if (!v.Has(k)) return def;
-    const tinygltf::Value& x = v.Get(k);
-    const std::string p = ptr + "/" + k;
-    if (!x.IsNumber()) fail(p, std::string("expected ") + what);
-    const double d = x.GetNumberAsDouble();
-    if (!std::isfinite(d) || !ok(d)) fail(p, std::string("expected ") + what + ", got " + num(d));
-    return d;
-  };
-  auto unit_ok = [](double d) { return d >= 0.0 && d <= 1.0; };
-  auto color = [&](const tinygltf::Value& v, const std::string& ptr, const char* k) {
-    glm::vec3 c(1.0f);
-    if (!v.Has(k)) return c;
-    const tinygltf::Value& x = v.Get(k);
-    const std::string p = ptr + "/" + k;
-    if (!x.IsArray() || x.ArrayLen() != 3) fail(p, "expected an array of 3 numbers");
-    for (int i = 0; i < 3; ++i) {
-      const tinygltf::Value& e = x.Get(i);
-      const std::string pi = p + "/" + std::to_string(i);
-      if (!e.IsNumber()) fail(pi, "expected a number in [0, 1]");
-      const double d = e.GetNumberAsDouble();
-      if (!(d >= 0.0 && d <= 1.0)) fail(pi, "expected a number in [0, 1], got " + num(d));
-      c[i] = static_cast<float>(d);
-    }
-    return c;
-  };
-  auto check_keys = [&](const tinygltf::Value& v, const std::string& ptr,
-                        std::initializer_list<const char*> keys,
-                        std::initializer_list<const char*> textures) {
-    for (const std::string& k : v.Keys()) {
-      if (std::find_if(keys.begin(), keys.end(), [&](const char* q) { return k == q; }) != keys.end()) continue;
-      if (std::find_if(textures.begin(), textures.end(), [&](const char* q) { return k == q; }) != textures.end())
-        warn(ptr + "/" + k, "texture ignored (the factor alone is used)");
-      else if (k != "extensions" && k != "extras")
-        warn(ptr + "/" + k, "unknown key ignored");
-    }
-  };
-
-  const tinygltf::Value* tr = ext("KHR_materials_transmission");
-  const tinygltf::Value* ior = ext("KHR_materials_ior");
-  const tinygltf::Value* vol = ext("KHR_materials_volume");
-  const tinygltf::Value* dt = ext("KHR_materials_diffuse_transmission");
-  const std::string eptr = mptr + "/extensions/";
-  double ior_value = 1.5;
-  if (ior) {
-    const std::string p = eptr + "KHR_materials_ior";
-    check_keys(*ior, p, {"ior"}, {});
-    ior_value = number(*ior, p, "ior", 1.5, [](double d) { return d >= 1.0; }, "a number >= 1");
-  }
-  mat.ior = static_cast<float>(ior_value);
-  if (tr) {
-    const std::string p = eptr + "KHR_materials_transmission";
-    check_keys(*tr, p, {"transmissionFactor"}, {"transmissionTexture"});
-    Transmission t;
-    t.factor = static_cast<float>(number(*tr, p, "transmissionFactor", 0.0, unit_ok, "a number in [0, 1]"));
-    t.ior = static_cast<float>(ior_value);
-    if (vol) {
-      const std::string q = eptr + "KHR_materials_volume";
-      check_keys(*vol, q, {"thicknessFactor", "attenuationDistance", "attenuationColor"},
-                 {"thicknessTexture"});
-      t.thickness = static_cast<float>(
-          number(*vol, q, "thicknessFactor", 0.0, [](double d) { return d >= 0.0; }, "a number >= 0"));
-      t.attenuation_distance = static_cast<float>(number(
-          *vol, q, "attenuationDistance", std::numeric_limits<double>::infinity(),
-          [](double d) { return d > 0.0; }, "a number > 0"));
-      t.attenuation_color = color(*vol, q, "attenuationColor");
-      t.thin_walled = t.thickness == 0.0f;  // KHR_materials_volume: thickness 0 = thin-walled
-    }
-    mat.transmission = t;
-  } else if (vol) {
-    warn(eptr + "KHR_materials_volume", "ignored without KHR_materials_transmission");
-  }
-  if (dt) {
-    const std::string p = eptr + "KHR_materials_diffuse_transmission";
-    check_keys(*dt, p, {"diffuseTransmissionFactor", "diffuseTransmissionColorFactor"},
-               {"diffuseTransmissionTexture", "diffuseTransmissionColorTexture"});
-    DiffuseTransmission d;
-    d.factor = static_cast<float>(
-        number(*dt, p, "diffuseTransmissionFactor", 0.0, unit_ok, "a number in [0, 1]"));
-    d.color = color(*dt, p, "diffuseTransmissionColorFactor");
-    mat.diffuse_transmission = d;
-  }
-  // Project extensions: every key is checked (unknown keys warned by check_keys).
-  if (const tinygltf::Value* fl = ext("TOF_materials_fluorescence")) {
-    const std::string p = eptr + "TOF_materials_fluorescence";
-    check_keys(*fl, p, {"lifetime_s", "quantum_yield"}, {});
-    if (!fl->Has("lifetime_s")) fail(p + "/lifetime_s", "missing (expected a number > 0, seconds)");
-    Fluorescence f;
-    f.lifetime_s = number(*fl, p, "lifetime_s", 0.0, [](double d) { return d > 0.0; }, "a number > 0");
-    f.quantum_yield = number(*fl, p, "quantum_yield", 1.0,
-                             [](double d) { return d > 0.0 && d <= 1.0; }, "a number in (0, 1]");
-    mat.fluorescence = f;
-  }
-  if (const tinygltf::Value* ss = ext("TOF_materials_subsurface")) {
-    const std::string p = eptr + "TOF_materials_subsurface";
-    check_keys(*ss, p, {"sigma_s_per_m", "sigma_a_per_m", "g"}, {});
-    Subsurface m;
-    auto nonneg = [](double d) { return d >= 0.0; };
-    m.sigma_s_per_m = number(*ss, p, "sigma_s_per_m", 0.0, nonneg, "a number >= 0");
-    m.sigma_a_per_m = number(*ss, p, "sigma_a_per_m", 0.0, nonneg, "a number >= 0");
-    m.g = number(*ss, p, "g", 0.0, [](double d) { return d > -1.0 && d < 1.0; }, "a number in (-1, 1)");
-    mat.subsurface = m;
-  }
-}
-
-void Loader::convert_materials() {
-  const auto& known = detail::supported_required_extensions();
-  for (size_t i = 0; i < m_.materials.size(); ++i) {
-    const tinygltf::Material& gm = m_.materials[i];
-    const std::string mptr = idx("/materials", i);
-    const auto& pbr = gm.pbrMetallicRoughness;
-    const std::string pptr = mptr + "/pbrMetallicRoughness";
-    Material mat;
-    mat.name = gm.name;
-    mat.loc = {path_, mptr};
-    auto unit = [&](double v, const std::string& ptr) {
-      if (!(v >= 0.0 && v <= 1.0))
-        fail(ptr, "expected a number in [0, 1], got " + std::to_string(v));
-      return static_cast<float>(v);
-    };
-    if (!pbr.baseColorFactor.empty()) {
-      if (pbr.baseColorFactor.size() != 4) fail(pptr + "/baseColorFactor", "expected 4 numbers");
-      for (int c = 0; c < 3; ++c)
-        mat.base_color[c] = unit(pbr.baseColorFactor[static_cast<size_t>(c)], idx(pptr + "/baseColorFactor", static_cast<size_t>(c)));
-      unit(pbr.baseColorFactor[3], pptr + "/baseColorFactor/3");
-    }
-    mat.metallic = unit(pbr.metallicFactor, pptr + "/metallicFactor");
-    mat.roughness = unit(pbr.roughnessFactor, pptr + "/roughnessFactor");
-    mat.base_color_texture = texture_for(pbr.baseColorTexture, true, pptr + "/baseColorTexture");
-    mat.base_color_texcoord = pbr.baseColorTexture.index >= 0 ? pbr.baseColorTexture.texCoord : 0;
-    mat.metallic_roughness_texture = texture_for(pbr.metallicRoughnessTexture, false, pptr + "/metallicRoughnessTexture");
-    mat.double_sided = gm.doubleSided;
-    if (gm.alphaMode != "OPAQUE") warn(mptr + "/alphaMode", "alpha ignored (treated as OPAQUE)");
-    for (const auto& [name, value] : gm.extensions) {
-      if (std::find(known.begin(), known.end(), name) != known.end()) mat.extensions.push_back(name);
-      else warn(mptr + "/extensions/" + name, "material extension ignored");
-    }
-    parse_material_extensions(gm, mptr, mat);
-    s_.materials.push_back(std::move(mat));
-  }
-}
-
 void Loader::run() {
   s_.file = path_;
   convert_materials();
@@ -824,16 +677,56 @@ void Loader::run() {
   compute_bounds(s_);
 }
 
+}  // namespace detail
+
+namespace {
+
 // tinygltf image callback: decode with tinygltf's stb loader, but never fail the whole parse on
 // an undecodable image; the texture lookup reports it at /images/i if a material uses it.
+// An image is not decoded when its header declares more than kMaxTexturePixels (so a small
+// compressed file cannot make the decoder allocate gigabytes); the header is read for PNG
+// (IHDR) only, other formats are bounded by stb's own 2^31-byte limit and the check on the
+// decoded size in texture_for.
 bool load_image(tinygltf::Image* image, const int image_idx, std::string* err, std::string* warn,
                 int req_w, int req_h, const unsigned char* bytes, int size, void*) {
+  static const unsigned char kPng[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
+  if (size >= 24 && std::memcmp(bytes, kPng, 8) == 0) {
+    auto be32 = [](const unsigned char* p) {
+      return (std::uint64_t(p[0]) << 24) | (std::uint64_t(p[1]) << 16) | (std::uint64_t(p[2]) << 8) | p[3];
+    };
+    const std::uint64_t w = be32(bytes + 16), h = be32(bytes + 20);
+    if (w * h > kMaxTexturePixels) {
+      image->image.clear();
+      if (warn)
+        *warn += "image[" + std::to_string(image_idx) + "] not decoded: " + std::to_string(w) + " x " +
+                 std::to_string(h) + " pixels exceed the limit of " + std::to_string(kMaxTexturePixels) + "\n";
+      return true;
+    }
+  }
   std::string e, w;
   if (!tinygltf::LoadImageData(image, image_idx, &e, &w, req_w, req_h, bytes, size, nullptr)) {
     image->image.clear();
     if (warn) *warn += "image[" + std::to_string(image_idx) + "] not decoded: " + e + "\n";
   }
   return true;
+}
+
+// tinygltf file access through read_regular_file: only regular files of bounded size are read
+// (a FIFO or device named by a buffer or image URI must neither block nor fill memory).
+bool fs_exists(const std::string& file, void*) {
+  struct stat st {};
+  return ::stat(file.c_str(), &st) == 0;  // any kind: the read then says why it is refused
+}
+std::string fs_expand(const std::string& file, void*) { return file; }
+bool fs_read(std::vector<unsigned char>* out, std::string* err, const std::string& file, void*) {
+  std::string why;
+  if (detail::read_regular_file(file, out, &why)) return true;
+  if (err) *err += why;
+  return false;
+}
+bool fs_write(std::string* err, const std::string&, const std::vector<unsigned char>&, void*) {
+  if (err) *err += "the loader writes no files";
+  return false;
 }
 
 std::string one_line(std::string s) {
@@ -850,6 +743,7 @@ Scene load_gltf(const std::string& path) {
     const bool valid_json = detail::prevalidate(path, raw);
     tinygltf::TinyGLTF ctx;
     ctx.SetImageLoader(load_image, nullptr);
+    ctx.SetFsCallbacks(tinygltf::FsCallbacks{&fs_exists, &fs_expand, &fs_read, &fs_write, nullptr});
     tinygltf::Model model;
     std::string err, warn;
     bool ok = false;
@@ -867,7 +761,7 @@ Scene load_gltf(const std::string& path) {
     }
     Scene scene;
     if (!warn.empty()) scene.warnings.push_back(path + ": tinygltf: " + one_line(warn));
-    Loader(path, model, scene).run();
+    detail::Loader(path, model, scene).run();
     return scene;
   } catch (const SceneError&) {
     throw;

@@ -1,10 +1,15 @@
 #include "sim/scene/gltf_prepass.h"
 
 #include <algorithm>
+#include <cerrno>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <limits>
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <nlohmann/json.hpp>
 #include <tiny_gltf.h>
@@ -54,7 +59,103 @@ const json* get_array(const std::string& path, const json& doc, const char* key)
   return &*it;
 }
 
+const char* file_kind(mode_t m) {
+  if (S_ISDIR(m)) return "a directory";
+  if (S_ISFIFO(m)) return "a FIFO";
+  if (S_ISCHR(m)) return "a character device";
+  if (S_ISBLK(m)) return "a block device";
+  if (S_ISSOCK(m)) return "a socket";
+  return "not a regular file";
+}
+
+std::string too_large(std::uint64_t size) {
+  return "file of " + std::to_string(size) + " bytes is larger than the limit of " +
+         std::to_string(kMaxFileBytes) + " bytes";
+}
+
+// Byte size of one accessor component, 0 for an invalid componentType.
+std::uint64_t component_bytes(std::uint64_t ct) {
+  switch (ct) {
+    case 5120: case 5121: return 1;  // BYTE, UNSIGNED_BYTE
+    case 5122: case 5123: return 2;  // SHORT, UNSIGNED_SHORT
+    case 5125: case 5126: return 4;  // UNSIGNED_INT, FLOAT
+    default: return 0;
+  }
+}
+
+std::uint64_t type_components(const std::string& t) {
+  if (t == "SCALAR") return 1;
+  if (t == "VEC2") return 2;
+  if (t == "VEC3") return 3;
+  if (t == "VEC4" || t == "MAT2") return 4;
+  if (t == "MAT3") return 9;
+  if (t == "MAT4") return 16;
+  return 0;
+}
+
 }  // namespace
+
+bool check_regular_file(const std::string& file, bool* exists, std::uint64_t* size, std::string* why) {
+  struct stat st {};
+  *exists = ::stat(file.c_str(), &st) == 0;
+  if (!*exists) return true;
+  if (!S_ISREG(st.st_mode)) {
+    *why = std::string("'") + file + "' is " + file_kind(st.st_mode) + ", expected a regular file";
+    return false;
+  }
+  *size = static_cast<std::uint64_t>(st.st_size);
+  if (*size > kMaxFileBytes) {
+    *why = "'" + file + "': " + too_large(*size);
+    return false;
+  }
+  return true;
+}
+
+bool read_regular_file(const std::string& file, std::vector<unsigned char>* out, std::string* why) {
+  out->clear();
+  // stat first, so that not even open() touches a device; then fstat the descriptor (the file
+  // may have been replaced in between). O_NONBLOCK: opening a FIFO does not wait for a writer.
+  bool exists = false;
+  std::uint64_t size = 0;
+  if (!check_regular_file(file, &exists, &size, why)) return false;
+  if (!exists) {
+    *why = "cannot open '" + file + "': " + std::strerror(errno);
+    return false;
+  }
+  const int fd = ::open(file.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC | O_NOCTTY);
+  if (fd < 0) {
+    *why = "cannot open '" + file + "': " + std::strerror(errno);
+    return false;
+  }
+  struct stat st {};
+  bool ok = ::fstat(fd, &st) == 0;
+  if (ok && !S_ISREG(st.st_mode)) {
+    *why = std::string("'") + file + "' is " + file_kind(st.st_mode) + ", expected a regular file";
+    ok = false;
+  } else if (ok && static_cast<std::uint64_t>(st.st_size) > kMaxFileBytes) {
+    *why = "'" + file + "': " + too_large(static_cast<std::uint64_t>(st.st_size));
+    ok = false;
+  } else if (!ok) {
+    *why = "cannot stat '" + file + "': " + std::strerror(errno);
+  }
+  if (ok) {
+    out->resize(static_cast<std::size_t>(st.st_size));
+    std::size_t got = 0;
+    while (got < out->size()) {
+      const ssize_t n = ::read(fd, out->data() + got, out->size() - got);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) break;  // error, or the file shrank while being read
+      got += static_cast<std::size_t>(n);
+    }
+    if (got != out->size()) {
+      *why = "read error on '" + file + "'";
+      ok = false;
+    }
+  }
+  ::close(fd);
+  if (!ok) out->clear();
+  return ok;
+}
 
 const std::vector<std::string>& supported_required_extensions() {
   // KHR_lights_punctual is implemented (ToF emitter). KHR_materials_transmission / _ior /
@@ -91,10 +192,8 @@ std::string uri_decode(const std::string& uri) {
 
 RawGltf read_container(const std::string& path) {
   RawGltf raw;
-  std::ifstream in(path, std::ios::binary);
-  if (!in) fail(path, "", "cannot open file");
-  raw.bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-  if (in.bad()) fail(path, "", "read error");
+  std::string why;
+  if (!read_regular_file(path, &raw.bytes, &why)) fail(path, "", why);
   const std::filesystem::path parent = std::filesystem::path(path).parent_path();
   raw.base_dir = parent.empty() ? std::string() : parent.string() + "/";
 
@@ -186,12 +285,11 @@ bool prevalidate(const std::string& path, const RawGltf& raw) {
                             "or application/gltf-buffer)");
           actual = data.size();
         } else {
-          const std::filesystem::path file = raw.base_dir + uri_decode(uri);
-          std::error_code ec;
-          if (!std::filesystem::is_regular_file(file, ec))
-            fail(path, ptr, "buffer file '" + file.string() + "' not found");
-          actual = std::filesystem::file_size(file, ec);
-          if (ec) fail(path, ptr, "cannot read buffer file '" + file.string() + "'");
+          const std::string file = raw.base_dir + uri_decode(uri);
+          bool exists = false;
+          std::string why;
+          if (!check_regular_file(file, &exists, &actual, &why)) fail(path, ptr + "/uri", why);
+          if (!exists) fail(path, ptr, "buffer file '" + file + "' not found");
         }
         if (actual != byte_length)
           fail(path, ptr, "buffer data has " + std::to_string(actual) + " bytes, byteLength is " +
@@ -202,9 +300,9 @@ bool prevalidate(const std::string& path, const RawGltf& raw) {
   }
 
   // Buffer views: inside their buffer (glTF 2.0 section 3.6.2).
-  size_t num_views = 0;
+  struct View { std::uint64_t len, stride; };
+  std::vector<View> views_info;
   if (const json* views = get_array(path, doc, "bufferViews")) {
-    num_views = views->size();
     for (size_t i = 0; i < views->size(); ++i) {
       const std::string ptr = "/bufferViews/" + std::to_string(i);
       const json& v = (*views)[i];
@@ -221,8 +319,106 @@ bool prevalidate(const std::string& path, const RawGltf& raw) {
                             ") exceeds buffer " + std::to_string(buf) + " of " +
                             std::to_string(buffer_len[buf]) + " bytes");
       const std::uint64_t stride = get_uint(path, v, ptr, "byteStride", false, 0);
-      if (stride != 0 && (stride < 4 || stride > 252))
-        fail(path, ptr + "/byteStride", "must be in [4, 252], got " + std::to_string(stride));
+      if (stride != 0 && (stride < 4 || stride > 252 || stride % 4 != 0))
+        fail(path, ptr + "/byteStride", "must be a multiple of 4 in [4, 252], got " + std::to_string(stride));
+      views_info.push_back({len, stride});
+    }
+  }
+  const size_t num_views = views_info.size();
+
+  // Accessors (glTF 2.0 section 3.6.2; tinygltf reports some of these without a pointer).
+  std::vector<char> accessor_has_view;
+  if (const json* accs = get_array(path, doc, "accessors")) {
+    for (size_t i = 0; i < accs->size(); ++i) {
+      const std::string ptr = "/accessors/" + std::to_string(i);
+      const json& a = (*accs)[i];
+      if (!a.is_object()) fail(path, ptr, "expected an object");
+      const std::uint64_t ct = get_uint(path, a, ptr, "componentType", true, 0);
+      const std::uint64_t csize = component_bytes(ct);
+      if (csize == 0)
+        fail(path, ptr + "/componentType", "expected 5120, 5121, 5122, 5123, 5125 or 5126, got " + std::to_string(ct));
+      auto type_it = a.find("type");
+      if (type_it == a.end()) fail(path, ptr, "missing required property 'type'");
+      const std::uint64_t ncomp = type_it->is_string() ? type_components(type_it->get<std::string>()) : 0;
+      if (ncomp == 0)
+        fail(path, ptr + "/type", "expected SCALAR, VEC2, VEC3, VEC4, MAT2, MAT3 or MAT4, got " + type_it->dump());
+      const std::uint64_t count = get_uint(path, a, ptr, "count", true, 0);
+      if (count == 0) fail(path, ptr + "/count", "must be >= 1");
+      if (a.contains("normalized") && !a["normalized"].is_boolean())
+        fail(path, ptr + "/normalized", "expected true or false");
+      const std::uint64_t off = get_uint(path, a, ptr, "byteOffset", false, 0);
+      const bool has_view = a.contains("bufferView");
+      accessor_has_view.push_back(has_view);
+      if (!has_view) continue;
+      const std::uint64_t v = get_uint(path, a, ptr, "bufferView", true, 0);
+      if (v >= num_views)
+        fail(path, ptr + "/bufferView", "bufferView index " + std::to_string(v) + " out of range (" +
+                                            std::to_string(num_views) + " bufferViews)");
+      // byteOffset + stride * (count - 1) + element size <= byteLength (sec. 3.6.2.4),
+      // overflow-safe.
+      const std::uint64_t elem = csize * ncomp, len = views_info[v].len;
+      const std::uint64_t stride = views_info[v].stride ? views_info[v].stride : elem;
+      const bool ok = off <= len && elem <= len - off && (count - 1) <= (len - off - elem) / stride;
+      if (!ok)
+        fail(path, ptr, "needs byteOffset " + std::to_string(off) + " + " + std::to_string(count - 1) +
+                            " x stride " + std::to_string(stride) + " + " + std::to_string(elem) +
+                            " bytes, but bufferView " + std::to_string(v) + " has byteLength " +
+                            std::to_string(len));
+    }
+  }
+  const size_t num_accessors = accessor_has_view.size();
+
+  // Mesh primitives name accessors that exist (tinygltf: "primitive indices accessor out of
+  // bounds", "accessor[k] invalid bufferView", without a pointer).
+  if (const json* meshes = get_array(path, doc, "meshes")) {
+    for (size_t i = 0; i < meshes->size(); ++i) {
+      const std::string mptr = "/meshes/" + std::to_string(i);
+      const json& m = (*meshes)[i];
+      if (!m.is_object()) fail(path, mptr, "expected an object");
+      auto prims = m.find("primitives");
+      if (prims == m.end()) fail(path, mptr, "missing required property 'primitives'");
+      if (!prims->is_array()) fail(path, mptr + "/primitives", "expected an array");
+      for (size_t j = 0; j < prims->size(); ++j) {
+        const std::string pptr = mptr + "/primitives/" + std::to_string(j);
+        const json& p = (*prims)[j];
+        if (!p.is_object()) fail(path, pptr, "expected an object");
+        auto attrs = p.find("attributes");
+        if (attrs == p.end()) fail(path, pptr, "missing required property 'attributes'");
+        if (!attrs->is_object()) fail(path, pptr + "/attributes", "expected an object");
+        for (auto it = attrs->begin(); it != attrs->end(); ++it) {
+          const std::uint64_t k = get_uint(path, *attrs, pptr + "/attributes", it.key().c_str(), true, 0);
+          if (k >= num_accessors)
+            fail(path, pptr + "/attributes/" + it.key(), "accessor index " + std::to_string(k) +
+                                                             " out of range (" + std::to_string(num_accessors) + " accessors)");
+        }
+        if (p.contains("indices")) {
+          const std::uint64_t k = get_uint(path, p, pptr, "indices", true, 0);
+          if (k >= num_accessors)
+            fail(path, pptr + "/indices", "accessor index " + std::to_string(k) + " out of range (" +
+                                              std::to_string(num_accessors) + " accessors)");
+          if (!accessor_has_view[k])
+            fail(path, "/accessors/" + std::to_string(k),
+                 "index accessor (" + pptr + "/indices) has no bufferView");
+        }
+      }
+    }
+  }
+
+  // Cameras: the properties tinygltf requires (it names no pointer when one is missing).
+  if (const json* cams = get_array(path, doc, "cameras")) {
+    for (size_t i = 0; i < cams->size(); ++i) {
+      const std::string ptr = "/cameras/" + std::to_string(i);
+      const json& c = (*cams)[i];
+      if (!c.is_object()) fail(path, ptr, "expected an object");
+      auto type = c.find("type");
+      if (type == c.end() || !type->is_string())
+        fail(path, ptr + "/type", "expected \"perspective\" or \"orthographic\"");
+      if (type->get<std::string>() != "perspective") continue;
+      auto pc = c.find("perspective");
+      if (pc == c.end() || !pc->is_object()) fail(path, ptr + "/perspective", "expected an object");
+      for (const char* key : {"yfov", "znear"})
+        if (!pc->contains(key) || !(*pc)[key].is_number())
+          fail(path, ptr + "/perspective/" + key, "expected a number");
     }
   }
 
@@ -236,6 +432,17 @@ bool prevalidate(const std::string& path, const RawGltf& raw) {
         const std::uint64_t v = get_uint(path, im, ptr, "bufferView", true, 0);
         if (v >= num_views)
           fail(path, ptr + "/bufferView", "bufferView index " + std::to_string(v) + " out of range");
+      }
+      // An external image is read whether or not a material uses it: it must be a regular
+      // file of bounded size (a FIFO would block the load). A missing file is a tinygltf
+      // warning, and an error only if a material uses the image.
+      auto uri = im.find("uri");
+      if (uri != im.end() && uri->is_string() && uri->get<std::string>().rfind("data:", 0) != 0) {
+        bool exists = false;
+        std::uint64_t size = 0;
+        std::string why;
+        if (!check_regular_file(raw.base_dir + uri_decode(uri->get<std::string>()), &exists, &size, &why))
+          fail(path, ptr + "/uri", why);
       }
     }
   }

@@ -12,6 +12,20 @@
 
 namespace tof::scene::detail {
 
+// Largest file (scene, buffer or image) the loader reads, bytes (docs/scenes.md): a bound on
+// what a file can make it allocate.
+inline constexpr std::uint64_t kMaxFileBytes = std::uint64_t(1) << 30;
+
+// Reads `file` whole when it is a regular file of at most kMaxFileBytes. Returns false with
+// *why set otherwise ("not a regular file (a FIFO)", "larger than ...", "cannot open ...").
+// Never blocks on a FIFO or device: the file is opened non-blocking and checked with fstat
+// before anything is read.
+bool read_regular_file(const std::string& file, std::vector<unsigned char>* out, std::string* why);
+
+// The same checks without reading. Returns false with *why set when `file` exists but is not
+// a regular file or is too large; true (and *exists = false) when it does not exist.
+bool check_regular_file(const std::string& file, bool* exists, std::uint64_t* size, std::string* why);
+
 // The file split into its parts. For a .gltf, json_text is the whole file and bin is empty.
 struct RawGltf {
   bool is_glb = false;
@@ -22,7 +36,7 @@ struct RawGltf {
   std::string base_dir;              // directory external URIs are relative to ("" or "dir/")
 };
 
-// Reads `path` and splits a GLB (detected by its magic bytes "glTF", not by extension) into
+// Reads `path` (read_regular_file) and splits a GLB (detected by its magic bytes "glTF", not by extension) into
 // its chunks. Throws SceneError at pointer "" when the file cannot be read or the GLB
 // container is inconsistent (truncated, bad chunk lengths or types).
 RawGltf read_container(const std::string& path);
@@ -34,7 +48,12 @@ RawGltf read_container(const std::string& path);
 //  - /buffers/i: missing or unreadable external file, undecodable data URI, data length
 //    != byteLength (GLB BIN chunk: byteLength <= chunk length <= byteLength + 3);
 //  - /bufferViews/i: buffer index out of range, range outside the buffer, bad byteStride;
-//  - /images/i/bufferView: index out of range.
+//  - /accessors/k: componentType, type, count, bufferView index, byte range in the view;
+//  - /meshes/i/primitives/j: attributes and indices naming accessors that exist (an index
+//    accessor with a bufferView);
+//  - /cameras/i: type, perspective yfov / znear present;
+//  - /images/i/bufferView: index out of range; /images/i/uri: names an existing file that is
+//    not a regular file (FIFO, device, directory) or is larger than kMaxFileBytes.
 bool prevalidate(const std::string& path, const RawGltf& raw);
 
 // The extensions a file may list in extensionsRequired.

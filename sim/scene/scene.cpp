@@ -9,14 +9,20 @@ namespace tof::scene {
 glm::vec4 Texture::sample(glm::vec2 uv) const {
   if (width <= 0 || height <= 0) return glm::vec4(1.0f);
   // Texel centres at (i + 0.5) / width; REPEAT wrap on both axes.
-  const float x = uv.x * static_cast<float>(width) - 0.5f;
-  const float y = uv.y * static_cast<float>(height) - 0.5f;
-  const float fx = std::floor(x), fy = std::floor(y);
-  const float tx = x - fx, ty = y - fy;
-  auto wrap = [](long i, int n) { long m = i % n; return static_cast<int>(m < 0 ? m + n : m); };
-  const long ix = static_cast<long>(fx), iy = static_cast<long>(fy);
-  const int x0 = wrap(ix, width), x1 = wrap(ix + 1, width);
-  const int y0 = wrap(iy, height), y1 = wrap(iy + 1, height);
+  // In double, and the integer texel reduced modulo the size before any conversion, so that
+  // no finite uv can overflow an integer (the loader bounds |uv| by kMaxTexcoord anyway).
+  if (!std::isfinite(uv.x) || !std::isfinite(uv.y)) return glm::vec4(1.0f);
+  const double x = static_cast<double>(uv.x) * width - 0.5;
+  const double y = static_cast<double>(uv.y) * height - 0.5;
+  const double fx = std::floor(x), fy = std::floor(y);
+  const float tx = static_cast<float>(x - fx), ty = static_cast<float>(y - fy);
+  auto wrap = [](double i, int n) {
+    const double m = std::fmod(i, static_cast<double>(n));  // exact, in (-n, n)
+    const int k = static_cast<int>(m);
+    return k < 0 ? k + n : k;
+  };
+  const int x0 = wrap(fx, width), x1 = (x0 + 1) % width;
+  const int y0 = wrap(fy, height), y1 = (y0 + 1) % height;
   auto at = [&](int px, int py) {
     const float* p = &rgba[(static_cast<size_t>(py) * width + px) * 4];
     return glm::vec4(p[0], p[1], p[2], p[3]);

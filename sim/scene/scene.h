@@ -18,6 +18,25 @@
 
 namespace tof::scene {
 
+// Admissible ranges of what a scene may contain (docs/scenes.md, "Limits"). The loader refuses
+// anything outside them with the JSON pointer and the range; the renderer checks the camera and
+// emitter it is given (from the CLI, a rig or a dataset pose) against the same limits.
+// Coordinates: the ray tracer works in float; at 1e7 m a float's spacing is 1 m, beyond it
+// positions lose even metre precision, and Embree's own range (~1.8e18) is left long before
+// float overflows.
+inline constexpr double kMaxCoordinate = 1e7;      // |x|, |y|, |z| of vertices, camera, emitter (m)
+inline constexpr double kMinYfov = 1e-5;           // rad; fx = (H/2) / tan(yfov/2) stays finite
+inline constexpr double kMaxYfov = 3.14159265358979323846 - 1e-5;  // rad
+inline constexpr double kMaxIntensity = 1e12;      // W/sr; radiance I / r^2 stays inside float
+inline constexpr double kMaxTexcoord = 1e4;        // |u|, |v|: a float keeps 1e-3 of a repeat
+inline constexpr double kMinLifetime = 1e-15;      // s, fluorescence lifetime
+inline constexpr double kMaxLifetime = 1.0;        // s; 10 lifetimes of path length stay finite
+inline constexpr double kMinSigma = 1e-6;          // 1/m; a medium coefficient is 0 or in
+inline constexpr double kMaxSigma = 1e9;           //   [kMinSigma, kMaxSigma] (free flights bounded)
+inline constexpr double kMinAttenuationDistance = 1e-9;  // m, KHR_materials_volume
+inline constexpr double kMaxIor = 10.0;            // KHR_materials_ior upper bound
+inline constexpr std::uint64_t kMaxTexturePixels = std::uint64_t(1) << 26;  // 64 Mpx (1 GiB as float RGBA)
+
 // Where an entity came from: a file and a JSON pointer into it ("/materials/2").
 struct SourceLoc {
   std::string file;

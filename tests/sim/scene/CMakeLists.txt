@@ -4,6 +4,7 @@ add_executable(scene_tests
   gltf_samples_test.cpp
   gltf_inline_test.cpp
   gltf_errors_test.cpp
+  gltf_limits_test.cpp
   gltf_materials_test.cpp
   shipped_scenes_test.cpp
   seed_scenes_test.cpp

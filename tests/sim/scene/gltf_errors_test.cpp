@@ -142,7 +142,7 @@ TEST(GltfErrors, StructuralErrorsNamePointers) {
   expect_error(broken_copy(dir, [](json& d) { d["accessors"][1]["componentType"] = 5126; }), "/accessors/1",
                "componentType");
   expect_error(broken_copy(dir, [](json& d) { d["nodes"][0]["children"] = {0}; }), "/nodes/0/children/0",
-               "reached twice");
+               "node cycle 0 -> 0");
   expect_error(broken_copy(dir, [](json& d) { d["scene"] = 4; }), "/scene");
   expect_error(broken_copy(dir, [](json& d) {
                  d["materials"] = {{{"pbrMetallicRoughness", {{"roughnessFactor", 2}}}}};

@@ -105,7 +105,7 @@ TEST(GltfMaterials, BadValuesNamePointer) {
   TempDir dir;
   expect_error(one_material(dir, with_ext({{"KHR_materials_transmission", json::object()},
                                            {"KHR_materials_ior", {{"ior", 0.5}}}}), "a"),
-               "/materials/0/extensions/KHR_materials_ior/ior", "expected a number >= 1, got 0.5");
+               "/materials/0/extensions/KHR_materials_ior/ior", "expected a number in [1, 10], got 0.5");
   expect_error(one_material(dir, with_ext({{"KHR_materials_transmission", {{"transmissionFactor", 1.5}}}}), "b"),
                "/materials/0/extensions/KHR_materials_transmission/transmissionFactor",
                "expected a number in [0, 1], got 1.5");
@@ -116,7 +116,7 @@ TEST(GltfMaterials, BadValuesNamePointer) {
                "/materials/0/extensions/KHR_materials_volume/thicknessFactor", "expected a number >= 0, got -1");
   expect_error(one_material(dir, with_ext({{"KHR_materials_transmission", json::object()},
                                            {"KHR_materials_volume", {{"attenuationDistance", 0}}}}), "e"),
-               "/materials/0/extensions/KHR_materials_volume/attenuationDistance", "expected a number > 0, got 0");
+               "/materials/0/extensions/KHR_materials_volume/attenuationDistance", "expected a number >= 1e-09 (metres), got 0");
   expect_error(one_material(dir, with_ext({{"KHR_materials_transmission", json::object()},
                                            {"KHR_materials_volume", {{"attenuationColor", {1, 2, 1}}}}}), "f"),
                "/materials/0/extensions/KHR_materials_volume/attenuationColor/1", "expected a number in [0, 1], got 2");
@@ -183,11 +183,13 @@ TEST(GltfMaterials, ProjectExtensionBadValuesNamePointer) {
   expect_error(one_material(dir, with_ext({{"TOF_materials_subsurface", {{"g", 1.5}}}}), "a"),
                "/materials/0/extensions/TOF_materials_subsurface/g", "expected a number in (-1, 1), got 1.5");
   expect_error(one_material(dir, with_ext({{"TOF_materials_subsurface", {{"sigma_s_per_m", -2}}}}), "b"),
-               "/materials/0/extensions/TOF_materials_subsurface/sigma_s_per_m", "expected a number >= 0, got -2");
+               "/materials/0/extensions/TOF_materials_subsurface/sigma_s_per_m",
+               "expected 0 or a number in [1e-06, 1e+09] (1/m), got -2");
   expect_error(one_material(dir, with_ext({{"TOF_materials_subsurface", {{"sigma_a_per_m", "x"}}}}), "c"),
-               "/materials/0/extensions/TOF_materials_subsurface/sigma_a_per_m", "expected a number >= 0");
+               "/materials/0/extensions/TOF_materials_subsurface/sigma_a_per_m", "expected 0 or a number");
   expect_error(one_material(dir, with_ext({{"TOF_materials_fluorescence", {{"lifetime_s", 0}}}}), "d"),
-               "/materials/0/extensions/TOF_materials_fluorescence/lifetime_s", "expected a number > 0, got 0");
+               "/materials/0/extensions/TOF_materials_fluorescence/lifetime_s",
+               "expected a number in [1e-15, 1] (seconds), got 0");
   expect_error(one_material(dir, with_ext({{"TOF_materials_fluorescence", {{"quantum_yield", 0.5}}}}), "e"),
                "/materials/0/extensions/TOF_materials_fluorescence/lifetime_s", "missing");
   expect_error(one_material(dir, with_ext({{"TOF_materials_fluorescence",
