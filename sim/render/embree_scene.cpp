@@ -4,8 +4,10 @@
 
 #include <embree3/rtcore.h>
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
+#include <cstdio>
 #include <mutex>
 #include <stdexcept>
 #include <string>
@@ -26,6 +28,21 @@ const char* error_name(RTCError code) {
     case RTC_ERROR_CANCELLED: return "cancelled";
   }
   return "unrecognised error";
+}
+
+// Throws unless Embree can take the ray (its ray.valid() assertion aborts the process).
+void check_ray(const glm::vec3& origin, const glm::vec3& dir, float tnear, float tfar) {
+  bool ok = !std::isnan(tnear) && !std::isnan(tfar);
+  for (int a = 0; a < 3; ++a)
+    ok = ok && std::abs(origin[a]) <= kMaxRayCoordinate && std::abs(dir[a]) <= kMaxRayCoordinate;
+  if (!ok) {
+    char buf[256];
+    std::snprintf(buf, sizeof buf,
+                  "embree: ray outside the supported range (origin %g %g %g, direction %g %g %g, "
+                  "t in [%g, %g]; |components| <= %g)",
+                  origin.x, origin.y, origin.z, dir.x, dir.y, dir.z, tnear, tfar, kMaxRayCoordinate);
+    throw std::runtime_error(buf);
+  }
 }
 
 }  // namespace
@@ -81,9 +98,11 @@ EmbreeScene::EmbreeScene(const scene::Scene& s) : impl_(std::make_unique<Impl>()
     vb.resize(mesh.positions.size() * 3 + 4, 0.0f);
     for (std::size_t k = 0; k < mesh.positions.size(); ++k) {
       const glm::vec3& p = mesh.positions[k];
-      if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
+      if (!(std::abs(p.x) <= scene::kMaxCoordinate && std::abs(p.y) <= scene::kMaxCoordinate &&
+            std::abs(p.z) <= scene::kMaxCoordinate))
         throw std::runtime_error("embree: mesh " + std::to_string(i) + " (" + mesh.loc.str() +
-                                 ") has a non-finite vertex position");
+                                 ") has vertex " + std::to_string(k) +
+                                 " non-finite or outside |coordinate| <= 1e7 m (docs/scenes.md)");
       vb[3 * k] = p.x;
       vb[3 * k + 1] = p.y;
       vb[3 * k + 2] = p.z;
@@ -119,6 +138,8 @@ EmbreeScene::~EmbreeScene() = default;
 
 Hit EmbreeScene::intersect(const glm::vec3& origin, const glm::vec3& dir, float tnear,
                            float tfar) const {
+  tfar = std::min(tfar, kMaxRayLength);
+  check_ray(origin, dir, tnear, tfar);
   RTCIntersectContext ctx;
   rtcInitIntersectContext(&ctx);
   RTCRayHit rh;
@@ -160,6 +181,8 @@ Hit EmbreeScene::intersect(const glm::vec3& origin, const glm::vec3& dir, float 
 }
 
 bool EmbreeScene::occluded(const glm::vec3& origin, const glm::vec3& dir, float tmax) const {
+  tmax = std::min(tmax, kMaxRayLength);
+  check_ray(origin, dir, 0.0f, tmax);
   RTCIntersectContext ctx;
   rtcInitIntersectContext(&ctx);
   RTCRay ray;

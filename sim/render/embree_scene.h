@@ -28,10 +28,18 @@ struct Hit {
   bool valid() const { return mesh >= 0; }
 };
 
+// Longest ray handed to Embree, in units of |dir|: finite (Embree's ray.valid() rejects NaN),
+// and far beyond any distance inside the coordinate range of scene.h (kMaxCoordinate).
+inline constexpr float kMaxRayLength = 1e12f;
+// Largest |component| of a ray origin or direction accepted by intersect() / occluded(); Embree
+// aborts the process beyond ~1.8e18. A ray outside throws std::runtime_error ("embree: ...").
+inline constexpr float kMaxRayCoordinate = 1e15f;
+
 class EmbreeScene {
  public:
   // Builds the BVH of all meshes of `scene` (one Embree triangle geometry per Mesh, geometry
-  // id = mesh index). Throws std::runtime_error on an Embree error. Meshes with no triangles
+  // id = mesh index). Throws std::runtime_error on an Embree error or a vertex that is
+  // non-finite or outside |coordinate| <= scene::kMaxCoordinate. Meshes with no triangles
   // are kept as empty geometries so that ids stay equal to mesh indices.
   explicit EmbreeScene(const scene::Scene& scene);
   ~EmbreeScene();
@@ -39,9 +47,9 @@ class EmbreeScene {
   EmbreeScene& operator=(const EmbreeScene&) = delete;
 
   // Closest hit along origin + t dir, t in [tnear, tfar]. dir need not be unit; t is in units
-  // of |dir|. Returns an invalid Hit (mesh = -1) on a miss.
+  // of |dir|, tfar clamped to kMaxRayLength. Returns an invalid Hit (mesh = -1) on a miss.
   Hit intersect(const glm::vec3& origin, const glm::vec3& dir, float tnear = 0.0f,
-                float tfar = std::numeric_limits<float>::infinity()) const;
+                float tfar = kMaxRayLength) const;
 
   // True when anything lies on origin + t dir for t in [0, tmax].
   bool occluded(const glm::vec3& origin, const glm::vec3& dir, float tmax) const;

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <stdexcept>
 
 #include "tof/conventions.h"
 
@@ -16,6 +18,19 @@ glm::dvec3 Medium::rgb_transmittance(double l) const {
   return {std::exp(-sigma_rgb.x * l), std::exp(-sigma_rgb.y * l), std::exp(-sigma_rgb.z * l)};
 }
 
+namespace {
+
+// A medium coefficient is 0 or in [kMinSigma, kMaxSigma] (scene.h): the loader refuses others
+// with their JSON pointer; a hand-built scene is refused here.
+void check_sigma(double v, const scene::Material& m, const char* what) {
+  if (v == 0.0 || (v >= scene::kMinSigma && v <= scene::kMaxSigma)) return;
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "%.9g", v);
+  throw std::invalid_argument(m.loc.str() + ": " + what + " must be 0 or in [1e-06, 1e+09] 1/m, got " + buf);
+}
+
+}  // namespace
+
 MediaTable build_media(const scene::Scene& scene) {
   MediaTable t;
   t.index.assign(scene.materials.size(), -1);
@@ -27,7 +42,9 @@ MediaTable build_media(const scene::Scene& scene) {
     md.ior = std::max(1.0, static_cast<double>(m.transmission ? m.transmission->ior : m.ior));
     if (m.transmission && !m.transmission->thin_walled) {
       const double d = m.transmission->attenuation_distance;
-      if (std::isfinite(d) && d > 0)
+      if (!(d >= scene::kMinAttenuationDistance))
+        throw std::invalid_argument(m.loc.str() + ": attenuation distance must be >= 1e-09 m");
+      if (std::isfinite(d))
         for (int c = 0; c < 3; ++c) {
           // Beer-Lambert: attenuationColor is the transmittance after attenuationDistance.
           const double col = std::clamp(static_cast<double>(m.transmission->attenuation_color[c]), 1e-30, 1.0);
@@ -35,6 +52,8 @@ MediaTable build_media(const scene::Scene& scene) {
         }
     }
     if (m.subsurface) {
+      check_sigma(m.subsurface->sigma_s_per_m, m, "sigma_s");
+      check_sigma(m.subsurface->sigma_a_per_m, m, "sigma_a");
       md.sigma_s = m.subsurface->sigma_s_per_m;
       md.sigma_a = m.subsurface->sigma_a_per_m;
       md.g = std::clamp(m.subsurface->g, -0.999, 0.999);

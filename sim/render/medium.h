@@ -37,6 +37,8 @@ struct MediaTable {
   std::vector<Medium> media;
   bool any_scattering = false;  // some medium has sigma_t > 0 (free-flight code is entered)
 };
+// Throws std::invalid_argument naming the material when a coefficient is outside the ranges
+// of scene.h (kMinSigma / kMaxSigma, kMinAttenuationDistance).
 MediaTable build_media(const scene::Scene& scene);
 
 // Henyey-Greenstein phase function p(cos) = (1 - g^2) / (4 pi (1 + g^2 - 2 g cos)^(3/2)),

@@ -109,10 +109,10 @@ class Integrator {
     right_ = glm::normalize(r * glm::dvec3(1, 0, 0));
     up_ = glm::normalize(r * glm::dvec3(0, 1, 0));
     forward_ = glm::normalize(r * glm::dvec3(0, 0, -1));
-    const double aspect = camera.aspect_ratio > 0 ? camera.aspect_ratio
-                                                  : static_cast<double>(s.width) / s.height;
-    tan_y_ = std::tan(0.5 * camera.yfov);
-    tan_x_ = tan_y_ * aspect;
+    // Square pixels at the output's aspect (intrinsics_for; the file's aspectRatio is not used).
+    const Intrinsics K = intrinsics_for(camera, s.width, s.height);
+    tan_y_ = 0.5 * s.height / K.fy;
+    tan_x_ = 0.5 * s.width / K.fx;
     emitter_dir_ = glm::normalize(emitter.direction);
     emitter_mean_color_ = emitter.color;
     // Checked once per scene: without sheets, mirrors or solids no delta code path is entered,
@@ -764,14 +764,53 @@ RenderResult render(const scene::Scene& scene, const scene::Camera& camera,
   return render_with(scene, embree, camera, emitter, s, progress);
 }
 
+Intrinsics intrinsics_for(const scene::Camera& camera, int width, int height) {
+  Intrinsics k;
+  k.fy = 0.5 * height / std::tan(0.5 * camera.yfov);
+  k.fx = k.fy;
+  k.cx = 0.5 * width;
+  k.cy = 0.5 * height;
+  return k;
+}
+
+namespace {
+
+// The render's entry checks of what the scene's loader does not see: a camera or emitter from
+// the command line, a rig or a dataset pose (ranges of scene.h). Throws std::invalid_argument
+// naming the camera's or emitter's origin.
+void check_viewpoint(const scene::Camera& camera, const scene::Emitter& emitter) {
+  auto where = [](const scene::SourceLoc& loc, const char* what) {
+    return std::string(what) + (loc.str().empty() ? std::string() : " (" + loc.str() + ")");
+  };
+  auto in_range = [](const glm::dvec3& p) {
+    return std::abs(p.x) <= scene::kMaxCoordinate && std::abs(p.y) <= scene::kMaxCoordinate &&
+           std::abs(p.z) <= scene::kMaxCoordinate;
+  };
+  auto vec = [](const glm::dvec3& p) { return "(" + str(p.x) + ", " + str(p.y) + ", " + str(p.z) + ")"; };
+  const std::string range = " is outside the supported range |x|, |y|, |z| <= 1e+07 m (docs/scenes.md)";
+  const glm::dvec3 cam(camera.camera_to_world[3]);
+  if (!in_range(cam)) throw std::invalid_argument(where(camera.loc, "camera") + ": position " + vec(cam) + range);
+  if (!(camera.yfov >= scene::kMinYfov && camera.yfov <= scene::kMaxYfov))
+    throw std::invalid_argument(where(camera.loc, "camera") + ": yfov must be in [1e-05, pi - 1e-05] rad, got " +
+                                str(camera.yfov));
+  if (!in_range(emitter.position))
+    throw std::invalid_argument(where(emitter.loc, "emitter") + ": position " + vec(emitter.position) + range);
+  if (!(emitter.intensity >= 0 && emitter.intensity <= scene::kMaxIntensity))
+    throw std::invalid_argument(where(emitter.loc, "emitter") + ": intensity must be in [0, 1e+12] W/sr, got " +
+                                str(emitter.intensity));
+  for (int c = 0; c < 3; ++c)
+    if (!(emitter.color[c] >= 0 && emitter.color[c] <= 1))
+      throw std::invalid_argument(where(emitter.loc, "emitter") + ": colour must be in [0, 1], got " +
+                                  str(emitter.color[c]));
+}
+
+}  // namespace
+
 RenderResult render_with(const scene::Scene& scene, const EmbreeScene& embree,
                          const scene::Camera& camera, const scene::Emitter& emitter,
                          const RenderSettings& s, const ProgressFn& progress) {
   validate(s);
-  if (!(camera.yfov > 0 && camera.yfov < kPi))
-    bad("camera yfov must be in (0, pi), got " + str(camera.yfov));
-  if (!(emitter.intensity >= 0) || !std::isfinite(emitter.intensity))
-    bad("emitter intensity must be finite and >= 0, got " + str(emitter.intensity));
+  check_viewpoint(camera, emitter);
   if (emitter.type == scene::Emitter::Type::Spot && !(glm::length(emitter.direction) > 0))
     bad("spot emitter direction must be non-zero");
   for (int i = 0; i < 3; ++i)
@@ -795,6 +834,16 @@ RenderResult render_with(const scene::Scene& scene, const EmbreeScene& embree,
   res.frequencies_hz = s.frequencies_hz;
   res.camera = camera;
   res.emitter = emitter;
+  res.intrinsics = intrinsics_for(camera, W, H);
+  const double out_aspect = static_cast<double>(W) / H;
+  if (camera.aspect_ratio > 0 && std::abs(camera.aspect_ratio / out_aspect - 1.0) > 1e-3) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf,
+                  ": camera aspectRatio %.6g differs from the output's %dx%d (%.6g); rendered with "
+                  "square pixels at %.6g, yfov kept (docs/conventions.md)",
+                  camera.aspect_ratio, W, H, out_aspect, out_aspect);
+    res.warnings.push_back((camera.loc.str().empty() ? std::string("camera") : camera.loc.str()) + buf);
+  }
   if (F > 0) res.phasors.assign(C * F * npix, {0.0f, 0.0f});
   if (s.steady) res.steady.assign(C * npix, 0.0f);
   int T = 0;

@@ -177,8 +177,19 @@ struct RenderStats {
   double seconds = 0;
 };
 
+// Pinhole intrinsics the image was rendered with, in pixels: pixel (col, row) has its centre at
+// (col + 0.5, row + 0.5); a camera-space point (X, Y, Z) (looking along -Z, +Y up) lands at
+// u = cx + fx X / -Z, v = cy - fy Y / -Z (docs/conventions.md).
+struct Intrinsics {
+  double fx = 0, fy = 0, cx = 0, cy = 0;
+};
+
 struct RenderResult {
   int width = 0, height = 0;
+  Intrinsics intrinsics;
+  // Remarks of the render (e.g. the camera's aspectRatio overridden by the output size), one
+  // line each; the caller shows them with the scene's warnings.
+  std::vector<std::string> warnings;
   std::vector<std::string> channels;  // C names, channel_names(settings); "total" first
   std::vector<double> frequencies_hz;
   std::vector<std::complex<float>> phasors;  // (C,F,H,W): sum of w exp(-j 2 pi f L / c)
@@ -211,8 +222,16 @@ using ProgressFn = std::function<void(std::int64_t, std::int64_t)>;
 // frame), pointing along the camera's view axis (-Z of camera space).
 scene::Emitter make_camera_emitter(const scene::Camera& camera, const CameraEmitterSettings& s);
 
+// The intrinsics of `camera` rendered at width x height: square pixels, the vertical field of
+// view yfov spans the image height, the horizontal one follows from width / height; a file's
+// aspectRatio is not used (docs/conventions.md). fx = fy = (height / 2) / tan(yfov / 2),
+// cx = width / 2, cy = height / 2.
+Intrinsics intrinsics_for(const scene::Camera& camera, int width, int height);
+
 // Renders `scene` seen by `camera`, lit by `emitter` (estimator, channels, units, face-side
-// convention: docs/rendering.md). The histogram's default axis uses the bounds of the mesh
+// convention: docs/rendering.md). The camera and emitter positions must lie inside the
+// coordinate range of scene.h, yfov in [kMinYfov, kMaxYfov], the emitter intensity in
+// [0, kMaxIntensity] and its colour in [0, 1]. The histogram's default axis uses the bounds of the mesh
 // vertices (recomputed; scene.bounds is not read). Throws std::invalid_argument on bad settings,
 // camera or emitter, std::runtime_error ("embree: ...") on bad geometry or an Embree error.
 // Deterministic: the same settings.seed gives bit-identical results for any settings.threads

@@ -170,6 +170,7 @@ RenderJobSummary run_render_job(const RenderJob& job, const render::ProgressFn& 
   const std::size_t F = res.frequencies_hz.size(), C = res.channels.size();
   const std::size_t npix = static_cast<std::size_t>(W) * H;
   summary.stats = res.stats;
+  summary.scene_warnings.insert(summary.scene_warnings.end(), res.warnings.begin(), res.warnings.end());
   if (!res.transient.empty() && !res.steady.empty()) {
     // Light beyond the histogram axis is counted, not stored: say so when it is not negligible.
     double total = 0;
@@ -275,7 +276,6 @@ RenderJobSummary run_render_job(const RenderJob& job, const render::ProgressFn& 
   }
 
   // meta.json last: its presence marks a complete run.
-  const double fy = 0.5 * H / std::tan(0.5 * res.camera.yfov);
   nlohmann::json meta;
   meta["format"] = "tof-render";
   meta["format_version"] = 1;
@@ -286,7 +286,8 @@ RenderJobSummary run_render_job(const RenderJob& job, const render::ProgressFn& 
   meta["width"] = W;
   meta["height"] = H;
   meta["image_origin"] = "row 0 = top, column 0 = left, as the camera sees it";
-  meta["intrinsics"] = {{"fx", fy}, {"fy", fy}, {"cx", 0.5 * W}, {"cy", 0.5 * H}, {"yfov_rad", res.camera.yfov},
+  const render::Intrinsics& K = res.intrinsics;  // what the image was rendered with
+  meta["intrinsics"] = {{"fx", K.fx}, {"fy", K.fy}, {"cx", K.cx}, {"cy", K.cy}, {"yfov_rad", res.camera.yfov},
                         {"model", "pinhole; pixel (col, row) centre at (col + 0.5, row + 0.5)"}};
   meta["camera_to_world"] = mat4_rows(res.camera.camera_to_world);
   meta["camera_convention"] = "camera looks along its -Z, +Y up, +X right (glTF)";

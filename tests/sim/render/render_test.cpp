@@ -661,7 +661,8 @@ TEST(Emitter, CameraEmitterFollowsCameraFrame) {
 
 // An oblique camera with a non-square image: GT distance at each pixel centre equals the
 // ray-plane intersection for the ray built from glm::lookAt's frame (right = column 0,
-// up = column 1, view = -column 2) and aspect W/H, or the camera's own aspect_ratio.
+// up = column 1, view = -column 2) and aspect W/H (square pixels) whatever the camera's own
+// aspect_ratio, which is overridden with a warning (docs/conventions.md).
 TEST(GroundTruth, ObliqueCameraAndAspect) {
   const scene::Scene s = plane_scene(glm::vec3(0.5f), 0.0f, 1.0f);
   for (double aspect : {0.0, 1.5}) {
@@ -671,7 +672,8 @@ TEST(GroundTruth, ObliqueCameraAndAspect) {
     const RenderResult r = render(s, cam, make_camera_emitter(cam, {}), st);
     const glm::dvec3 o(cam.camera_to_world[3]), right(cam.camera_to_world[0]),
         up(cam.camera_to_world[1]), view = -glm::dvec3(cam.camera_to_world[2]);
-    const double a = aspect > 0 ? aspect : 8.0 / 4.0, ty = std::tan(0.35);
+    const double a = 8.0 / 4.0, ty = std::tan(0.35);
+    EXPECT_EQ(r.warnings.size(), aspect > 0 ? 1u : 0u);
     for (int row = 0; row < 4; ++row)
       for (int col = 0; col < 8; ++col) {
         const double nx = 2 * (col + 0.5) / 8 - 1, ny = 1 - 2 * (row + 0.5) / 4;
