@@ -21,6 +21,7 @@ endif()
 option(TOF_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(TOF_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(TOF_SOLVERS_ONLY "Build only the solvers library and its tests (no Embree/glTF/OIIO)" OFF)
+option(TOF_FUZZ "Build the libFuzzer targets in fuzz/ (clang only; docs/fuzzing.md)" OFF)
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
@@ -30,6 +31,16 @@ target_compile_options(tof_warnings INTERFACE -Wall -Wextra -Wpedantic -Wno-unus
 if(TOF_SANITIZE)
   target_compile_options(tof_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   target_link_options(tof_warnings INTERFACE -fsanitize=address,undefined)
+endif()
+
+# Fuzzing: every project source gets coverage instrumentation and sanitizers; the fuzz mains
+# link libFuzzer (fuzz/CMakeLists.txt).
+if(TOF_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "TOF_FUZZ needs clang (CC=clang CXX=clang++), got ${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
 endif()
 
 # The commit is recorded in every meta.json.
@@ -44,6 +55,10 @@ add_subdirectory(solvers)
 if(NOT TOF_SOLVERS_ONLY)
   add_subdirectory(sim)
   add_subdirectory(tools)
+endif()
+
+if(TOF_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 
 if(TOF_BUILD_TESTS)
