@@ -713,7 +713,11 @@ bool load_image(tinygltf::Image* image, const int image_idx, std::string* err, s
 
 // tinygltf file access through read_regular_file: only regular files of bounded size are read
 // (a FIFO or device named by a buffer or image URI must neither block nor fill memory).
-bool fs_exists(const std::string& file, void*) {
+// tinygltf looks for a URI under the file's folder and then under "." (the working directory);
+// only the first is the glTF meaning of a relative URI, so paths outside base_dir do not exist.
+bool fs_exists(const std::string& file, void* base_dir) {
+  const std::string& base = *static_cast<const std::string*>(base_dir);
+  if (!base.empty() && file.rfind(base, 0) != 0) return false;
   struct stat st {};
   return ::stat(file.c_str(), &st) == 0;  // any kind: the read then says why it is refused
 }
@@ -743,7 +747,7 @@ Scene load_gltf(const std::string& path) {
     const bool valid_json = detail::prevalidate(path, raw);
     tinygltf::TinyGLTF ctx;
     ctx.SetImageLoader(load_image, nullptr);
-    ctx.SetFsCallbacks(tinygltf::FsCallbacks{&fs_exists, &fs_expand, &fs_read, &fs_write, nullptr});
+    ctx.SetFsCallbacks(tinygltf::FsCallbacks{&fs_exists, &fs_expand, &fs_read, &fs_write, &raw.base_dir});
     tinygltf::Model model;
     std::string err, warn;
     bool ok = false;

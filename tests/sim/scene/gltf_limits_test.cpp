@@ -71,6 +71,25 @@ TEST(GltfLimits, HugePngIsNotDecoded) {
   EXPECT_TRUE(has_warning(s, "100000 x 100000 pixels exceed the limit")) << ::testing::PrintToString(s.warnings);
 }
 
+// A relative image URI is relative to the glTF file only: tinygltf also looked in the working
+// directory and silently used a same-named image found there.
+TEST(GltfLimits, ImageUriNotSearchedInWorkingDirectory) {
+  TempDir dir;
+  std::filesystem::create_directories(dir.path / "cwd");
+  std::filesystem::copy_file(data_dir() + "AttenuationTest_transmission_volume/PlainGrid.png", dir.path / "cwd" / "tex.png");
+  GltfBuilder b;
+  const int uv = b.vec2({{0, 0}, {1, 0}, {0, 1}});
+  b.doc["images"] = json::array({json{{"uri", "tex.png"}}});  // not beside the file
+  b.doc["textures"] = json::array({json{{"source", 0}}});
+  b.doc["materials"] = json::array({json{{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}}});
+  b.node({{"mesh", b.mesh(b.vec3(unit_triangle()), -1, -1, 0, -1, uv)}});
+  const std::string path = b.write(dir, "tex");
+  const auto old = std::filesystem::current_path();
+  std::filesystem::current_path(dir.path / "cwd");
+  expect_error(path, "/images/0", "could not be loaded");
+  std::filesystem::current_path(old);
+}
+
 // --- Coordinates outside |x| <= 1e7 m (Embree aborted at 1e19 before) ---
 
 TEST(GltfLimits, NodeTranslationOutOfRangeNamesTheNode) {
