@@ -811,6 +811,11 @@ RenderResult render_with(const scene::Scene& scene, const EmbreeScene& embree,
                          const RenderSettings& s, const ProgressFn& progress) {
   validate(s);
   check_viewpoint(camera, emitter);
+  for (const scene::Material& m : scene.materials)  // the histogram's delay tail must stay finite
+    if (m.fluorescence && !(m.fluorescence->lifetime_s >= scene::kMinLifetime &&
+                            m.fluorescence->lifetime_s <= scene::kMaxLifetime))
+      throw std::invalid_argument(m.loc.str() + ": fluorescence lifetime must be in [1e-15, 1] s, got " +
+                                  str(m.fluorescence->lifetime_s));
   if (emitter.type == scene::Emitter::Type::Spot && !(glm::length(emitter.direction) > 0))
     bad("spot emitter direction must be non-zero");
   for (int i = 0; i < 3; ++i)

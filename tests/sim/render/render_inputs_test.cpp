@@ -86,6 +86,15 @@ TEST(RenderInputs, DegenerateMediumIsRefused) {
   expect_refused(sc, cam, make_camera_emitter(cam, {}), "hand.gltf: /materials/0", "sigma_s must be 0 or in");
 }
 
+// A lifetime of 1e308 s made the default histogram axis infinite (a null transient axis).
+TEST(RenderInputs, FluorescenceLifetimeOutOfRangeIsRefused) {
+  scene::Scene sc = wall_scene();
+  sc.materials[0].fluorescence = scene::Fluorescence{1e308, 1.0};
+  sc.materials[0].loc = {"hand.gltf", "/materials/0"};
+  const scene::Camera cam = test::look_at({0, 0, 2}, {0, 0, -1}, 0.8);
+  expect_refused(sc, cam, make_camera_emitter(cam, {}), "hand.gltf: /materials/0", "lifetime must be in [1e-15, 1] s");
+}
+
 TEST(RenderInputs, EmbreeRefusesFarVerticesAndRays) {
   scene::Scene sc = wall_scene();
   {
