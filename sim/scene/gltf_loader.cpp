@@ -669,6 +669,8 @@ void Loader::add_light(int node, const glm::dmat4& world, int light) {
 
 void Loader::run() {
   s_.file = path_;
+  if (!m_.animations.empty())
+    warn("/animations", std::to_string(m_.animations.size()) + " animation(s) ignored (the nodes' static transforms are rendered)");
   convert_materials();
   traverse_scene();
   size_t ntri = 0;

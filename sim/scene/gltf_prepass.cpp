@@ -93,6 +93,140 @@ std::uint64_t type_components(const std::string& t) {
   return 0;
 }
 
+// The JSON type a property must have. tinygltf silently ignores a property of the wrong type
+// (a node's "translation": ["a", 0, 0] left the node at the origin, "children": "x" dropped
+// its children), so the properties the loader reads are checked here, with their pointer.
+enum class Kind { UInt, Number, Bool, String, Object, UIntArray, Numbers };
+struct Prop {
+  const char* key;
+  Kind kind;
+  int size = 0;           // Numbers: the exact count (0 = any)
+  bool required = false;
+};
+
+void check_props(const std::string& path, const json& obj, const std::string& ptr,
+                 std::initializer_list<Prop> props) {
+  for (const Prop& p : props) {
+    auto it = obj.find(p.key);
+    const std::string at = ptr + "/" + p.key;
+    if (it == obj.end()) {
+      if (p.required) fail(path, ptr, std::string("missing required property '") + p.key + "'");
+      continue;
+    }
+    const json& v = *it;
+    auto is_uint = [](const json& x) {
+      if (x.is_number_unsigned()) return true;
+      if (x.is_number_integer()) return x.get<std::int64_t>() >= 0;
+      return x.is_number_float() && x.get<double>() >= 0 && x.get<double>() < 2147483648.0 &&
+             x.get<double>() == static_cast<double>(static_cast<std::int64_t>(x.get<double>()));
+    };
+    switch (p.kind) {
+      case Kind::UInt:
+        if (!is_uint(v)) fail(path, at, "expected a non-negative integer, got " + v.dump());
+        break;
+      case Kind::Number:
+        if (!v.is_number()) fail(path, at, "expected a number, got " + v.dump());
+        break;
+      case Kind::Bool:
+        if (!v.is_boolean()) fail(path, at, "expected true or false, got " + v.dump());
+        break;
+      case Kind::String:
+        if (!v.is_string()) fail(path, at, "expected a string, got " + v.dump());
+        break;
+      case Kind::Object:
+        if (!v.is_object()) fail(path, at, "expected an object");
+        break;
+      case Kind::UIntArray:
+        if (!v.is_array()) fail(path, at, "expected an array of non-negative integers");
+        for (size_t i = 0; i < v.size(); ++i)
+          if (!is_uint(v[i])) fail(path, at + "/" + std::to_string(i), "expected a non-negative integer, got " + v[i].dump());
+        break;
+      case Kind::Numbers:
+        if (!v.is_array() || (p.size > 0 && v.size() != static_cast<size_t>(p.size)))
+          fail(path, at, "expected an array of " + (p.size > 0 ? std::to_string(p.size) + " " : std::string()) + "numbers");
+        for (size_t i = 0; i < v.size(); ++i)
+          if (!v[i].is_number()) fail(path, at + "/" + std::to_string(i), "expected a number, got " + v[i].dump());
+        break;
+    }
+  }
+}
+
+// Each element of the top-level array `key` must be an object; `each` checks it.
+// `prefix` is the pointer of `doc` ("" at the top level).
+template <class F>
+void for_each_object(const std::string& path, const json& doc, const char* key, F each,
+                     const std::string& prefix = "") {
+  auto it = doc.find(key);
+  if (it == doc.end()) return;
+  if (!it->is_array()) fail(path, prefix + "/" + key, "expected an array");
+  for (size_t i = 0; i < it->size(); ++i) {
+    const std::string ptr = prefix + "/" + key + "/" + std::to_string(i);
+    if (!(*it)[i].is_object()) fail(path, ptr, "expected an object");
+    each((*it)[i], ptr);
+  }
+}
+
+void check_types(const std::string& path, const json& doc) {
+  check_props(path, doc, "", {{"scene", Kind::UInt}});
+  for_each_object(path, doc, "scenes", [&](const json& o, const std::string& p) {
+    check_props(path, o, p, {{"nodes", Kind::UIntArray}});
+  });
+  for_each_object(path, doc, "nodes", [&](const json& o, const std::string& p) {
+    check_props(path, o, p, {{"children", Kind::UIntArray}, {"mesh", Kind::UInt}, {"camera", Kind::UInt},
+                             {"skin", Kind::UInt}, {"matrix", Kind::Numbers, 16}, {"translation", Kind::Numbers, 3},
+                             {"rotation", Kind::Numbers, 4}, {"scale", Kind::Numbers, 3}, {"extensions", Kind::Object}});
+  });
+  for_each_object(path, doc, "meshes", [&](const json& o, const std::string& p) {
+    auto prims = o.find("primitives");
+    if (prims == o.end() || !prims->is_array()) return;  // reported with the accessor checks
+    for (size_t j = 0; j < prims->size(); ++j)
+      if ((*prims)[j].is_object())
+        check_props(path, (*prims)[j], p + "/primitives/" + std::to_string(j),
+                    {{"material", Kind::UInt}, {"mode", Kind::UInt}});
+  });
+  auto texture_info = [&](const json& o, const std::string& p, const char* key) {
+    auto it = o.find(key);
+    if (it == o.end()) return;
+    if (!it->is_object()) fail(path, p + "/" + key, "expected an object");
+    check_props(path, *it, p + "/" + key, {{"index", Kind::UInt, 0, true}, {"texCoord", Kind::UInt}});
+  };
+  for_each_object(path, doc, "materials", [&](const json& o, const std::string& p) {
+    check_props(path, o, p, {{"pbrMetallicRoughness", Kind::Object}, {"doubleSided", Kind::Bool},
+                             {"alphaMode", Kind::String}, {"extensions", Kind::Object}});
+    auto pbr = o.find("pbrMetallicRoughness");
+    if (pbr == o.end()) return;
+    const std::string q = p + "/pbrMetallicRoughness";
+    check_props(path, *pbr, q, {{"baseColorFactor", Kind::Numbers, 4}, {"metallicFactor", Kind::Number},
+                                {"roughnessFactor", Kind::Number}});
+    texture_info(*pbr, q, "baseColorTexture");
+    texture_info(*pbr, q, "metallicRoughnessTexture");
+  });
+  for_each_object(path, doc, "textures", [&](const json& o, const std::string& p) {
+    check_props(path, o, p, {{"source", Kind::UInt}, {"sampler", Kind::UInt}});
+  });
+  for_each_object(path, doc, "images", [&](const json& o, const std::string& p) {
+    check_props(path, o, p, {{"uri", Kind::String}, {"bufferView", Kind::UInt}, {"mimeType", Kind::String}});
+    if (!o.contains("uri") && !o.contains("bufferView"))
+      fail(path, p, "needs a 'uri' or a 'bufferView' (with 'mimeType')");
+    if (o.contains("bufferView") && !o.contains("mimeType"))
+      fail(path, p, "an image in a bufferView needs 'mimeType' (image/png or image/jpeg)");
+  });
+  for_each_object(path, doc, "skins", [&](const json& o, const std::string& p) {
+    check_props(path, o, p, {{"joints", Kind::UIntArray, 0, true}});
+  });
+  auto ext = doc.find("extensions");
+  if (ext != doc.end() && ext->is_object()) {
+    auto lp = ext->find("KHR_lights_punctual");
+    if (lp != ext->end() && lp->is_object())
+      for_each_object(path, *lp, "lights", [&](const json& o, const std::string& q) {
+        check_props(path, o, q, {{"type", Kind::String, 0, true}, {"intensity", Kind::Number},
+                                 {"color", Kind::Numbers, 3}, {"range", Kind::Number}, {"spot", Kind::Object}});
+        if (o.contains("spot"))
+          check_props(path, o["spot"], q + "/spot", {{"innerConeAngle", Kind::Number}, {"outerConeAngle", Kind::Number}});
+      }, "/extensions/KHR_lights_punctual");
+  }
+}
+
 }  // namespace
 
 bool check_regular_file(const std::string& file, bool* exists, std::uint64_t* size, std::string* why) {
@@ -421,6 +555,8 @@ bool prevalidate(const std::string& path, const RawGltf& raw) {
           fail(path, ptr + "/perspective/" + key, "expected a number");
     }
   }
+
+  check_types(path, doc);
 
   // Images stored in buffer views (tinygltf reads them without a range check).
   if (const json* images = get_array(path, doc, "images")) {

@@ -206,6 +206,32 @@ TEST(GltfLimits, AccessorFieldsNamePointer) {
   expect_error(b.write(dir, "noview"), "/accessors/1", "has no bufferView");
 }
 
+// tinygltf ignored a property of the wrong type without a word: the node stayed at the origin,
+// the children vanished. Each is now an error at its pointer.
+TEST(GltfLimits, WrongPropertyTypesNamePointer) {
+  TempDir dir;
+  GltfBuilder b;
+  const int mesh = b.mesh(b.vec3(unit_triangle()));
+  b.node({{"mesh", mesh}});
+  b.doc["nodes"][0]["translation"] = {"a", 0, 0};
+  expect_error(b.write(dir, "t"), "/nodes/0/translation/0", "expected a number, got \"a\"");
+  b.doc["nodes"][0].erase("translation");
+  b.doc["nodes"][0]["children"] = "x";
+  expect_error(b.write(dir, "c"), "/nodes/0/children", "expected an array");
+  b.doc["nodes"][0].erase("children");
+  b.doc["nodes"][0]["mesh"] = "x";
+  expect_error(b.write(dir, "m"), "/nodes/0/mesh", "expected a non-negative integer");
+  b.doc["nodes"][0]["mesh"] = mesh;
+  b.doc["materials"] = json::array({json{{"pbrMetallicRoughness", 3}}});
+  expect_error(b.write(dir, "p"), "/materials/0/pbrMetallicRoughness", "expected an object");
+  b.doc.erase("materials");
+  b.doc["images"] = json::array({json::object()});
+  expect_error(b.write(dir, "i"), "/images/0", "needs a 'uri' or a 'bufferView'");
+  b.doc.erase("images");
+  b.doc["extensions"] = {{"KHR_lights_punctual", {{"lights", json::array({json::object()})}}}};
+  expect_error(b.write(dir, "l"), "/extensions/KHR_lights_punctual/lights/0", "missing required property 'type'");
+}
+
 // --- Dropped content: an error (cycle) or a warning (unreached nodes, unflagged lights) ---
 
 TEST(GltfLimits, NodeCycleWithoutScenesIsAnError) {
@@ -228,6 +254,15 @@ TEST(GltfLimits, NodesOutsideTheSceneAreWarned) {
   const Scene s = load_gltf(b.write(dir, "unreached"));
   EXPECT_EQ(s.meshes.size(), 1u);
   EXPECT_TRUE(has_warning(s, "/scenes/0", "/nodes/1 (mesh)")) << ::testing::PrintToString(s.warnings);
+}
+
+TEST(GltfLimits, AnimationsAreWarned) {
+  TempDir dir;
+  GltfBuilder b;
+  b.node({{"mesh", b.mesh(b.vec3(unit_triangle()))}});
+  b.doc["animations"] = json::array({json{{"channels", json::array()}, {"samplers", json::array()}}});
+  const Scene s = load_gltf(b.write(dir, "anim"));
+  EXPECT_TRUE(has_warning(s, "/animations", "1 animation(s) ignored")) << ::testing::PrintToString(s.warnings);
 }
 
 TEST(GltfLimits, UnflaggedLightIsWarnedWithHowToUseIt) {
