@@ -481,6 +481,17 @@ bool prevalidate(const std::string& path, const RawGltf& raw) {
       if (a.contains("normalized") && !a["normalized"].is_boolean())
         fail(path, ptr + "/normalized", "expected true or false");
       const std::uint64_t off = get_uint(path, a, ptr, "byteOffset", false, 0);
+      if (a.contains("sparse")) {  // sec. 3.6.2.3; tinygltf names no pointer for these
+        const json& sp = a["sparse"];
+        const std::string sptr = ptr + "/sparse";
+        if (!sp.is_object()) fail(path, sptr, "expected an object");
+        check_props(path, sp, sptr, {{"count", Kind::UInt, 0, true}, {"indices", Kind::Object, 0, true},
+                                     {"values", Kind::Object, 0, true}});
+        check_props(path, sp["indices"], sptr + "/indices",
+                    {{"bufferView", Kind::UInt, 0, true}, {"componentType", Kind::UInt, 0, true},
+                     {"byteOffset", Kind::UInt}});
+        check_props(path, sp["values"], sptr + "/values", {{"bufferView", Kind::UInt, 0, true}, {"byteOffset", Kind::UInt}});
+      }
       const bool has_view = a.contains("bufferView");
       accessor_has_view.push_back(has_view);
       if (!has_view) continue;

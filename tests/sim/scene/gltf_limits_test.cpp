@@ -204,6 +204,11 @@ TEST(GltfLimits, AccessorFieldsNamePointer) {
   b.doc["accessors"].push_back({{"componentType", 5123}, {"count", 3}, {"type", "SCALAR"}});
   b.doc["meshes"][0]["primitives"][0]["indices"] = 1;
   expect_error(b.write(dir, "noview"), "/accessors/1", "has no bufferView");
+  // A sparse object without indices (tinygltf: "the sparse object of this accessor doesn't have
+  // indices").
+  b.doc["meshes"][0]["primitives"][0].erase("indices");
+  b.doc["accessors"][0]["sparse"] = {{"count", 1}, {"values", {{"bufferView", 0}}}};
+  expect_error(b.write(dir, "sparse"), "/accessors/0/sparse", "missing required property 'indices'");
 }
 
 // tinygltf ignored a property of the wrong type without a word: the node stayed at the origin,
