@@ -43,11 +43,21 @@ std::string expand(std::string s, const fs::path& tmp) {
   return s;
 }
 
-std::string shell_quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
+// The case's argument list as one shell word string: " 'a' 'b' ...".
+std::string shell_words(const json& args, const fs::path& tmp) {
+  std::string line;
+  for (const json& a : args) {
+    line += " '";
+    for (char c : expand(a.get<std::string>(), tmp)) {
+      if (c == '\'') line += "'\\''";
+      else line += c;
+    }
+    line += '\'';
+  }
+  return line;
 }
+
+std::string shell_quote(const std::string& s) { return shell_words(json::array({s}), fs::path()).substr(1); }
 
 // The setup steps of a case, run in its temporary folder before the command.
 void run_setup(const json& steps, const fs::path& tmp) {
@@ -67,8 +77,7 @@ void run_setup(const json& steps, const fs::path& tmp) {
     } else if (s.contains("mkdir")) {
       fs::create_directories(tmp / s["mkdir"].get<std::string>());
     } else if (s.contains("run")) {  // a preparatory tof command that must succeed
-      std::string cmd;
-      for (const json& a : s["run"]) cmd += " " + shell_quote(expand(a.get<std::string>(), tmp));
+      const std::string cmd = shell_words(s["run"], tmp);
       const tof_test::CliRun r = tof_test::run_tof(cmd);
       ASSERT_EQ(r.status, 0) << cmd << "\n" << r.output;
     } else {
@@ -98,8 +107,7 @@ TEST_P(Hostile, FailsCleanly) {
   run_setup(c.value("setup", json::array()), tmp);
   if (HasFatalFailure()) return;
 
-  std::string cmd;
-  for (const json& a : c.at("args")) cmd += " " + shell_quote(expand(a.get<std::string>(), tmp));
+  const std::string cmd = shell_words(c.at("args"), tmp);
   const int limit = c.value("timeout_s", 60);
   // timeout(1) exits 124 on expiry and 128 + N when the command dies of signal N; tof's own
   // exits (0, 1, CLI11's 100-114) are all below 124.
