@@ -20,6 +20,7 @@ endif()
 
 option(TOF_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(TOF_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(TOF_FUZZ "Build the libFuzzer targets under fuzz/ (clang; docs/fuzzing.md)" OFF)
 option(TOF_SOLVERS_ONLY "Build only the solvers library and its tests (no Embree/glTF/OIIO)" OFF)
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
@@ -44,6 +45,10 @@ add_subdirectory(solvers)
 if(NOT TOF_SOLVERS_ONLY)
   add_subdirectory(sim)
   add_subdirectory(tools)
+endif()
+
+if(TOF_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 
 if(TOF_BUILD_TESTS)

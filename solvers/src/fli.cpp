@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <vector>
 
 #include <tbb/blocked_range.h>
@@ -11,6 +12,7 @@
 #include <Eigen/Core>
 
 #include "tof/conventions.h"
+#include "tof/solvers/model.h"
 #include "tof/solvers/sparse.h"
 
 namespace tof::solvers {
@@ -61,6 +63,27 @@ Eigen::VectorXd stack(const Eigen::VectorXcd& z) {
 }
 
 }  // namespace
+
+std::string validate(const FliSettings& s, std::span<const double> f) {
+  const auto num = [](double v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.6g", v);
+    return std::string(b);
+  };
+  if (!std::isfinite(s.tau_min) || !(s.tau_min > 0)) return "tau_min: expected a finite lifetime > 0 s, got " + num(s.tau_min);
+  if (!std::isfinite(s.tau_max) || !(s.tau_max > s.tau_min))
+    return "tau_max: expected a finite lifetime > tau_min = " + num(s.tau_min) + " s, got " + num(s.tau_max);
+  if (!std::isfinite(s.range_min) || s.range_min < 0) return "range_min: expected >= 0 metres";
+  if (!std::isfinite(s.range_max) || (s.range_max >= 0 && !(s.range_max > s.range_min)))
+    return "range_max: expected > range_min (or < 0 for the unambiguous range)";
+  if (s.max_iterations < 1) return "max_iterations: expected >= 1";
+  if (const std::string e = frequency_list_error(f); !e.empty()) return e;
+  const int nparam = s.with_rho ? 4 : 3;
+  if (2 * static_cast<int>(f.size()) < nparam + 2)
+    return "frequencies_hz: the lifetime fit needs at least " + std::to_string((nparam + 3) / 2) + " frequencies" +
+           (s.with_rho ? " with rho" : "") + ", got " + std::to_string(f.size());
+  return {};
+}
 
 FliResult fit_fli(std::span<const double> f, std::span<const cd> data, const FliSettings& s) {
   FliResult out;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 #include <Eigen/Cholesky>
@@ -19,6 +20,12 @@ using Eigen::Index;
 namespace {
 // Reported condition number of a rank-deficient V (finite, survives a float32 cast).
 constexpr double kConditionCap = 1e30;
+
+std::string fmt_double(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
 }  // namespace
 
 bool frequencies_valid(std::span<const double> f) {
@@ -26,6 +33,14 @@ bool frequencies_valid(std::span<const double> f) {
   for (double v : f)
     if (!std::isfinite(v) || !(v > 0)) return false;
   return true;
+}
+
+std::string frequency_list_error(std::span<const double> f) {
+  if (f.empty()) return "frequencies_hz: expected at least one frequency";
+  for (std::size_t i = 0; i < f.size(); ++i)
+    if (!std::isfinite(f[i]) || !(f[i] >= kMinFrequencyHz) || !(f[i] <= kMaxFrequencyHz))
+      return "frequencies_hz/" + std::to_string(i) + ": expected 1 Hz <= f <= 1e15 Hz (kMinFrequencyHz, kMaxFrequencyHz), got " + fmt_double(f[i]);
+  return {};
 }
 
 FrequencyGrid check_uniform(std::span<const double> f) {
@@ -148,7 +163,11 @@ void fit_qr(const Eigen::MatrixXcd& v, const Eigen::VectorXcd& m, double max_con
   }
   for (Index k = 0; k < kk; ++k) res.amplitudes[static_cast<std::size_t>(k)] = a(k);
   res.residual = (m - v * a).norm();
-  if (deficient || res.condition > max_condition) res.status = Status::IllConditioned;
+  if (deficient || res.condition > max_condition) {
+    res.status = Status::IllConditioned;
+    res.reason = deficient ? "Vandermonde matrix of the ranges rank deficient (returns not resolved)"
+                           : "Vandermonde condition number above max_condition";
+  }
 }
 
 // Normal equations G a = V^H m, G = V^H V (K x K, fixed capacity), solved by Cholesky when
@@ -198,7 +217,10 @@ bool fit_normal(const Eigen::MatrixXcd& v, const Eigen::VectorXcd& m, double max
     r2 += std::norm(e);
   }
   res.residual = std::sqrt(r2);
-  if (res.condition > max_condition) res.status = Status::IllConditioned;
+  if (res.condition > max_condition) {
+    res.status = Status::IllConditioned;
+    res.reason = "Vandermonde condition number above max_condition";
+  }
   return true;
 }
 
@@ -206,6 +228,19 @@ bool fit_normal(const Eigen::MatrixXcd& v, const Eigen::VectorXcd& m, double max
 
 void fit_amplitudes(std::span<const double> f, const Eigen::VectorXcd& m, std::vector<double> ranges,
                     double max_condition, PixelResult& res) {
+  // Never a NaN into a decomposition: a non-finite range or datum flags the pixel instead.
+  bool finite = true;
+  for (double r : ranges) finite = finite && std::isfinite(r);
+  for (Index i = 0; i < m.size(); ++i) finite = finite && std::isfinite(m(i).real()) && std::isfinite(m(i).imag());
+  if (!finite) {
+    res.K = 0;
+    res.ranges.clear();
+    res.amplitudes.clear();
+    res.residual = res.condition = 0;
+    res.status = Status::IllConditioned;
+    res.reason = "non-finite range or data before the amplitude fit";
+    return;
+  }
   std::sort(ranges.begin(), ranges.end());
   const Eigen::MatrixXcd v = vandermonde_fast(f, ranges);
   res.K = static_cast<int>(ranges.size());

@@ -29,10 +29,17 @@ std::vector<double> poles_to_ranges(const std::vector<cd>& z, double df) {
   return r;
 }
 
-PixelResult invalid() {
+PixelResult invalid(const char* why) {
   PixelResult r;
   r.status = Status::InvalidInput;
+  r.reason = why;
   return r;
+}
+
+bool all_finite(const Eigen::VectorXcd& v) {
+  for (Index i = 0; i < v.size(); ++i)
+    if (!std::isfinite(v(i).real()) || !std::isfinite(v(i).imag())) return false;
+  return true;
 }
 
 }  // namespace
@@ -40,13 +47,32 @@ PixelResult invalid() {
 PixelSolver::PixelSolver(std::vector<double> frequencies_hz, SolverSettings settings)
     : f_(std::move(frequencies_hz)), settings_(settings) {
   error_ = validate(settings_);
-  if (error_.empty() && !frequencies_valid(f_)) error_ = "frequencies_hz: expected a non-empty list of finite values > 0";
+  if (error_.empty()) error_ = frequency_list_error(f_);
   if (!error_.empty()) return;
   const FrequencyGrid g = check_uniform(f_);
   uniform_ = g.uniform;
   f0_ = g.f0;
   df_ = g.df;
   const Method m = settings_.method;
+  // What no pixel can get past is an error of the whole run, not N invalid-input pixels.
+  const int N = static_cast<int>(f_.size());
+  const std::string name(method_name(m));
+  if (m != Method::FourBucket) {
+    if (is_subspace(m) && !uniform_) {
+      error_ = "frequencies_hz: " + name + " needs uniformly spaced frequencies f_n = f0 + n df (use omp, lasso or nls)";
+      return;
+    }
+    if (!settings_.auto_K && N < min_samples(settings_.K)) {
+      error_ = "K: " + name + " needs at least 2K + 1 = " + std::to_string(min_samples(settings_.K)) +
+               " frequencies for K = " + std::to_string(settings_.K) + ", the measurement has " + std::to_string(N) +
+               (N >= 3 ? " (largest K: " + std::to_string((N - 1) / 2) + ")" : " (at least 3 are needed for K = 1)");
+      return;
+    }
+    if (settings_.auto_K && N < min_samples(1)) {
+      error_ = "K: auto needs at least 3 frequencies (2K + 1 for K = 1), the measurement has " + std::to_string(N);
+      return;
+    }
+  }
   if (m == Method::Omp || m == Method::Lasso || (m == Method::Nls && !uniform_)) {
     const double rmax = settings_.range_max >= 0 ? settings_.range_max : default_range_max(f_);
     dict_ = make_dictionary(f_, settings_.range_min, rmax, settings_.oversampling);
@@ -66,8 +92,12 @@ std::vector<double> PixelSolver::pole_ranges(const Eigen::VectorXcd& m, int K) c
     case Method::Prony: return poles_to_ranges(prony_poles(m, K), df_);
     case Method::MPencil: return poles_to_ranges(mpencil_poles(m, K), df_);
     case Method::Esprit: return poles_to_ranges(esprit_poles(m, K), df_);
-    case Method::Cadzow:
-      return poles_to_ranges(mpencil_poles(cadzow_denoise(m, K, s.max_iterations, 1e-3 * std::sqrt(s.tolerance)), K), df_);
+    case Method::Cadzow: {
+      // Never hand a non-finite denoised vector to the pencil's decompositions.
+      const Eigen::VectorXcd d = cadzow_denoise(m, K, s.max_iterations, 1e-3 * std::sqrt(s.tolerance));
+      if (!all_finite(d)) return {};
+      return poles_to_ranges(mpencil_poles(d, K), df_);
+    }
     default: return {};
   }
 }
@@ -89,6 +119,7 @@ PixelResult PixelSolver::solve_k(const Eigen::VectorXcd& m, int K, double noise_
       res.lambda = lambda;
       if (!(lambda < lmax)) {  // x = 0 is the LASSO solution: nothing above the threshold
         res.status = Status::BelowNoiseFloor;
+        res.reason = "LASSO weight >= max |Psi^H M| (empty solution)";
         return res;
       }
       ranges = lasso_peaks(dict_, lasso_fista(dict_, m, lambda, s.max_iterations, s.tolerance), K);
@@ -104,16 +135,21 @@ PixelResult PixelSolver::solve_k(const Eigen::VectorXcd& m, int K, double noise_
   const double lambda = res.lambda;
   if (ranges.empty()) {
     res.status = Status::IllConditioned;  // eigen/companion failure or no atom selected
+    res.reason = "the range step found no return (decomposition failure or no atom selected)";
     return res;
   }
   for (double& r : ranges)
     if (!std::isfinite(r)) {
       res.status = Status::IllConditioned;
+      res.reason = "the range step gave a non-finite range";
       return res;
     }
   fit_amplitudes(f_, m, ranges, s.max_condition, res);
   res.lambda = lambda;
-  if (static_cast<int>(ranges.size()) < K && res.status == Status::Ok) res.status = Status::KUncertain;
+  if (static_cast<int>(ranges.size()) < K && res.status == Status::Ok) {
+    res.status = Status::KUncertain;
+    res.reason = "the range step found fewer returns than K";
+  }
   if ((s.method == Method::Omp || s.method == Method::Lasso) && res.status == Status::Ok) {
     // A grid method cannot tell a return from its own off-grid mismatch: a return at offset
     // delta <= step / 2 from the nearest node leaves a relative residual of at most
@@ -128,17 +164,19 @@ PixelResult PixelSolver::solve_k(const Eigen::VectorXcd& m, int K, double noise_
     std::sort(r.begin(), r.end());
     for (std::size_t i = 1; i < r.size(); ++i)
       if (r[i] - r[i - 1] < 2.0 * dict_.step) res.status = Status::KUncertain;
+    if (res.status == Status::KUncertain) res.reason = "grid pick within the off-grid mismatch (weak or < 2 steps apart)";
   }
   return res;
 }
 
 PixelResult PixelSolver::solve(std::span<const cd> data) const {
-  if (!error_.empty() || data.size() != f_.size()) return invalid();
+  if (!error_.empty()) return invalid("the solver settings or frequency list are unusable");
+  if (data.size() != f_.size()) return invalid("the pixel's value count differs from the frequency count");
   const Index n = static_cast<Index>(data.size());
   Eigen::VectorXcd m(n);
   for (Index i = 0; i < n; ++i) {
     const cd v = data[static_cast<std::size_t>(i)];
-    if (!std::isfinite(v.real()) || !std::isfinite(v.imag())) return invalid();
+    if (!std::isfinite(v.real()) || !std::isfinite(v.imag())) return invalid("non-finite data");
     m(i) = v;
   }
   const SolverSettings& s = settings_;
@@ -146,8 +184,12 @@ PixelResult PixelSolver::solve(std::span<const cd> data) const {
   const double e2 = m.squaredNorm();
   PixelResult below;
   below.status = Status::BelowNoiseFloor;
+  below.reason = "all-zero data";
   if (!(e2 > 0)) return below;
+  // A finite pixel whose energy overflows cannot enter a decomposition.
+  if (!std::isfinite(e2)) return invalid("data too large: ||M||^2 overflows");
   // Noise-only energy ||e||^2 / sigma^2 has mean N and std sqrt(N): 4 std above the mean.
+  below.reason = "energy at the noise level: ||M||^2 <= sigma^2 (N + 4 sqrt N)";
   if (sigma > 0 && e2 <= sigma * sigma * (n + 4.0 * std::sqrt(static_cast<double>(n)))) return below;
 
   if (s.method == Method::FourBucket) {
@@ -159,7 +201,7 @@ PixelResult PixelSolver::solve(std::span<const cd> data) const {
     r.condition = 1;
     return r;
   }
-  if (is_subspace(s.method) && !uniform_) return invalid();
+  if (is_subspace(s.method) && !uniform_) return invalid("non-uniform frequencies for a subspace method");
 
   // Model order.
   int K = s.K;
@@ -168,13 +210,13 @@ PixelResult PixelSolver::solve(std::span<const cd> data) const {
   if (s.auto_K) {
     if (uniform_) {
       const OrderEstimate est = select_order(m, s.K_max, s.criterion, sigma, s.threshold_factor);
-      if (est.K < 1) return invalid();
+      if (est.K < 1) return invalid("model-order selection found no admissible K");
       K = est.K;
       uncertain = est.at_limit && est.K == s.K_max;
       if (noise_var < 0) noise_var = est.noise_variance;
     } else {
       K = std::min(s.K_max, static_cast<int>((n - 1) / 2));
-      if (K < 1) return invalid();
+      if (K < 1) return invalid("fewer than 3 frequencies for K = auto");
       if (s.method == Method::Omp && sigma > 0) {
         // Residual at the noise level: ||e||^2 ~ N sigma^2 (+2 std).
         const double stop = sigma * std::sqrt(n + 2.0 * std::sqrt(static_cast<double>(n)));
@@ -184,7 +226,7 @@ PixelResult PixelSolver::solve(std::span<const cd> data) const {
       }
     }
   }
-  if (K < 1 || n < min_samples(K)) return invalid();
+  if (K < 1 || n < min_samples(K)) return invalid("fewer than 2K + 1 frequencies");
   if (noise_var < 0 && s.method == Method::Lasso && !(s.lasso_lambda > 0)) {
     // Unknown sigma, fixed K: the FB covariance's noise eigenvalues (uniform), else the residual
     // of a K-atom OMP fit, estimate sigma^2 (used by the automatic LASSO weight).
@@ -202,12 +244,21 @@ PixelResult PixelSolver::solve(std::span<const cd> data) const {
 
   PixelResult res = solve_k(m, K, noise_var);
   if (res.status == Status::Ok) {
-    if (uncertain) res.status = Status::KUncertain;
+    if (uncertain) {
+      res.status = Status::KUncertain;
+      res.reason = "K = auto at K_max (or not selectable on non-uniform frequencies)";
+    }
     // A return with (almost) no energy means fewer than K returns are present: below 3 sigma
     // of its matched-filter output when sigma is known, else below 1e-6 of the strongest.
     for (const cd& a : res.amplitudes)
-      if (sigma > 0 && std::abs(a) * std::sqrt(static_cast<double>(n)) < 3.0 * sigma) res.status = Status::KUncertain;
-    if (negligible_return(res.amplitudes)) res.status = Status::KUncertain;
+      if (sigma > 0 && std::abs(a) * std::sqrt(static_cast<double>(n)) < 3.0 * sigma) {
+        res.status = Status::KUncertain;
+        res.reason = "a return below 3 sigma of its matched filter";
+      }
+    if (negligible_return(res.amplitudes)) {
+      res.status = Status::KUncertain;
+      res.reason = "a return below 1e-6 of the strongest";
+    }
   }
   if (res.status == Status::IllConditioned || res.status == Status::BelowNoiseFloor) {
     // Keep the estimate (it is finite) but make sure nothing non-finite leaks.
@@ -256,6 +307,7 @@ Result solve(const PhasorMeasurement& in, const SolverSettings& settings) {
   out.residual.assign(np, 0.0);
   out.condition.assign(np, 0.0);
   out.lambda.assign(np, 0.0);
+  out.reason.assign(np, nullptr);
   const std::size_t F = static_cast<std::size_t>(in.F);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, np, 64), [&](const tbb::blocked_range<std::size_t>& br) {
     std::vector<cd> buf(F);
@@ -273,6 +325,7 @@ Result solve(const PhasorMeasurement& in, const SolverSettings& settings) {
       out.residual[p] = r.residual;
       out.condition[p] = r.condition;
       out.lambda[p] = r.lambda;
+      out.reason[p] = r.reason;
     }
   });
   return out;

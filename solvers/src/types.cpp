@@ -35,6 +35,17 @@ std::string_view status_name(Status s) {
   return "unknown";
 }
 
+std::string_view status_meaning(Status s) {
+  switch (s) {
+    case Status::Ok: return "solved";
+    case Status::KUncertain: return "the number of returns is doubtful (auto-K at its limit, or a return weaker than the noise)";
+    case Status::IllConditioned: return "returns not resolved (condition number above max_condition, or the decomposition failed)";
+    case Status::BelowNoiseFloor: return "no return above the noise (all-zero data or energy at the noise level)";
+    case Status::InvalidInput: return "non-finite data or a pixel marked unusable";
+  }
+  return "unknown";
+}
+
 std::string_view method_name(Method m) {
   for (const auto& [k, v] : kMethods)
     if (k == m) return v;

@@ -9,6 +9,8 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include "tools/io/atomic_file.h"
 #include "tools/io/exr.h"
@@ -92,6 +94,80 @@ TEST(Npy, MalformedFilesNameTheFile) {
   // Shape and data size must agree when writing.
   EXPECT_THROW(tof::io::write_npy((d / "x.npy").string(), {3}, std::vector<float>(2)), std::runtime_error);
   EXPECT_FALSE(fs::exists(d / "x.npy"));
+  fs::remove_all(d);
+}
+
+// A format-1.0 file with the given header dict and `data_bytes` zero bytes of data.
+void write_raw_npy(const std::string& path, const std::string& dict, std::size_t data_bytes) {
+  std::string header = dict;
+  header.append((64 - (10 + header.size() + 1) % 64) % 64, ' ');
+  header.push_back('\n');
+  std::string out("\x93NUMPY\x01\x00", 8);
+  out.push_back(static_cast<char>(header.size() & 0xff));
+  out.push_back(static_cast<char>(header.size() >> 8));
+  out += header;
+  out.append(data_bytes, '\0');
+  std::ofstream(path, std::ios::binary) << out;
+}
+
+std::string read_error(const std::string& path) {
+  try {
+    tof::io::read_npy(path);
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+TEST(Npy, HostileShapesAreRefusedWithTheField) {
+  const auto d = temp_dir("shape");
+  const std::string p = (d / "s.npy").string();
+  // 2^62 x 4 float32: 2^66 bytes, whose unchecked product wraps; 64 bytes of data in the file.
+  write_raw_npy(p, "{'descr': '<f4', 'fortran_order': False, 'shape': (4611686018427387904, 4), }", 64);
+  std::string e = read_error(p);
+  EXPECT_NE(e.find(p), std::string::npos) << e;
+  EXPECT_NE(e.find("'shape'"), std::string::npos) << e;
+  // A shape larger than the data, without overflow.
+  write_raw_npy(p, "{'descr': '<f4', 'fortran_order': False, 'shape': (1000, 1000), }", 64);
+  e = read_error(p);
+  EXPECT_NE(e.find("'shape'"), std::string::npos) << e;
+  // Not a number (std::stoull's bare "stoull" before), and a dimension beyond 2^64.
+  for (const char* shape : {"(a, 4)", "(99999999999999999999999, 1)", "(4, -1)", "(4 4)"}) {
+    write_raw_npy(p, std::string("{'descr': '<f4', 'fortran_order': False, 'shape': ") + shape + ", }", 64);
+    e = read_error(p);
+    EXPECT_NE(e.find(p + ": npy header field 'shape'"), std::string::npos) << shape << ": " << e;
+  }
+  // A matching shape still reads.
+  write_raw_npy(p, "{'descr': '<f4', 'fortran_order': False, 'shape': (4, 4), }", 64);
+  EXPECT_EQ(tof::io::read_npy(p).count(), 16u);
+  // Header length beyond the file.
+  std::ofstream(p, std::ios::binary) << std::string("\x93NUMPY\x02\x00\xff\xff\xff\x7f", 12);
+  EXPECT_NE(read_error(p).find("header length"), std::string::npos) << read_error(p);
+  fs::remove_all(d);
+}
+
+TEST(Npy, DtypeMismatchNamesTheFile) {
+  const auto d = temp_dir("dtype");
+  const std::string p = (d / "c.npy").string();
+  tof::io::write_npy(p, {2}, std::vector<std::complex<float>>(2));
+  try {
+    (void)tof::io::read_npy(p).as<float>();
+    FAIL() << "no error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(p), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("<c8"), std::string::npos) << e.what();
+  }
+  fs::remove_all(d);
+}
+
+TEST(Npy, OnlyRegularFilesAreRead) {
+  const auto d = temp_dir("fifo");
+  const std::string p = (d / "pipe.npy").string();
+  ASSERT_EQ(::mkfifo(p.c_str(), 0600), 0);
+  // Before: blocked in open() for ever (no writer). Now: refused at once.
+  EXPECT_NE(read_error(p).find("not a regular file"), std::string::npos) << read_error(p);
+  EXPECT_NE(read_error("/dev/zero").find("not a regular file"), std::string::npos);
+  EXPECT_NE(read_error(d.string()).find(d.string()), std::string::npos);  // a folder
   fs::remove_all(d);
 }
 

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <complex>
+#include <fstream>
 #include <random>
 #include <string>
 #include <vector>
@@ -317,6 +318,94 @@ TEST(SolveKinds, BenchSolversIsACommand) {
   const auto h = run_tof("bench solvers --help");
   EXPECT_EQ(h.status, 0) << h.output;
   EXPECT_NE(h.output.find("--only"), std::string::npos);
+}
+
+// One first-return scoring for `tof solve` and `tof eval` (they printed 1304 mm over 217,088
+// pixels and 513 mm over 209,192 on one folder: eval scored return 0 against returns_gt and
+// skipped pixels whose returns_count was 0). Noise-free phasors of one return at 2.01 m against
+// a range_gt of 2.0 m: every scored pixel is 10 mm off (float32 rounding of 2.01: < 1e-6 m).
+// Pixel 0 has no surface (range_gt 0); the truth's returns_count is 0 at pixels 3 and 7 and its
+// first return 2.05 m at pixel 9, which must not change return 0's score.
+TEST(SolveKinds, SolveAndEvalScoreTheFirstReturnAlike) {
+  const fs::path d = tof_test::temp_dir("score");
+  fs::create_directories(d);
+  const int H = 4, W = 4, F = 11, P = H * W;
+  std::vector<double> f;
+  for (int n = 0; n < F; ++n) f.push_back(20e6 + n * 20e6);
+  std::vector<std::complex<float>> m(P * F);
+  for (int p = 0; p < P; ++p)
+    for (int n = 0; n < F; ++n) m[p * F + n] = std::complex<float>(std::polar(1.0, -4 * kPi * f[n] * 2.01 / kC));
+  tof::io::write_npy((d / "measurements.npy").string(), {H, W, static_cast<std::size_t>(F)}, m);
+  std::ofstream(d / "measurements.json") << nlohmann::json{{"kind", "phasor"}, {"frequencies_hz", f}, {"noise_sigma", 0}}.dump();
+  std::vector<float> gt(P, 2.0f), returns(P * 2 * 2, 0.0f);
+  std::vector<std::uint8_t> count(P, 1);
+  gt[0] = 0;
+  count[0] = count[3] = count[7] = 0;
+  for (int p = 0; p < P; ++p) returns[p * 4] = p == 9 ? 2.05f : gt[p], returns[p * 4 + 1] = 1;
+  tof::io::write_npy((d / "range_gt.npy").string(), {H, W}, gt);
+  tof::io::write_npy((d / "returns_gt.npy").string(), {H, W, 2, 2}, returns);
+  tof::io::write_npy((d / "returns_count.npy").string(), {H, W}, count);
+  std::ofstream(d / "meta.json") << "{}";  // marks d as a truth folder for the pair reader
+  const auto s = run_tof("solve " + (d / "measurements.json").string() + " --method mpencil --out " + (d / "est").string());
+  ASSERT_EQ(s.status, 0) << s.output;
+  const auto e = run_tof("eval " + (d / "est").string() + " " + d.string());
+  ASSERT_EQ(e.status, 0) << e.output;
+  const auto sj = tof_test::read_json(d / "est" / "solve.json")["first_return_vs_range_gt"];
+  const auto ej = tof_test::read_json(d / "est" / "eval.json")["returns"][0];
+  EXPECT_EQ(sj["pixels"].get<int>(), P - 1);
+  EXPECT_EQ(ej["pixels"].get<int>(), P - 1);
+  EXPECT_NEAR(sj["rmse_m"].get<double>(), 0.01, 1e-6);
+  EXPECT_EQ(sj["rmse_m"].get<double>(), ej["rmse_m"].get<double>());
+  EXPECT_EQ(sj["median_abs_m"].get<double>(), ej["median_abs_m"].get<double>());
+  // The printed numbers agree too: 10.000 mm over 15 pixels.
+  EXPECT_NE(s.output.find("RMSE 10.000 mm, median |e| 10.000 mm over 15 pixels"), std::string::npos) << s.output;
+  EXPECT_NE(e.output.find("     0      15     10.0000     10.0000     10.0000"), std::string::npos) << e.output;
+  // Noise-free (noise_sigma 0): no bound, printed n/a with the reason, null in eval.json (was 0.000).
+  EXPECT_NE(e.output.find("n/a"), std::string::npos) << e.output;
+  EXPECT_NE(e.output.find("noise-free"), std::string::npos) << e.output;
+  EXPECT_TRUE(ej["crb_rms_m"].is_null()) << ej.dump();
+  EXPECT_TRUE(ej["rmse_over_crb"].is_null()) << ej.dump();
+  EXPECT_NE(ej["why_no_crb"].get<std::string>().find("noise-free"), std::string::npos);
+  fs::remove_all(d);
+}
+
+// An estimate float32 cannot hold is zeros with status 2, never a clamped 3e38 / FLT_MAX: two
+// returns of amplitude +1e39 and -1e39 at 2.0 m and 2.02 m (2.03 m) give data below 2e38,
+// which float32 holds, and an exact K = 2 fit whose amplitudes it does not.
+TEST(SolveKinds, UnrepresentableEstimatesAreZeros) {
+  const fs::path d = tof_test::temp_dir("flt");
+  fs::create_directories(d);
+  const int H = 1, W = 2, F = 9;
+  std::vector<double> f;
+  for (int n = 0; n < F; ++n) f.push_back(20e6 + n * 20e6);
+  std::vector<std::complex<float>> m(H * W * F);
+  for (int p = 0; p < H * W; ++p)
+    for (int n = 0; n < F; ++n)
+      m[p * F + n] = std::complex<float>(1e39 * (std::polar(1.0, -4 * kPi * f[n] * 2.0 / kC) -
+                                                 std::polar(1.0, -4 * kPi * f[n] * (2.02 + 0.01 * p) / kC)));
+  tof::io::write_npy((d / "measurements.npy").string(), {H, W, static_cast<std::size_t>(F)}, m);
+  std::ofstream(d / "measurements.json") << nlohmann::json{{"kind", "phasor"}, {"frequencies_hz", f}}.dump();
+  for (const char* method : {"mpencil", "nls"}) {
+    const fs::path o = d / method;
+    const auto s = run_tof("solve " + d.string() + " --method " + std::string(method) + " --K 2 --out " + o.string());
+    ASSERT_EQ(s.status, 0) << s.output;
+    EXPECT_NE(s.output.find("not representable in float32"), std::string::npos) << s.output;
+    const auto k = tof::io::read_npy((o / "k.npy").string()).as<std::uint8_t>();
+    const auto st = tof::io::read_npy((o / "status.npy").string()).as<std::uint8_t>();
+    std::vector<float> all = floats(o / "ranges.npy");
+    for (const char* name : {"residual.npy", "condition.npy"})
+      for (float v : floats(o / name)) all.push_back(v);
+    for (auto v : tof::io::read_npy((o / "amplitudes.npy").string()).as<std::complex<float>>())
+      all.push_back(v.real()), all.push_back(v.imag());
+    for (float v : all) EXPECT_TRUE(v == 0.0f) << method << " " << v;  // both pixels zeroed
+    for (int p = 0; p < H * W; ++p) {
+      EXPECT_EQ(k[p], 0) << method;
+      EXPECT_EQ(st[p], 2) << method;
+    }
+    const auto sj = tof_test::read_json(o / "solve.json");
+    EXPECT_NE(sj["status_reasons"]["ill-conditioned"].get<std::string>().find("not representable"), std::string::npos);
+  }
+  fs::remove_all(d);
 }
 
 TEST(SolveKinds, PairErrorsNameFileAndPointer) {

@@ -46,6 +46,29 @@ ErrorStats error_stats(const std::vector<float>& est, const std::vector<float>& 
   return s;
 }
 
+FirstReturnScore score_first_return(const std::vector<float>& ranges, const std::vector<std::uint8_t>& k,
+                                    std::size_t K, const std::vector<float>& range_gt) {
+  FirstReturnScore s;
+  const std::size_t P = range_gt.size();
+  if (k.size() != P || ranges.size() != P * K || K == 0) {
+    s.why_none = "the estimate's size does not match range_gt";
+    return s;
+  }
+  std::vector<float> est, gt;
+  for (std::size_t p = 0; p < P; ++p) {
+    if (range_gt[p] > 0) ++s.surface_pixels;
+    if (!first_return_scored(range_gt[p], k[p])) continue;
+    est.push_back(ranges[p * K]);
+    gt.push_back(range_gt[p]);
+  }
+  s.stats = error_stats(est, gt, std::vector<bool>(gt.size(), true), 0);
+  if (s.stats.pixels == 0)
+    s.why_none = s.surface_pixels == 0 ? "range_gt has no pixel with a surface (range_gt > 0)"
+                                       : "none of the " + std::to_string(s.surface_pixels) +
+                                             " pixels with a surface has a return (k >= 1); see the status counts";
+  return s;
+}
+
 EvalReport evaluate_range(const std::string& dir) {
   const std::string meta_path = (fs::path(dir) / "meta.json").string();
   if (!fs::exists(meta_path))

@@ -1,6 +1,7 @@
 // `tof eval DIR`: range error of a render folder against its ground truth.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -15,6 +16,19 @@ struct ErrorStats {
 // [-U/2, U/2) with U the unambiguous range (U <= 0: no wrapping).
 ErrorStats error_stats(const std::vector<float>& est, const std::vector<float>& gt, const std::vector<bool>& valid,
                        double unambiguous);
+
+// The one first-return score of `tof solve` (its summary and solve.json) and `tof eval`
+// (return 0 of a solve folder): over pixels with a surface (range_gt > 0) and at least one
+// return (k >= 1), the error ranges[p K] - range_gt[p] of the float32 estimate as written to
+// ranges.npy (H,W,K), unwrapped. `why_none` says why no pixel was scored when pixels == 0.
+struct FirstReturnScore {
+  ErrorStats stats;
+  std::size_t surface_pixels = 0;  // range_gt > 0
+  std::string why_none;
+};
+inline bool first_return_scored(float range_gt, unsigned k) { return range_gt > 0 && k >= 1; }
+FirstReturnScore score_first_return(const std::vector<float>& ranges, const std::vector<std::uint8_t>& k,
+                                    std::size_t K, const std::vector<float>& range_gt);
 
 struct FrequencyEval {
   double frequency_hz = 0;

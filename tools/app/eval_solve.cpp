@@ -166,7 +166,7 @@ SolveEvalReport evaluate_solve(const std::string& est_dir, const std::string& tr
   } else if (fs::exists(td / "noise_sigma.npy")) {
     sig = load(td / "noise_sigma.npy", P).as<float>();
     r.sigma_source = "noise_sigma.npy";
-  } else if (solve.contains("measurement") && solve["measurement"].value("noise_sigma", -1.0) > 0) {
+  } else if (solve.contains("measurement") && solve["measurement"].value("noise_sigma", -1.0) >= 0) {  // 0: noise-free
     sig.assign(P, static_cast<float>(solve["measurement"]["noise_sigma"].get<double>()));
     r.sigma_source = "solve.json /measurement/noise_sigma";
   } else {
@@ -189,6 +189,12 @@ SolveEvalReport evaluate_solve(const std::string& est_dir, const std::string& tr
     r.crb_model = model ? model->description : "none: " + why;
   }
 
+  if (!model) {
+    r.crb_why = r.crb_model;
+  } else if (!(r.sigma > 0)) {
+    r.crb_why = r.sigma_source == "none" ? "none: the noise sigma is unknown (give --sigma)"
+                                         : "none: the noise sigma is 0 (noise-free data): no finite bound";
+  }
   r.crb_map.assign(P * K, 0.0f);
   const std::size_t KK = std::min<std::size_t>(K, Kgt);
   std::vector<std::vector<double>> err(KK), bound(KK), ratio(KK), gain(KK);
@@ -200,7 +206,13 @@ SolveEvalReport evaluate_solve(const std::string& est_dir, const std::string& tr
     if (ke == kt) ++r.k_match;
     else if (ke > kt) ++r.k_over;
     else ++r.k_under;
+    // Return 0 is scored against range_gt over score_first_return's pixels (the one scoring
+    // shared with `tof solve`); further returns against the truth's discrete returns.
     const std::size_t n = std::min({kt, ke, KK});
+    if (KK > 0 && first_return_scored(range_gt[p], kest[p]) && n == 0) {
+      err[0].push_back(static_cast<double>(ranges[p * K]) - range_gt[p]);
+      with_bound[0].push_back(false);
+    }
     if (n == 0) continue;
     std::vector<double> b;
     if (model && sig[p] > 0) {
@@ -214,7 +226,7 @@ SolveEvalReport evaluate_solve(const std::string& est_dir, const std::string& tr
       b = solvers::range_crb(model->f, rr, aa, sig[p] * model->sigma_scale, model->g);
     }
     for (std::size_t k = 0; k < n; ++k) {
-      const double e = static_cast<double>(ranges[p * K + k]) - gt_r[p * Kgt + k];
+      const double e = static_cast<double>(ranges[p * K + k]) - (k == 0 ? range_gt[p] : gt_r[p * Kgt + k]);
       err[k].push_back(e);
       const bool hb = b.size() == n && b[k] > 0 && std::isfinite(b[k]);
       with_bound[k].push_back(hb);
@@ -229,8 +241,14 @@ SolveEvalReport evaluate_solve(const std::string& est_dir, const std::string& tr
   for (std::size_t k = 0; k < KK; ++k) {
     ReturnEval re;
     re.index = static_cast<int>(k);
-    std::vector<float> e(err[k].begin(), err[k].end()), zero(e.size(), 0.0f);
-    re.range = error_stats(e, zero, std::vector<bool>(e.size(), true), 0);
+    if (k == 0) {
+      const FirstReturnScore sc = score_first_return(ranges, kest, K, range_gt);
+      re.range = sc.stats;
+      r.first_why_none = sc.why_none;
+    } else {
+      std::vector<float> e(err[k].begin(), err[k].end()), zero(e.size(), 0.0f);
+      re.range = error_stats(e, zero, std::vector<bool>(e.size(), true), 0);
+    }
     re.crb_pixels = bound[k].size();
     if (!bound[k].empty()) {
       double sb = 0, se = 0;
@@ -267,10 +285,21 @@ std::string format_table(const SolveEvalReport& r) {
                    r.k_under, r.sigma, r.sigma_source, r.crb_model);
   s += fmt::format("{:>6} {:>7} {:>11} {:>11} {:>11} {:>11} {:>11} {:>9} {:>9}\n", "return", "pixels", "mean [mm]",
                    "RMSE [mm]", "med|e| mm", "p95|e| mm", "CRB [mm]", "RMSE/CRB", "med e/CRB");
+  const auto num = [](double v, const char* spec, bool ok) { return ok ? fmt::format(fmt::runtime(spec), v) : std::string("n/a"); };
+  for (const auto& k : r.returns) {
+    const bool e = k.range.pixels > 0, b = k.crb_pixels > 0;
+    s += fmt::format("{:>6} {:>7} {:>11} {:>11} {:>11} {:>11} {:>11} {:>9} {:>9}\n", k.index, k.range.pixels,
+                     num(k.range.mean * 1e3, "{:.4f}", e), num(k.range.rmse * 1e3, "{:.4f}", e),
+                     num(k.range.median_abs * 1e3, "{:.4f}", e), num(k.range.p95_abs * 1e3, "{:.4f}", e),
+                     num(k.crb_rms_m * 1e3, "{:.4g}", b), num(k.rmse_over_crb, "{:.3f}", b),
+                     num(k.median_ratio, "{:.3f}", b));
+  }
+  if (!r.returns.empty() && r.returns[0].range.pixels == 0) s += "return 0: no pixel scored: " + r.first_why_none + "\n";
   for (const auto& k : r.returns)
-    s += fmt::format("{:>6} {:>7} {:>11.4f} {:>11.4f} {:>11.4f} {:>11.4f} {:>11.4g} {:>9.3f} {:>9.3f}\n", k.index,
-                     k.range.pixels, k.range.mean * 1e3, k.range.rmse * 1e3, k.range.median_abs * 1e3,
-                     k.range.p95_abs * 1e3, k.crb_rms_m * 1e3, k.rmse_over_crb, k.median_ratio);
+    if (k.crb_pixels == 0) {
+      s += "CRB n/a: " + (r.crb_why.empty() ? std::string("no pixel of a return has a finite bound") : r.crb_why) + "\n";
+      break;
+    }
   return s;
 }
 
@@ -292,11 +321,18 @@ void write_eval(const SolveEvalReport& r) {
       "median_ratio,amplitude_gain,amplitude_rel_spread\n";
   for (const auto& k : r.returns) {
     const auto& e = k.range;
-    j["returns"].push_back({{"return", k.index}, {"pixels", e.pixels}, {"mean_m", e.mean}, {"rmse_m", e.rmse},
-                            {"median_abs_m", e.median_abs}, {"p95_abs_m", e.p95_abs}, {"max_abs_m", e.max_abs},
-                            {"crb_pixels", k.crb_pixels}, {"crb_rms_m", k.crb_rms_m},
-                            {"rmse_over_crb", k.rmse_over_crb}, {"median_ratio", k.median_ratio},
-                            {"amplitude_gain", k.amplitude_gain}, {"amplitude_rel_spread", k.amplitude_rel_spread}});
+    // No scored pixel / no bound: null with the reason, never a 0 that reads as a perfect score.
+    const auto val = [](double v, bool ok) { return ok ? nlohmann::json(v) : nlohmann::json(nullptr); };
+    const bool se = e.pixels > 0, sb = k.crb_pixels > 0;
+    nlohmann::json row{{"return", k.index}, {"pixels", e.pixels}, {"mean_m", val(e.mean, se)},
+                       {"rmse_m", val(e.rmse, se)}, {"median_abs_m", val(e.median_abs, se)},
+                       {"p95_abs_m", val(e.p95_abs, se)}, {"max_abs_m", val(e.max_abs, se)},
+                       {"crb_pixels", k.crb_pixels}, {"crb_rms_m", val(k.crb_rms_m, sb)},
+                       {"rmse_over_crb", val(k.rmse_over_crb, sb)}, {"median_ratio", val(k.median_ratio, sb)},
+                       {"amplitude_gain", k.amplitude_gain}, {"amplitude_rel_spread", k.amplitude_rel_spread}};
+    if (!se) row["why_no_pixels"] = k.index == 0 && !r.first_why_none.empty() ? r.first_why_none : "no pixel has this return in both estimate and truth";
+    if (!sb) row["why_no_crb"] = r.crb_why.empty() ? "no pixel of this return has a finite bound" : r.crb_why;
+    j["returns"].push_back(row);
     csv += fmt::format("{},{},{},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}\n", r.method,
                        k.index, e.pixels, e.mean, e.rmse, e.median_abs, e.p95_abs, e.max_abs, k.crb_pixels,
                        k.crb_rms_m, k.rmse_over_crb, k.median_ratio, k.amplitude_gain, k.amplitude_rel_spread);

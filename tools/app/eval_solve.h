@@ -34,6 +34,8 @@ struct SolveEvalReport {
   int K_max = 0;
   std::vector<float> crb_map;       // (H,W,K_max) bound per estimate, metres; 0 = none
   std::size_t k_match = 0, k_over = 0, k_under = 0;  // pixels with k = / > / < the true count
+  std::string first_why_none;       // return 0 scored no pixel: why (score_first_return)
+  std::string crb_why;              // why a return has no bound (printed n/a, null in eval.json)
 };
 
 // Throws std::runtime_error naming the file at fault. sigma: --sigma when given.

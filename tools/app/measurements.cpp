@@ -1,12 +1,14 @@
 #include "tools/app/measurements.h"
 
 #include <algorithm>
+#include <cstdio>
 #include <cmath>
 #include <filesystem>
 #include <limits>
 #include <stdexcept>
 
 #include "tof/json_fields.h"
+#include "tof/solvers/types.h"
 #include "tools/io/atomic_file.h"
 #include "tools/io/npy.h"
 
@@ -50,10 +52,35 @@ std::vector<std::complex<double>> phi_hat_from_json(const nlohmann::json& j, con
 
 namespace {
 
+std::string num(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.6g", v);
+  return b;
+}
+
+// The admissible modulation frequencies of the solvers (types.h, docs/solvers.md).
 void check_frequencies(const std::vector<double>& f, const std::string& file, const std::string& ptr) {
   if (f.empty()) throw json::JsonError(file, ptr, "expected at least one frequency");
   for (std::size_t i = 0; i < f.size(); ++i)
-    if (!(f[i] > 0)) throw json::JsonError(file, ptr + "/" + std::to_string(i), "expected a frequency > 0 Hz");
+    if (!(f[i] >= solvers::kMinFrequencyHz && f[i] <= solvers::kMaxFrequencyHz))
+      throw json::JsonError(file, ptr + "/" + std::to_string(i),
+                            "expected a frequency in [1 Hz, 1e15 Hz], got " + num(f[i]));
+}
+
+// Time scales of the sample kinds: periods whose harmonics 1 / T are admissible frequencies,
+// sample spacings and PSF widths from an attosecond to a second.
+constexpr double kMinTimeS = 1.0 / solvers::kMaxFrequencyHz, kMaxTimeS = 1.0;
+void check_time(json::Fields& f, const char* key, double v, const char* what) {
+  if (!(v >= kMinTimeS * 1e-3 && v <= kMaxTimeS))
+    f.fail(key, std::string("expected ") + what + " in [1e-18 s, 1 s], got " + num(v));
+}
+
+// Only regular files are read: a FIFO would block, a device never ends.
+void require_regular_file(const fs::path& p) {
+  std::error_code ec;
+  const fs::file_status st = fs::status(p, ec);
+  if (ec || !fs::exists(st)) throw std::runtime_error(p.string() + ": missing");
+  if (!fs::is_regular_file(st)) throw std::runtime_error(p.string() + ": not a regular file");
 }
 
 double median(std::vector<float> v) {
@@ -85,8 +112,10 @@ std::vector<float> sample_sigma(const std::vector<float>& pm, std::size_t S, std
 void read_correlation_code(json::Fields& f, Measurement& m) {
   f.require("period_s", m.period_s);
   f.require("sample_period_s", m.sample_period_s);
-  if (!(m.period_s > 0)) f.fail("period_s", "expected a period > 0 s");
-  if (!(m.sample_period_s > 0)) f.fail("sample_period_s", "expected a sample period > 0 s");
+  if (!(m.period_s >= 1.0 / solvers::kMaxFrequencyHz && m.period_s <= 1.0 / solvers::kMinFrequencyHz))
+    f.fail("period_s", "expected a period in [1e-15 s, 1 s] (harmonics 1 / T in [1 Hz, 1e15 Hz]), got " + num(m.period_s));
+  if (!(m.sample_period_s > 0 && m.sample_period_s <= m.period_s))
+    f.fail("sample_period_s", "expected a sample period in (0, period_s], got " + num(m.sample_period_s));
   // Optional: a calibration capture has no phi-hat yet (tof calibrate estimates it).
   const nlohmann::json* ph = f.raw("phi_hat");
   if (ph && !ph->is_null()) m.phi_hat = phi_hat_from_json(*ph, f.file(), f.pointer("phi_hat"));
@@ -94,6 +123,7 @@ void read_correlation_code(json::Fields& f, Measurement& m) {
 
 Measurement from_pair(const fs::path& json_path, const fs::path& npy_path) {
   const std::string jp = json_path.string();
+  require_regular_file(json_path);
   const nlohmann::json j = json::read_file(jp);
   json::Fields f(j, jp);
   std::string kind;
@@ -118,8 +148,9 @@ Measurement from_pair(const fs::path& json_path, const fs::path& npy_path) {
     f.require("t0_s", m.t0_s);
     f.require("dt_s", m.dt_s);
     f.require("psf_sigma_s", m.psf_sigma_s);
-    if (!(m.dt_s > 0)) f.fail("dt_s", "expected a sample spacing > 0 s");
-    if (!(m.psf_sigma_s > 0)) f.fail("psf_sigma_s", "expected a PSF std > 0 s");
+    check_time(f, "dt_s", m.dt_s, "a sample spacing");
+    check_time(f, "psf_sigma_s", m.psf_sigma_s, "a PSF std");
+    if (!(std::abs(m.t0_s) <= 1.0)) f.fail("t0_s", "expected |t0| <= 1 s, got " + num(m.t0_s));
   } else {
     f.fail("kind", "expected \"phasor\", \"correlation\" or \"time-series\", got \"" + kind + "\"");
   }
@@ -133,6 +164,7 @@ Measurement from_pair(const fs::path& json_path, const fs::path& npy_path) {
   nlohmann::json extra;
   f.get("source", extra);    // free, recorded only
   f.finish();
+  if (!(m.noise_sigma < 1e30)) f.fail("noise_sigma", "expected a noise std < 1e30 (< 0: unknown), got " + num(m.noise_sigma));
   const io::NpyArray a = io::read_npy(npy_path.string());
   const bool complex_data = m.kind == MeasurementKind::Phasor;
   if (a.shape.size() != 3 || (complex_data && a.shape[2] != expect_last))
@@ -140,9 +172,16 @@ Measurement from_pair(const fs::path& json_path, const fs::path& npy_path) {
                              " array (H, W, " + (complex_data ? "F) with F = " + std::to_string(expect_last) +
                                                                      " (the length of frequencies_hz)"
                                                                : std::string("S)")));
+  for (std::size_t i = 0; i < 3; ++i)
+    if (a.shape[i] < 1 || a.shape[i] > static_cast<std::size_t>(std::numeric_limits<int>::max()))
+      throw std::runtime_error(npy_path.string() + ": npy header field 'shape' dimension " + std::to_string(i) + " is " +
+                               std::to_string(a.shape[i]) + ", expected 1.." +
+                               std::to_string(std::numeric_limits<int>::max()));
   m.H = static_cast<int>(a.shape[0]);
   m.W = static_cast<int>(a.shape[1]);
   m.S = static_cast<int>(a.shape[2]);
+  if (static_cast<std::size_t>(m.H) * static_cast<std::size_t>(m.W) > static_cast<std::size_t>(std::numeric_limits<int>::max()))
+    throw std::runtime_error(npy_path.string() + ": npy header field 'shape': H x W above 2^31 - 1 pixels");
   if (complex_data) m.phasors = a.as<std::complex<float>>();
   else m.samples = a.as<float>();
   if (!sigma_file.empty()) {
@@ -150,18 +189,22 @@ Measurement from_pair(const fs::path& json_path, const fs::path& npy_path) {
     auto s = io::read_npy(sp.string()).as<float>();
     if (s.size() != static_cast<std::size_t>(m.H) * m.W)
       throw std::runtime_error(sp.string() + ": expected (H, W) = (" + std::to_string(m.H) + ", " +
-                               std::to_string(m.W) + ") noise stds");
+                               std::to_string(m.W) + ") noise stds (named by " + jp + " /noise_sigma_npy)");
+    for (std::size_t i = 0; i < s.size(); ++i)
+      if (!(s[i] >= 0 && s[i] < 1e30f))
+        throw std::runtime_error(sp.string() + ": element " + std::to_string(i) +
+                                 " is not a noise std in [0, 1e30) (named by " + jp + " /noise_sigma_npy)");
     m.noise_sigma_map = std::move(s);
   }
   if (!invalid_file.empty()) {
     const fs::path ip = json_path.parent_path() / invalid_file;
     auto v = io::read_npy(ip.string()).as<std::uint8_t>();
     if (v.size() != static_cast<std::size_t>(m.H) * m.W)
-      throw std::runtime_error(ip.string() + ": expected a (H, W) uint8 mask");
+      throw std::runtime_error(ip.string() + ": expected a (H, W) uint8 mask (named by " + jp + " /invalid_npy)");
     m.invalid = std::move(v);
   }
   const fs::path gt = json_path.parent_path() / "range_gt.npy";
-  if (fs::exists(gt) && fs::exists(json_path.parent_path() / "meta.json")) {
+  if (fs::is_regular_file(gt) && fs::exists(json_path.parent_path() / "meta.json")) {
     auto g = io::read_npy(gt.string()).as<float>();
     if (g.size() == static_cast<std::size_t>(m.H) * m.W) m.range_gt = std::move(g);
   }

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <limits>
+#include <map>
 #include <optional>
 #include <stdexcept>
 
@@ -12,6 +13,7 @@
 #include <nlohmann/json.hpp>
 #include <tbb/global_control.h>
 
+#include "tools/app/eval.h"
 #include "tools/app/measurements.h"
 #include "tools/app/solve_methods.h"
 #include "tools/app/version.h"
@@ -23,10 +25,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
-float finite_or_max(double v) {
-  if (std::isfinite(v)) return static_cast<float>(std::clamp(v, -3.0e38, 3.0e38));
-  return std::numeric_limits<float>::max();
-}
+// Largest float32 magnitude; an estimate beyond it cannot be written faithfully.
+constexpr double kFloatMax = 3.4028234663852886e38;
+bool representable(double v) { return std::isfinite(v) && std::abs(v) <= kFloatMax; }
 
 nlohmann::json settings_json(const SolveJob& job) {
   const solvers::SolverSettings& s = job.settings;
@@ -80,8 +81,7 @@ Solved dispatch(const Measurement& m, SolveJob job) {
                                   ", slo, fli, transient)");
     job.settings.method = *method;
   }
-  if (const std::string err = solvers::validate(job.settings); !err.empty())
-    throw std::invalid_argument("solver settings: " + err);
+  if (const std::string err = solvers::validate(job.settings); !err.empty()) throw settings_error(err, m);
   if (m.kind == MeasurementKind::Correlation) return solve_coded(m, job.settings);
   if (m.kind == MeasurementKind::Phasor) {
     if (name == "slo") throw std::logic_error("unreachable");
@@ -117,55 +117,66 @@ SolveSummary run_solve_job(const SolveJob& job) {
   }
   sum.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   solvers::Result& r = solved.result;
-  // Saturated (unusable) pixels: invalid input, zeros (docs/formats.md).
-  if (d.invalid.size() == static_cast<std::size_t>(d.H) * d.W) {
-    const std::size_t Kr = r.K_max;
-    for (std::size_t p = 0; p < d.invalid.size(); ++p) {
-      if (!d.invalid[p]) continue;
-      r.status[p] = solvers::Status::InvalidInput;
-      r.k[p] = 0;
-      for (std::size_t k = 0; k < Kr; ++k) r.ranges[p * Kr + k] = 0, r.amplitudes[p * Kr + k] = 0;
-      r.residual[p] = r.condition[p] = r.lambda[p] = 0;
-      for (auto& e : solved.extras) {
-        const std::size_t per = e.data.size() / d.invalid.size();
-        for (std::size_t i = 0; i < per; ++i) e.data[p * per + i] = 0;
-      }
+  const std::size_t npix = static_cast<std::size_t>(d.H) * d.W, K = r.K_max;
+  if (r.reason.size() != npix) r.reason.assign(npix, nullptr);
+  auto zero_pixel = [&](std::size_t p, solvers::Status st, const char* why) {
+    r.status[p] = st;
+    r.reason[p] = why;
+    r.k[p] = 0;
+    for (std::size_t k = 0; k < K; ++k) r.ranges[p * K + k] = 0, r.amplitudes[p * K + k] = 0;
+    r.residual[p] = r.condition[p] = r.lambda[p] = 0;
+    for (auto& e : solved.extras) {
+      const std::size_t per = e.data.size() / npix;
+      for (std::size_t i = 0; i < per; ++i) e.data[p * per + i] = 0;
     }
+  };
+  // Saturated (unusable) pixels: invalid input, zeros (docs/formats.md).
+  if (d.invalid.size() == npix)
+    for (std::size_t p = 0; p < npix; ++p)
+      if (d.invalid[p])
+        zero_pixel(p, solvers::Status::InvalidInput, "marked unusable by the input (saturated sample / invalid_npy)");
+  // An estimate float32 cannot hold (non-finite, or beyond 3.4e38) is no estimate: zeros and
+  // ill-conditioned, never a clamped FLT_MAX (docs/formats.md, "Solver output").
+  for (std::size_t p = 0; p < npix; ++p) {
+    bool ok = representable(r.residual[p]) && representable(r.condition[p]) && representable(r.lambda[p]);
+    for (std::size_t k = 0; k < K && ok; ++k)
+      ok = representable(r.ranges[p * K + k]) && representable(r.amplitudes[p * K + k].real()) &&
+           representable(r.amplitudes[p * K + k].imag());
+    if (!ok) zero_pixel(p, solvers::Status::IllConditioned, "estimate not representable in float32 (non-finite or > 3.4e38)");
   }
 
-  const std::size_t npix = static_cast<std::size_t>(d.H) * d.W, K = r.K_max;
   sum.K_max = r.K_max;
   std::vector<float> ranges(npix * K), residual(npix), condition(npix), lambda(npix);
   std::vector<std::complex<float>> amps(npix * K);
   std::vector<std::uint8_t> status(npix);
   for (std::size_t i = 0; i < npix * K; ++i) {
-    ranges[i] = finite_or_max(r.ranges[i]);
-    amps[i] = {finite_or_max(r.amplitudes[i].real()), finite_or_max(r.amplitudes[i].imag())};
+    ranges[i] = static_cast<float>(r.ranges[i]);
+    amps[i] = std::complex<float>(r.amplitudes[i]);
   }
+  std::map<std::string, std::size_t> reason_counts[5];
   for (std::size_t i = 0; i < npix; ++i) {
-    residual[i] = finite_or_max(r.residual[i]);
-    condition[i] = finite_or_max(r.condition[i]);
-    lambda[i] = finite_or_max(r.lambda[i]);
+    residual[i] = static_cast<float>(r.residual[i]);
+    condition[i] = static_cast<float>(r.condition[i]);
+    lambda[i] = static_cast<float>(r.lambda[i]);
     status[i] = static_cast<std::uint8_t>(r.status[i]);
-    ++sum.status_counts[std::min<std::size_t>(status[i], 4)];
+    const std::size_t si = std::min<std::size_t>(status[i], 4);
+    ++sum.status_counts[si];
+    if (si != 0) ++reason_counts[si][r.reason[i] ? r.reason[i] : std::string(solvers::status_meaning(r.status[i]))];
   }
+  for (int si = 1; si < 5; ++si)
+    for (const auto& [why, n] : reason_counts[si])
+      sum.status_reasons[si] += (sum.status_reasons[si].empty() ? "" : "; ") + why + " (" + std::to_string(n) + ")";
 
   // Against ground truth: the first (nearest) return is the direct one for a camera whose
-  // emitter sits at the lens (every other path is longer).
+  // emitter sits at the lens (every other path is longer). One scoring with `tof eval`.
   if (d.range_gt) {
     sum.has_gt = true;
-    std::vector<double> err;
-    for (std::size_t i = 0; i < npix; ++i)
-      if ((*d.range_gt)[i] > 0 && r.k[i] >= 1) err.push_back(r.ranges[i * K] - (*d.range_gt)[i]);
-    sum.gt_pixels = err.size();
-    if (!err.empty()) {
-      double sq = 0;
-      for (double e : err) sq += e * e;
-      sum.first_return_rmse = std::sqrt(sq / err.size());
-      for (double& e : err) e = std::abs(e);
-      std::nth_element(err.begin(), err.begin() + err.size() / 2, err.end());
-      sum.first_return_median = err[err.size() / 2];
-    }
+    const FirstReturnScore sc = score_first_return(ranges, r.k, K, *d.range_gt);
+    sum.gt_pixels = sc.stats.pixels;
+    sum.surface_pixels = sc.surface_pixels;
+    sum.first_return_rmse = sc.stats.rmse;
+    sum.first_return_median = sc.stats.median_abs;
+    sum.why_not_scored = sc.why_none;
   }
 
   io::ensure_directory(job.out_dir);
@@ -205,6 +216,11 @@ SolveSummary run_solve_job(const SolveJob& job) {
   }
   meta["status_codes"] = codes;
   meta["status_counts"] = counts;
+  nlohmann::json reasons = nlohmann::json::object();
+  for (int si = 1; si < 5; ++si)
+    if (sum.status_counts[si] > 0)
+      reasons[std::string(solvers::status_name(static_cast<solvers::Status>(si)))] = sum.status_reasons[si];
+  meta["status_reasons"] = reasons;
   meta["arrays"] = {{"ranges.npy", "(H,W,K_max) float32 metres, sorted, zero beyond k"},
                     {"amplitudes.npy", "(H,W,K_max) complex64 a_k of M(f) = sum a_k exp(-j 4 pi f r_k / c)"},
                     {"k.npy", "(H,W) uint8 returns found"},
@@ -213,10 +229,18 @@ SolveSummary run_solve_job(const SolveJob& job) {
                     {"condition.npy", "(H,W) float32 condition number of the fitted Vandermonde columns"}};
   if (lasso) meta["arrays"]["lambda.npy"] = "(H,W) float32 LASSO weight used";
   for (const auto& e : solved.extras) meta["arrays"][e.name] = e.doc;
-  if (sum.has_gt)
-    meta["first_return_vs_range_gt"] = {{"pixels", sum.gt_pixels},
-                                        {"rmse_m", sum.first_return_rmse},
-                                        {"median_abs_m", sum.first_return_median}};
+  if (sum.has_gt) {
+    nlohmann::json g{{"pixels", sum.gt_pixels}, {"surface_pixels", sum.surface_pixels}};
+    if (sum.gt_pixels > 0) {
+      g["rmse_m"] = sum.first_return_rmse;
+      g["median_abs_m"] = sum.first_return_median;
+    } else {
+      g["rmse_m"] = nullptr;
+      g["median_abs_m"] = nullptr;
+      g["why"] = "no pixel scored: " + sum.why_not_scored;
+    }
+    meta["first_return_vs_range_gt"] = g;
+  }
   io::write_file_atomic(path("solve.json"), meta.dump(2) + "\n");
   return sum;
 }
@@ -235,9 +259,14 @@ std::string format_summary(const SolveJob& job, const SolveSummary& s) {
     if (s.status_counts[i] > 0)
       out += fmt::format(" {} {}", solvers::status_name(static_cast<solvers::Status>(i)), s.status_counts[i]);
   out += "\n";
-  if (s.has_gt)
+  for (int i = 1; i < 5; ++i)
+    if (s.status_counts[i] > 0)
+      out += fmt::format("  {}: {}\n", solvers::status_name(static_cast<solvers::Status>(i)), s.status_reasons[i]);
+  if (s.has_gt && s.gt_pixels > 0)
     out += fmt::format("first return against range_gt: RMSE {:.3f} mm, median |e| {:.3f} mm over {} pixels\n",
                        s.first_return_rmse * 1e3, s.first_return_median * 1e3, s.gt_pixels);
+  else if (s.has_gt)
+    out += fmt::format("first return against range_gt: no pixel scored ({})\n", s.why_not_scored);
   out += fmt::format("outputs in {}\n", job.out_dir);
   return out;
 }

@@ -32,10 +32,14 @@ struct SolveSummary {
   int K_max = 0;
   double seconds = 0;
   std::size_t status_counts[5] = {0, 0, 0, 0, 0};
+  // Per status that occurred: "reason (count); reason (count)" (solve.json /status_reasons).
+  std::string status_reasons[5];
   bool has_gt = false;
-  std::size_t gt_pixels = 0;
-  double first_return_rmse = 0;    // metres, over pixels with a surface and K >= 1
+  std::size_t gt_pixels = 0;       // pixels scored (score_first_return, eval.h)
+  std::size_t surface_pixels = 0;  // range_gt > 0
+  double first_return_rmse = 0;    // metres, over the scored pixels
   double first_return_median = 0;  // median |error|, metres
+  std::string why_not_scored;      // gt_pixels == 0: why
 };
 
 // Throws std::runtime_error / std::invalid_argument naming what is wrong (settings are

@@ -39,6 +39,23 @@ float finite(double v) { return std::isfinite(v) ? static_cast<float>(std::clamp
 
 }  // namespace
 
+std::invalid_argument settings_error(const std::string& message, const Measurement& m) {
+  static const std::pair<const char*, const char*> kOptions[] = {
+      {"K_max", "--K-max"},           {"K", "--K"},
+      {"tau_min", "--tau-min"},       {"tau_max", "--tau-max"},
+      {"range_min", "--range-min"},   {"range_max", "--range-max"},
+      {"max_iterations", "--max-iterations"}, {"noise_sigma", "--sigma"},
+      {"lasso_lambda", "--lambda"},   {"oversampling", "--oversampling"},
+      {"criterion", "--criterion"},   {"method", "--method"},
+      {"range grid", "--range-min/--range-max/--oversampling"}};
+  for (const auto& [field, option] : kOptions) {
+    const std::string f = std::string(field) + ": ";
+    if (message.rfind(f, 0) == 0)
+      return std::invalid_argument(std::string(option) + ": " + message.substr(f.size()) + " (measurement " + m.source + ")");
+  }
+  return std::invalid_argument(m.source + ": " + message);
+}
+
 solvers::CorrelationCode correlation_code(const Measurement& m) {
   if (m.phi_hat.empty())
     throw std::invalid_argument(m.source + ": the correlation measurement has no phi_hat; estimate one with "
@@ -78,7 +95,7 @@ Solved solve_phasor(const Measurement& m, const solvers::SolverSettings& s) {
   solvers::PhasorMeasurement pm{m.phasors.data(), m.H, m.W, m.S, m.frequencies_hz};
   Solved out;
   out.result = solvers::solve(pm, s);
-  if (!out.result.error.empty()) throw std::runtime_error(m.source + ": " + out.result.error);
+  if (!out.result.error.empty()) throw settings_error(out.result.error, m);
   return out;
 }
 
@@ -86,7 +103,7 @@ Solved solve_coded(const Measurement& m, const solvers::SolverSettings& s) {
   const solvers::CorrelationCode code = correlation_code(m);
   Solved out;
   out.result = solvers::solve_correlation(m.samples.data(), m.H, m.W, m.S, code, s);
-  if (!out.result.error.empty()) throw std::runtime_error(m.source + ": " + out.result.error);
+  if (!out.result.error.empty()) throw settings_error(out.result.error, m);
   out.parameters = {{"period_s", code.period_s},
                     {"sample_period_s", code.sample_period_s},
                     {"omega", code.phi_hat.size() / 2},
@@ -121,7 +138,7 @@ Solved solve_fli(const Measurement& m, const SolveJob& job) {
     ss.method = solvers::Method::MPencil;
     const solvers::CorrelationCode code = correlation_code(m);
     slo.emplace(code, m.S, ss);
-    if (!slo->error().empty()) throw std::runtime_error(m.source + ": " + slo->error());
+    if (!slo->error().empty()) throw settings_error(slo->error(), m);
     used = used_harmonics(code.phi_hat, code.min_phi_ratio);
     omega_used = static_cast<int>(code.phi_hat.size() / 2);
     for (int k = 1; k <= used; ++k) freqs.push_back(k / m.period_s);
@@ -129,6 +146,7 @@ Solved solve_fli(const Measurement& m, const SolveJob& job) {
     throw std::invalid_argument("--method fli: needs a phasor or correlation measurement, " + m.source + " is " +
                                 kind_name(m.kind));
   }
+  if (const std::string e = solvers::validate(fs, freqs); !e.empty()) throw settings_error(e, m);
   const std::size_t F = freqs.size();
   // The spectra as one (H, W, F) complex64 frame for the batched fit (fli.h fit_fli_batch).
   std::vector<std::complex<float>> spectra;

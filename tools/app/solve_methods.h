@@ -3,6 +3,7 @@
 // pixel) plus method-specific arrays written beside the common ones.
 #pragma once
 
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -42,6 +43,11 @@ Solved solve_transient(const Measurement& m, const SolveJob& job);
 // Multi-frequency phase unwrapping of one-return pixels (solvers/unwrap.h) on a phasor
 // measurement with >= 2 frequencies: phase -arg M and amplitude |M| per frequency.
 Solved solve_unwrap(const Measurement& m, const SolveJob& job);
+
+// A solvers validation message "field: what" (types.h validate, PixelSolver::error,
+// fli.h validate) as the user's terms: the `tof solve` option for a settings field
+// ("--K: ..."), else the measurement source in front; an std::invalid_argument to throw.
+std::invalid_argument settings_error(const std::string& message, const Measurement& m);
 
 // The code of a correlation measurement in the solvers' form.
 solvers::CorrelationCode correlation_code(const Measurement& m);

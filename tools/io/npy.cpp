@@ -1,9 +1,16 @@
 #include "tools/io/npy.h"
 
+#include <cerrno>
+#include <charconv>
 #include <cstring>
+#include <limits>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include "tools/io/atomic_file.h"
 
@@ -54,6 +61,7 @@ template void write_npy(const std::string&, const std::vector<std::size_t>&, con
 template void write_npy(const std::string&, const std::vector<std::size_t>&, const std::vector<std::uint16_t>&);
 
 std::size_t NpyArray::count() const {
+  // read_npy checked that the product fits (and matches the file's data size).
   std::size_t n = 1;
   for (std::size_t s : shape) n *= s;
   return n;
@@ -61,7 +69,8 @@ std::size_t NpyArray::count() const {
 
 template <class T> std::vector<T> NpyArray::as() const {
   if (descr != NpyDtype<T>::descr)
-    throw std::runtime_error("array has dtype " + descr + ", expected " + NpyDtype<T>::descr);
+    throw std::runtime_error((path.empty() ? std::string("array") : path) + ": npy header 'descr' is " + descr +
+                             ", expected " + NpyDtype<T>::descr);
   std::vector<T> out(count());
   std::memcpy(out.data(), bytes.data(), out.size() * sizeof(T));
   return out;
@@ -74,6 +83,9 @@ template std::vector<std::uint8_t> NpyArray::as() const;
 template std::vector<std::uint16_t> NpyArray::as() const;
 
 namespace {
+// Largest header accepted: numpy writes headers of a few hundred bytes; format 2.0 allows 4 GiB.
+constexpr std::size_t kMaxHeader = 1 << 20;
+
 // Finds the value text after 'key': in a numpy header dict.
 std::string dict_value(const std::string& header, const std::string& key, const std::string& path) {
   const std::string k = "'" + key + "':";
@@ -81,11 +93,14 @@ std::string dict_value(const std::string& header, const std::string& key, const 
   if (pos == std::string::npos) throw std::runtime_error(path + ": npy header has no '" + key + "'");
   std::size_t i = pos + k.size();
   while (i < header.size() && header[i] == ' ') ++i;
-  std::size_t end = i;
-  if (header[i] == '(') end = header.find(')', i) + 1;
-  else if (header[i] == '\'') end = header.find('\'', i + 1) + 1;
+  if (i >= header.size()) throw std::runtime_error(path + ": npy header field '" + key + "' has no value");
+  std::size_t end = std::string::npos;
+  if (header[i] == '(') end = header.find(')', i);
+  else if (header[i] == '\'') end = header.find('\'', i + 1);
   else end = header.find_first_of(",}", i);
-  if (end == std::string::npos || end <= i) throw std::runtime_error(path + ": malformed npy header");
+  if (end == std::string::npos) throw std::runtime_error(path + ": npy header field '" + key + "' is not terminated");
+  if (header[i] == '(' || header[i] == '\'') ++end;  // keep the closing bracket or quote
+  if (end <= i) throw std::runtime_error(path + ": npy header field '" + key + "' is empty");
   return header.substr(i, end - i);
 }
 
@@ -96,31 +111,92 @@ std::size_t element_size(const std::string& descr) {
   if (descr == "<u2") return 2;
   return 0;
 }
+
+// The dimensions of a shape tuple text "(3, 4)", "(3,)" or "()": decimal integers only.
+std::vector<std::size_t> parse_shape(const std::string& text, const std::string& path) {
+  const auto bad = [&](const std::string& why) {
+    return std::runtime_error(path + ": npy header field 'shape' " + text + ": " + why);
+  };
+  if (text.size() < 2 || text.front() != '(' || text.back() != ')') throw bad("expected a tuple (d0, d1, ...)");
+  std::vector<std::size_t> shape;
+  const std::string body = text.substr(1, text.size() - 2);
+  std::size_t i = 0;
+  while (i < body.size()) {
+    while (i < body.size() && body[i] == ' ') ++i;
+    if (i >= body.size()) break;
+    std::size_t v = 0;
+    const char* b = body.data() + i;
+    const auto [ptr, ec] = std::from_chars(b, body.data() + body.size(), v);
+    if (ec == std::errc::result_out_of_range) throw bad("dimension " + std::to_string(shape.size()) + " overflows");
+    if (ec != std::errc() || ptr == b) throw bad("dimension " + std::to_string(shape.size()) + " is not a non-negative integer");
+    shape.push_back(v);
+    i = static_cast<std::size_t>(ptr - body.data());
+    while (i < body.size() && body[i] == ' ') ++i;
+    if (i < body.size() && body[i] != ',') throw bad("expected ',' after dimension " + std::to_string(shape.size() - 1));
+    ++i;
+  }
+  if (shape.size() > 32) throw bad("more than 32 dimensions");
+  return shape;
+}
+
+// Reads exactly n bytes (a short read is an error). fd is a regular file.
+bool read_exact(int fd, char* out, std::size_t n) {
+  while (n > 0) {
+    const ssize_t got = ::read(fd, out, n);
+    if (got < 0 && errno == EINTR) continue;
+    if (got <= 0) return false;
+    out += got;
+    n -= static_cast<std::size_t>(got);
+  }
+  return true;
+}
+
+struct Fd {
+  int fd = -1;
+  ~Fd() {
+    if (fd >= 0) ::close(fd);
+  }
+};
 }  // namespace
 
 NpyArray read_npy(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(path + ": cannot open");
+  // Regular files only: a FIFO would block, a device (/dev/zero) has no end. O_NONBLOCK makes
+  // the open itself return on a FIFO without a writer; fstat then refuses it.
+  Fd f;
+  f.fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (f.fd < 0) throw std::runtime_error(path + ": cannot open (" + std::strerror(errno) + ")");
+  struct stat st {};
+  if (::fstat(f.fd, &st) != 0) throw std::runtime_error(path + ": cannot stat (" + std::strerror(errno) + ")");
+  if (!S_ISREG(st.st_mode)) throw std::runtime_error(path + ": not a regular file (a .npy file was expected)");
+  const int flags = ::fcntl(f.fd, F_GETFL);
+  if (flags >= 0) ::fcntl(f.fd, F_SETFL, flags & ~O_NONBLOCK);
+  const std::size_t file_size = static_cast<std::size_t>(st.st_size);
   char magic[8];
-  if (!in.read(magic, 8) || std::memcmp(magic, "\x93NUMPY", 6) != 0)
+  if (!read_exact(f.fd, magic, 8) || std::memcmp(magic, "\x93NUMPY", 6) != 0)
     throw std::runtime_error(path + ": not a .npy file (bad magic)");
-  std::size_t header_len = 0;
+  std::size_t header_len = 0, prefix = 10;
   if (magic[6] == 1) {
     unsigned char l[2];
-    if (!in.read(reinterpret_cast<char*>(l), 2)) throw std::runtime_error(path + ": truncated npy header");
+    if (!read_exact(f.fd, reinterpret_cast<char*>(l), 2)) throw std::runtime_error(path + ": truncated npy header");
     header_len = l[0] | (l[1] << 8);
   } else if (magic[6] == 2 || magic[6] == 3) {
     unsigned char l[4];
-    if (!in.read(reinterpret_cast<char*>(l), 4)) throw std::runtime_error(path + ": truncated npy header");
+    if (!read_exact(f.fd, reinterpret_cast<char*>(l), 4)) throw std::runtime_error(path + ": truncated npy header");
     header_len = l[0] | (l[1] << 8) | (l[2] << 16) | (static_cast<std::size_t>(l[3]) << 24);
+    prefix = 12;
   } else {
-    throw std::runtime_error(path + ": unsupported npy format version " + std::to_string(magic[6]));
+    throw std::runtime_error(path + ": unsupported npy format version " + std::to_string(static_cast<unsigned char>(magic[6])));
   }
+  if (header_len > kMaxHeader || prefix + header_len > file_size)
+    throw std::runtime_error(path + ": npy header length " + std::to_string(header_len) + " exceeds the file (" +
+                             std::to_string(file_size) + " bytes) or the limit of " + std::to_string(kMaxHeader));
   std::string header(header_len, '\0');
-  if (!in.read(header.data(), static_cast<std::streamsize>(header_len)))
-    throw std::runtime_error(path + ": truncated npy header");
+  if (!read_exact(f.fd, header.data(), header_len)) throw std::runtime_error(path + ": truncated npy header");
   NpyArray a;
+  a.path = path;
   std::string d = dict_value(header, "descr", path);
+  if (d.size() < 2 || d.front() != '\'' || d.back() != '\'')
+    throw std::runtime_error(path + ": npy header field 'descr' " + d + ": expected a quoted dtype such as '<f4'");
   a.descr = d.substr(1, d.size() - 2);
   if (a.descr == "<u1" || a.descr == "u1") a.descr = "|u1";
   if (dict_value(header, "fortran_order", path) != "False")
@@ -129,16 +205,25 @@ NpyArray read_npy(const std::string& path) {
   if (es == 0)
     throw std::runtime_error(path + ": unsupported dtype '" + a.descr +
                              "' (supported: <f4, <f8, <c8, <i4, |u1, <u2)");
-  std::string shape = dict_value(header, "shape", path);
-  std::istringstream ss(shape.substr(1, shape.size() - 2));
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    if (item.find_first_not_of(' ') == std::string::npos) continue;
-    a.shape.push_back(static_cast<std::size_t>(std::stoull(item)));
+  a.shape = parse_shape(dict_value(header, "shape", path), path);
+  // Checked product: the byte count must not overflow and must be what the file holds.
+  const std::size_t data_size = file_size - prefix - header_len;
+  std::size_t bytes = es;
+  for (std::size_t s : a.shape) {
+    if (s != 0 && bytes > std::numeric_limits<std::size_t>::max() / s) {
+      bytes = std::numeric_limits<std::size_t>::max();
+      break;
+    }
+    bytes *= s;
   }
-  a.bytes.resize(a.count() * es);
-  if (!in.read(a.bytes.data(), static_cast<std::streamsize>(a.bytes.size())))
-    throw std::runtime_error(path + ": truncated data (expected " + std::to_string(a.bytes.size()) + " bytes)");
+  if (bytes == std::numeric_limits<std::size_t>::max() || bytes > data_size)
+    throw std::runtime_error(path + ": npy header field 'shape' asks for " +
+                             (bytes == std::numeric_limits<std::size_t>::max() ? std::string("more bytes than addressable")
+                                                                                 : std::to_string(bytes) + " bytes") +
+                             " but the file holds " + std::to_string(data_size) + " bytes of data (truncated data)");
+  a.bytes.resize(bytes);
+  if (!read_exact(f.fd, a.bytes.data(), bytes))
+    throw std::runtime_error(path + ": truncated data (expected " + std::to_string(bytes) + " bytes)");
   return a;
 }
 

@@ -30,6 +30,7 @@ void write_npy(const std::string& path, const std::vector<std::size_t>& shape, c
 
 // A .npy file read into memory: dtype descriptor, shape and raw little-endian bytes.
 struct NpyArray {
+  std::string path;                // the file read, named in as()'s errors
   std::string descr;
   std::vector<std::size_t> shape;
   std::vector<char> bytes;
@@ -38,8 +39,9 @@ struct NpyArray {
   template <class T> std::vector<T> as() const;
 };
 
-// Reads a .npy file. Throws std::runtime_error "file: what" on malformed headers, Fortran
-// order, unsupported dtypes or truncated data.
+// Reads a .npy file. Throws std::runtime_error "file: what" (naming the header field at fault)
+// on a path that is not a regular file (FIFO, device), malformed headers, Fortran order,
+// unsupported dtypes, or a shape whose byte count overflows or exceeds the file's data.
 NpyArray read_npy(const std::string& path);
 
 }  // namespace tof::io

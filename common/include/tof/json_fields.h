@@ -13,6 +13,7 @@
 #include <cmath>
 #include <fstream>
 #include <sstream>
+#include <limits>
 #include <optional>
 #include <set>
 #include <stdexcept>
@@ -63,6 +64,17 @@ void convert(const nlohmann::json& j, T& out, const std::string& file, const std
       if (j.is_number_integer() && !j.is_number_unsigned() && j.get<long long>() < 0)
         throw JsonError(file, pointer, "expected a non-negative integer, got " + j.dump());
     }
+    // Out of T's range is an error, never a wrapped or undefined conversion (1e300 -> int).
+    const double lo = std::is_signed_v<T> ? -std::ldexp(1.0, std::numeric_limits<T>::digits) : 0.0;
+    const double hi = std::ldexp(1.0, std::numeric_limits<T>::digits);  // exclusive
+    const bool in_range = j.is_number_float()      ? j.get<double>() >= lo && j.get<double>() < hi
+                          : j.is_number_unsigned() ? j.get<unsigned long long>() <= static_cast<unsigned long long>(std::numeric_limits<T>::max())
+                                                   : j.get<long long>() >= static_cast<long long>(std::numeric_limits<T>::min()) &&
+                                                         (j.get<long long>() < 0 || static_cast<unsigned long long>(j.get<long long>()) <=
+                                                                                        static_cast<unsigned long long>(std::numeric_limits<T>::max()));
+    if (!in_range)
+      throw JsonError(file, pointer, "expected an integer in " + std::to_string(std::numeric_limits<T>::min()) + ".." +
+                                         std::to_string(std::numeric_limits<T>::max()) + ", got " + j.dump());
     out = j.is_number_float() ? static_cast<T>(j.get<double>()) : j.get<T>();
   } else if constexpr (std::is_floating_point_v<T>) {
     if (!j.is_number()) throw JsonError(file, pointer, "expected a number, got " + type_name(j));
@@ -188,7 +200,7 @@ class Fields {
 inline nlohmann::json parse(const std::string& text, const std::string& file) {
   try {
     return nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {  // parse_error, and out_of_range (1e99999)
     throw JsonError(file, "", std::string("not valid JSON: ") + e.what());
   }
 }

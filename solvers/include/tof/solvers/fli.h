@@ -16,6 +16,7 @@
 
 #include <complex>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "tof/solvers/types.h"
@@ -40,6 +41,11 @@ struct FliResult {
   Status status = Status::Ok;       // InvalidInput (non-finite / < 3 or 4 frequencies),
                                     // BelowNoiseFloor (zero data), IllConditioned (tau at a bound)
 };
+
+// Empty when the settings and frequency list can fit some pixel; else a message naming the
+// field (tau_min, tau_max, range_min, range_max, max_iterations, frequencies_hz): what would
+// make every pixel invalid-input is refused for the whole run.
+std::string validate(const FliSettings& settings, std::span<const double> frequencies_hz);
 
 FliResult fit_fli(std::span<const double> frequencies_hz, std::span<const std::complex<double>> h,
                   const FliSettings& settings);

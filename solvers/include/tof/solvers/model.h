@@ -5,6 +5,7 @@
 
 #include <complex>
 #include <span>
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
@@ -25,6 +26,9 @@ FrequencyGrid check_uniform(std::span<const double> frequencies_hz);
 
 // True when every entry is finite and > 0 and the list is non-empty.
 bool frequencies_valid(std::span<const double> frequencies_hz);
+// Empty when the list is usable by the model: non-empty, every entry finite and in
+// [kMinFrequencyHz, kMaxFrequencyHz] (types.h); else "frequencies_hz/<i>: ..." naming the entry.
+std::string frequency_list_error(std::span<const double> frequencies_hz);
 
 // Column k of the Vandermonde matrix: V(n, k) = exp(-j 4 pi f_n r_k / c).
 Eigen::MatrixXcd vandermonde(std::span<const double> frequencies_hz, std::span<const double> ranges);

@@ -29,6 +29,16 @@ enum class Status : std::uint8_t {
                         // subspace method, bad frequency list; the result holds zeros
 };
 std::string_view status_name(Status s);
+// What a status means when the solver gives no more specific reason (solve.json
+// /status_reasons; docs/solvers.md).
+std::string_view status_meaning(Status s);
+
+// Admissible modulation frequencies (docs/solvers.md, "Input checks"): below 1 Hz the range
+// scale c / (2 f) exceeds 1.5e8 m and the poles of any real scene coincide at z = 1; above
+// 1e15 Hz (optical carriers) the model no longer describes an intensity modulation. Both
+// bounds keep every range and phase product far from overflow.
+inline constexpr double kMinFrequencyHz = 1.0;
+inline constexpr double kMaxFrequencyHz = 1e15;
 
 // Solver families. Names on the command line are exactly those of method_name().
 enum class Method : std::uint8_t { FourBucket, Prony, MPencil, Esprit, Cadzow, Omp, Lasso, Nls };
@@ -86,6 +96,8 @@ struct PixelResult {
   double condition = 0;                            // 2-norm condition number of the K columns
   double lambda = 0;                               // LASSO weight used (0 for other methods)
   Status status = Status::Ok;
+  const char* reason = nullptr;                    // static text: why status != Ok (null: the
+                                                   // status's meaning, status_meaning())
 };
 
 // Batched result over an H x W frame with K_max slots per pixel (row-major, slot fastest).
@@ -98,6 +110,8 @@ struct Result {
   std::vector<double> residual;                    // H*W
   std::vector<double> condition;                   // H*W
   std::vector<double> lambda;                      // H*W (LASSO), zeros otherwise
+  std::vector<const char*> reason;                 // H*W static texts (PixelResult::reason) or
+                                                   // empty; null entries: status_meaning()
   std::string error;                               // non-empty: the run was refused (settings
                                                    // or measurement invalid); arrays are empty
   std::size_t index(int y, int x) const { return static_cast<std::size_t>(y) * W + x; }
