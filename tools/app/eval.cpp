@@ -135,6 +135,11 @@ std::string format_table(const EvalReport& r) {
                    "RMSE [mm]", "med|e| mm", "p95|e| mm");
   for (const auto& f : r.frequencies) {
     auto row = [&](const char* name, const ErrorStats& e) {
+      if (e.pixels == 0) {  // n/a, never a 0.000 that reads as a perfect score
+        s += fmt::format("{:>9.3f} {:>9.3f} {:<22} {:>10} {:>10} {:>10} {:>10}\n", f.frequency_hz * 1e-6,
+                         f.unambiguous_m, name, "n/a", "n/a", "n/a", "n/a");
+        return;
+      }
       s += fmt::format("{:>9.3f} {:>9.3f} {:<22} {:>10.3f} {:>10.3f} {:>10.3f} {:>10.3f}\n", f.frequency_hz * 1e-6,
                        f.unambiguous_m, name, e.mean * 1e3, e.rmse * 1e3, e.median_abs * 1e3, e.p95_abs * 1e3);
     };
@@ -142,6 +147,7 @@ std::string format_table(const EvalReport& r) {
     row("4-bucket (direct only)", f.direct);
   }
   s += "camera: frames of the total light (multipath included); direct only: the same estimator on the direct channel.\n";
+  if (r.gt_pixels == 0) s += "no pixel scored: range_gt has no pixel with a surface (range_gt > 0)\n";
   return s;
 }
 
@@ -149,12 +155,15 @@ void write_eval(const EvalReport& r) {
   nlohmann::json j;
   j["dir"] = r.dir;
   j["gt_pixels"] = r.gt_pixels;
+  if (r.gt_pixels == 0) j["why_no_pixels"] = "range_gt has no pixel with a surface (range_gt > 0)";
   std::string csv = "frequency_hz,unambiguous_m,estimate,pixels,mean_m,rmse_m,median_abs_m,p95_abs_m,max_abs_m\n";
   for (const auto& f : r.frequencies) {
     for (auto [name, e] : {std::pair{"camera", f.camera}, std::pair{"direct", f.direct}}) {
+      const auto val = [&](double v) { return e.pixels > 0 ? nlohmann::json(v) : nlohmann::json(nullptr); };
       j["rows"].push_back({{"frequency_hz", f.frequency_hz}, {"unambiguous_m", f.unambiguous_m}, {"estimate", name},
-                           {"pixels", e.pixels}, {"mean_m", e.mean}, {"rmse_m", e.rmse},
-                           {"median_abs_m", e.median_abs}, {"p95_abs_m", e.p95_abs}, {"max_abs_m", e.max_abs}});
+                           {"pixels", e.pixels}, {"mean_m", val(e.mean)}, {"rmse_m", val(e.rmse)},
+                           {"median_abs_m", val(e.median_abs)}, {"p95_abs_m", val(e.p95_abs)},
+                           {"max_abs_m", val(e.max_abs)}});
       csv += fmt::format("{},{},{},{},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}\n", f.frequency_hz, f.unambiguous_m, name,
                          e.pixels, e.mean, e.rmse, e.median_abs, e.p95_abs, e.max_abs);
     }

@@ -333,9 +333,12 @@ void write_eval(const SolveEvalReport& r) {
     if (!se) row["why_no_pixels"] = k.index == 0 && !r.first_why_none.empty() ? r.first_why_none : "no pixel has this return in both estimate and truth";
     if (!sb) row["why_no_crb"] = r.crb_why.empty() ? "no pixel of this return has a finite bound" : r.crb_why;
     j["returns"].push_back(row);
-    csv += fmt::format("{},{},{},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}\n", r.method,
-                       k.index, e.pixels, e.mean, e.rmse, e.median_abs, e.p95_abs, e.max_abs, k.crb_pixels,
-                       k.crb_rms_m, k.rmse_over_crb, k.median_ratio, k.amplitude_gain, k.amplitude_rel_spread);
+    // Empty CSV fields where eval.json has null.
+    const auto g = [](double v, bool ok) { return ok ? fmt::format("{:.9g}", v) : std::string(); };
+    csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{:.9g},{:.9g}\n", r.method, k.index, e.pixels, g(e.mean, se),
+                       g(e.rmse, se), g(e.median_abs, se), g(e.p95_abs, se), g(e.max_abs, se), k.crb_pixels,
+                       g(k.crb_rms_m, sb), g(k.rmse_over_crb, sb), g(k.median_ratio, sb), k.amplitude_gain,
+                       k.amplitude_rel_spread);
   }
   if (r.returns.empty()) j["returns"] = nlohmann::json::array();
   io::write_file_atomic((fs::path(r.est_dir) / "eval.json").string(), j.dump(2) + "\n");
