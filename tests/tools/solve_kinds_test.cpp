@@ -408,6 +408,41 @@ TEST(SolveKinds, UnrepresentableEstimatesAreZeros) {
   fs::remove_all(d);
 }
 
+// A render folder's meta.json is checked where the reader uses it: phase-step lists that do
+// not cover the frames (an out-of-bounds read of frames_electrons before), an empty list (a
+// 0 / 0 noise variance), a period of 1e-300 s (harmonics at 1e300 Hz) and zero width.
+TEST(SolveKinds, RenderFolderMetaIsValidatedWhereRead) {
+  const fs::path d = tof_test::temp_dir("meta");
+  ASSERT_EQ(run_tof("render " + plane_view(2.0) + "--rig " + tof_test::source("scenes/rigs/kinect-v2.json") +
+                    " --width 3 --height 2 --spp 1 --out " + (d / "lockin").string()).status, 0);
+  ASSERT_EQ(run_tof("render " + plane_view(2.0) + "--rig " + tof_test::source("scenes/rigs/coded-mseq31.json") +
+                    " --width 3 --height 2 --spp 1 --out " + (d / "coded").string()).status, 0);
+  const auto edited = [&](const char* folder, const std::string& pointer, const nlohmann::json& value) {
+    const fs::path meta = d / folder / "meta.json";
+    nlohmann::json j = tof_test::read_json(meta);
+    const nlohmann::json original = j;
+    j[nlohmann::json::json_pointer(pointer)] = value;
+    std::ofstream(meta) << j.dump();
+    const auto r = run_tof("solve " + (d / folder).string() + " --out " + (d / "o").string());
+    std::ofstream(meta) << original.dump();
+    return r;
+  };
+  auto r = edited("lockin", "/phase_offsets_rad/0", nlohmann::json::array({0.0, 1.0, 2.0, 3.0, 4.0}));
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("meta.json: /phase_offsets_rad"), std::string::npos) << r.output;
+  r = edited("lockin", "/phase_offsets_rad/1", nlohmann::json::array());
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("meta.json: /phase_offsets_rad/1"), std::string::npos) << r.output;
+  r = edited("lockin", "/width", 0);
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("meta.json: /width"), std::string::npos) << r.output;
+  r = edited("coded", "/sensor/period_s", 1e-300);
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("meta.json: /sensor/period_s"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(d / "o" / "solve.json"));
+  fs::remove_all(d);
+}
+
 TEST(SolveKinds, PairErrorsNameFileAndPointer) {
   const fs::path d = tof_test::temp_dir("errs");
   fs::create_directories(d);

@@ -252,6 +252,8 @@ Measurement measurement_from_render(const nlohmann::json& meta, const std::strin
   m.source = meta_path;
   top.require("width", m.W);
   top.require("height", m.H);
+  if (m.W < 1) top.fail("width", "expected >= 1 pixels");
+  if (m.H < 1) top.fail("height", "expected >= 1 pixels");
   const std::size_t P = static_cast<std::size_t>(m.H) * m.W;
   auto check_size = [&](const std::vector<float>* v, std::size_t n, const char* name) {
     if (!v || v->size() != n)
@@ -296,6 +298,12 @@ Measurement measurement_from_render(const nlohmann::json& meta, const std::strin
     top.require("phase_offsets_rad", offsets);
     const std::size_t F = m.frequencies_hz.size();
     if (offsets.size() != F) top.fail("phase_offsets_rad", "expected one offset list per rig frequency");
+    std::size_t total = 0;
+    for (std::size_t f = 0; f < F; ++f) {
+      if (offsets[f].empty()) top.fail("phase_offsets_rad", f, "expected at least one phase step");
+      total += offsets[f].size();
+    }
+    if (total != S) top.fail("phase_offsets_rad", "expected as many phase steps in all as /sensor/sample_delays_s has entries");
     check_size(a.amplitude_est, F * P, "amplitude_est.npy");
     check_size(a.phase_est, F * P, "phase_est.npy");
     m.kind = MeasurementKind::Phasor;
@@ -320,8 +328,12 @@ Measurement measurement_from_render(const nlohmann::json& meta, const std::strin
   } else if (mode == "coded") {
     m.kind = MeasurementKind::Correlation;
     s.require("period_s", m.period_s);
-    if (S < 2 || !(m.period_s > 0)) s.fail("sample_delays_s", "expected >= 2 delays and a period > 0");
+    if (S < 2) s.fail("sample_delays_s", "expected >= 2 delays");
+    if (!(m.period_s >= 1.0 / solvers::kMaxFrequencyHz && m.period_s <= 1.0 / solvers::kMinFrequencyHz))
+      s.fail("period_s", "expected a period in [1e-15 s, 1 s], got " + num(m.period_s));
     m.sample_period_s = delays[1] - delays[0];
+    if (!(m.sample_period_s > 0 && m.sample_period_s <= m.period_s))
+      s.fail("sample_delays_s", 1, "expected a sample period in (0, period_s], got " + num(m.sample_period_s));
     for (std::size_t n = 0; n < S; ++n)
       if (std::abs(delays[n] - n * m.sample_period_s) > 1e-6 * m.sample_period_s)
         s.fail("sample_delays_s", n, "expected uniform delays n Ts from 0 (the correlation kind's sampling)");
@@ -335,6 +347,9 @@ Measurement measurement_from_render(const nlohmann::json& meta, const std::strin
     s.require("total_sigma_s", total_sigma);
     if (S < 2) s.fail("sample_delays_s", "expected >= 2 time bins");
     m.dt_s = delays[1] - delays[0];
+    check_time(s, "sample_delays_s", m.dt_s, "a bin width");
+    if (!(std::abs(delays[0]) <= 1.0)) s.fail("sample_delays_s", 0, "expected |t0| <= 1 s, got " + num(delays[0]));
+    if (!(total_sigma >= 0 && total_sigma <= 1.0)) s.fail("total_sigma_s", "expected a PSF std in [0, 1 s], got " + num(total_sigma));
     // Bin j integrates the Gaussian over [t_j, t_j + dt): a point sample at the bin centre of
     // the Gaussian convolved with a dt box, whose variance is sigma^2 + dt^2 / 12 (matched
     // second moment; the transient model needs a Gaussian PSF). Amplitudes come out as
