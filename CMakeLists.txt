@@ -20,8 +20,8 @@ endif()
 
 option(TOF_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(TOF_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(TOF_FUZZ "Build the libFuzzer targets under fuzz/ (clang; docs/fuzzing.md)" OFF)
 option(TOF_SOLVERS_ONLY "Build only the solvers library and its tests (no Embree/glTF/OIIO)" OFF)
-option(TOF_FUZZ "Build the libFuzzer targets in fuzz/ (clang only; docs/fuzzing.md)" OFF)
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 

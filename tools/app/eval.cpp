@@ -46,6 +46,29 @@ ErrorStats error_stats(const std::vector<float>& est, const std::vector<float>& 
   return s;
 }
 
+FirstReturnScore score_first_return(const std::vector<float>& ranges, const std::vector<std::uint8_t>& k,
+                                    std::size_t K, const std::vector<float>& range_gt) {
+  FirstReturnScore s;
+  const std::size_t P = range_gt.size();
+  if (k.size() != P || ranges.size() != P * K || K == 0) {
+    s.why_none = "the estimate's size does not match range_gt";
+    return s;
+  }
+  std::vector<float> est, gt;
+  for (std::size_t p = 0; p < P; ++p) {
+    if (range_gt[p] > 0) ++s.surface_pixels;
+    if (!first_return_scored(range_gt[p], k[p])) continue;
+    est.push_back(ranges[p * K]);
+    gt.push_back(range_gt[p]);
+  }
+  s.stats = error_stats(est, gt, std::vector<bool>(gt.size(), true), 0);
+  if (s.stats.pixels == 0)
+    s.why_none = s.surface_pixels == 0 ? "range_gt has no pixel with a surface (range_gt > 0)"
+                                       : "none of the " + std::to_string(s.surface_pixels) +
+                                             " pixels with a surface has a return (k >= 1); see the status counts";
+  return s;
+}
+
 EvalReport evaluate_range(const std::string& dir) {
   const std::string meta_path = (fs::path(dir) / "meta.json").string();
   if (!fs::exists(meta_path))
@@ -112,6 +135,11 @@ std::string format_table(const EvalReport& r) {
                    "RMSE [mm]", "med|e| mm", "p95|e| mm");
   for (const auto& f : r.frequencies) {
     auto row = [&](const char* name, const ErrorStats& e) {
+      if (e.pixels == 0) {  // n/a, never a 0.000 that reads as a perfect score
+        s += fmt::format("{:>9.3f} {:>9.3f} {:<22} {:>10} {:>10} {:>10} {:>10}\n", f.frequency_hz * 1e-6,
+                         f.unambiguous_m, name, "n/a", "n/a", "n/a", "n/a");
+        return;
+      }
       s += fmt::format("{:>9.3f} {:>9.3f} {:<22} {:>10.3f} {:>10.3f} {:>10.3f} {:>10.3f}\n", f.frequency_hz * 1e-6,
                        f.unambiguous_m, name, e.mean * 1e3, e.rmse * 1e3, e.median_abs * 1e3, e.p95_abs * 1e3);
     };
@@ -119,6 +147,7 @@ std::string format_table(const EvalReport& r) {
     row("4-bucket (direct only)", f.direct);
   }
   s += "camera: frames of the total light (multipath included); direct only: the same estimator on the direct channel.\n";
+  if (r.gt_pixels == 0) s += "no pixel scored: range_gt has no pixel with a surface (range_gt > 0)\n";
   return s;
 }
 
@@ -126,12 +155,15 @@ void write_eval(const EvalReport& r) {
   nlohmann::json j;
   j["dir"] = r.dir;
   j["gt_pixels"] = r.gt_pixels;
+  if (r.gt_pixels == 0) j["why_no_pixels"] = "range_gt has no pixel with a surface (range_gt > 0)";
   std::string csv = "frequency_hz,unambiguous_m,estimate,pixels,mean_m,rmse_m,median_abs_m,p95_abs_m,max_abs_m\n";
   for (const auto& f : r.frequencies) {
     for (auto [name, e] : {std::pair{"camera", f.camera}, std::pair{"direct", f.direct}}) {
+      const auto val = [&](double v) { return e.pixels > 0 ? nlohmann::json(v) : nlohmann::json(nullptr); };
       j["rows"].push_back({{"frequency_hz", f.frequency_hz}, {"unambiguous_m", f.unambiguous_m}, {"estimate", name},
-                           {"pixels", e.pixels}, {"mean_m", e.mean}, {"rmse_m", e.rmse},
-                           {"median_abs_m", e.median_abs}, {"p95_abs_m", e.p95_abs}, {"max_abs_m", e.max_abs}});
+                           {"pixels", e.pixels}, {"mean_m", val(e.mean)}, {"rmse_m", val(e.rmse)},
+                           {"median_abs_m", val(e.median_abs)}, {"p95_abs_m", val(e.p95_abs)},
+                           {"max_abs_m", val(e.max_abs)}});
       csv += fmt::format("{},{},{},{},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}\n", f.frequency_hz, f.unambiguous_m, name,
                          e.pixels, e.mean, e.rmse, e.median_abs, e.p95_abs, e.max_abs);
     }
