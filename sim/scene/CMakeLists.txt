@@ -10,4 +10,4 @@ add_library(tof_scene
 )
 add_library(tof::scene ALIAS tof_scene)
 target_include_directories(tof_scene PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(tof_scene PUBLIC glm::glm PRIVATE TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json tof_warnings)
+target_link_libraries(tof_scene PUBLIC glm::glm PRIVATE tof::conventions TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json tof_warnings)

@@ -14,6 +14,8 @@
 #include <nlohmann/json.hpp>
 #include <tiny_gltf.h>
 
+#include "tof/regular_file.h"
+
 namespace tof::scene::detail {
 
 namespace {
@@ -59,19 +61,6 @@ const json* get_array(const std::string& path, const json& doc, const char* key)
   return &*it;
 }
 
-const char* file_kind(mode_t m) {
-  if (S_ISDIR(m)) return "a directory";
-  if (S_ISFIFO(m)) return "a FIFO";
-  if (S_ISCHR(m)) return "a character device";
-  if (S_ISBLK(m)) return "a block device";
-  if (S_ISSOCK(m)) return "a socket";
-  return "not a regular file";
-}
-
-std::string too_large(std::uint64_t size) {
-  return "file of " + std::to_string(size) + " bytes is larger than the limit of " +
-         std::to_string(kMaxFileBytes) + " bytes";
-}
 
 // Byte size of one accessor component, 0 for an invalid componentType.
 std::uint64_t component_bytes(std::uint64_t ct) {
@@ -233,62 +222,13 @@ bool check_regular_file(const std::string& file, bool* exists, std::uint64_t* si
   struct stat st {};
   *exists = ::stat(file.c_str(), &st) == 0;
   if (!*exists) return true;
-  if (!S_ISREG(st.st_mode)) {
-    *why = std::string("'") + file + "' is " + file_kind(st.st_mode) + ", expected a regular file";
-    return false;
-  }
+  *why = files::refusal(file, st, kMaxFileBytes);
   *size = static_cast<std::uint64_t>(st.st_size);
-  if (*size > kMaxFileBytes) {
-    *why = "'" + file + "': " + too_large(*size);
-    return false;
-  }
-  return true;
+  return why->empty();
 }
 
 bool read_regular_file(const std::string& file, std::vector<unsigned char>* out, std::string* why) {
-  out->clear();
-  // stat first, so that not even open() touches a device; then fstat the descriptor (the file
-  // may have been replaced in between). O_NONBLOCK: opening a FIFO does not wait for a writer.
-  bool exists = false;
-  std::uint64_t size = 0;
-  if (!check_regular_file(file, &exists, &size, why)) return false;
-  if (!exists) {
-    *why = "cannot open '" + file + "': " + std::strerror(errno);
-    return false;
-  }
-  const int fd = ::open(file.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC | O_NOCTTY);
-  if (fd < 0) {
-    *why = "cannot open '" + file + "': " + std::strerror(errno);
-    return false;
-  }
-  struct stat st {};
-  bool ok = ::fstat(fd, &st) == 0;
-  if (ok && !S_ISREG(st.st_mode)) {
-    *why = std::string("'") + file + "' is " + file_kind(st.st_mode) + ", expected a regular file";
-    ok = false;
-  } else if (ok && static_cast<std::uint64_t>(st.st_size) > kMaxFileBytes) {
-    *why = "'" + file + "': " + too_large(static_cast<std::uint64_t>(st.st_size));
-    ok = false;
-  } else if (!ok) {
-    *why = "cannot stat '" + file + "': " + std::strerror(errno);
-  }
-  if (ok) {
-    out->resize(static_cast<std::size_t>(st.st_size));
-    std::size_t got = 0;
-    while (got < out->size()) {
-      const ssize_t n = ::read(fd, out->data() + got, out->size() - got);
-      if (n < 0 && errno == EINTR) continue;
-      if (n <= 0) break;  // error, or the file shrank while being read
-      got += static_cast<std::size_t>(n);
-    }
-    if (got != out->size()) {
-      *why = "read error on '" + file + "'";
-      ok = false;
-    }
-  }
-  ::close(fd);
-  if (!ok) out->clear();
-  return ok;
+  return files::read_regular(file, out, why, kMaxFileBytes);
 }
 
 const std::vector<std::string>& supported_required_extensions() {
@@ -327,7 +267,7 @@ std::string uri_decode(const std::string& uri) {
 RawGltf read_container(const std::string& path) {
   RawGltf raw;
   std::string why;
-  if (!read_regular_file(path, &raw.bytes, &why)) fail(path, "", why);
+  if (!read_regular_file(path, &raw.bytes, &why)) fail(path, "", why.substr(path.size() + 2));  // "path: reason"
   const std::filesystem::path parent = std::filesystem::path(path).parent_path();
   raw.base_dir = parent.empty() ? std::string() : parent.string() + "/";
 

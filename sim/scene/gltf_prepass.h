@@ -14,12 +14,11 @@ namespace tof::scene::detail {
 
 // Largest file (scene, buffer or image) the loader reads, bytes (docs/scenes.md): a bound on
 // what a file can make it allocate.
-inline constexpr std::uint64_t kMaxFileBytes = std::uint64_t(1) << 30;
+inline constexpr std::uint64_t kMaxFileBytes = std::uint64_t(1) << 30;  // = files::kMaxFileBytes
 
 // Reads `file` whole when it is a regular file of at most kMaxFileBytes. Returns false with
-// *why set otherwise ("not a regular file (a FIFO)", "larger than ...", "cannot open ...").
-// Never blocks on a FIFO or device: the file is opened non-blocking and checked with fstat
-// before anything is read.
+// *why set otherwise ("is a FIFO, not a regular file", "larger than ...", "cannot open ...").
+// Never blocks on a FIFO or device (tof/regular_file.h).
 bool read_regular_file(const std::string& file, std::vector<unsigned char>* out, std::string* why);
 
 // The same checks without reading. Returns false with *why set when `file` exists but is not

@@ -10,4 +10,4 @@ add_library(tof_io
 )
 add_library(tof::io ALIAS tof_io)
 target_include_directories(tof_io PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(tof_io PRIVATE PkgConfig::OIIO tof_warnings)
+target_link_libraries(tof_io PRIVATE tof::conventions PkgConfig::OIIO tof_warnings)

@@ -1,5 +1,7 @@
 #include "tools/io/atomic_file.h"
 
+#include "tof/regular_file.h"
+
 #include <fcntl.h>
 #include <signal.h>
 #include <stdio.h>
@@ -16,14 +18,7 @@
 namespace tof::io {
 namespace {
 
-const char* kind_of(mode_t m) {
-  if (S_ISCHR(m)) return "a character device";
-  if (S_ISBLK(m)) return "a block device";
-  if (S_ISFIFO(m)) return "a FIFO";
-  if (S_ISSOCK(m)) return "a socket";
-  if (S_ISDIR(m)) return "a folder";
-  return "not a regular file";
-}
+using files::kind_of;
 
 }  // namespace
 

@@ -13,6 +13,7 @@
 #include <unistd.h>
 
 #include "tools/io/atomic_file.h"
+#include "tof/regular_file.h"
 
 namespace tof::io {
 
@@ -139,17 +140,7 @@ std::vector<std::size_t> parse_shape(const std::string& text, const std::string&
   return shape;
 }
 
-// Reads exactly n bytes (a short read is an error). fd is a regular file.
-bool read_exact(int fd, char* out, std::size_t n) {
-  while (n > 0) {
-    const ssize_t got = ::read(fd, out, n);
-    if (got < 0 && errno == EINTR) continue;
-    if (got <= 0) return false;
-    out += got;
-    n -= static_cast<std::size_t>(got);
-  }
-  return true;
-}
+using files::read_exact;
 
 struct Fd {
   int fd = -1;
@@ -160,17 +151,14 @@ struct Fd {
 }  // namespace
 
 NpyArray read_npy(const std::string& path) {
-  // Regular files only: a FIFO would block, a device (/dev/zero) has no end. O_NONBLOCK makes
-  // the open itself return on a FIFO without a writer; fstat then refuses it.
+  // Regular files only, of any size (an array may exceed files::kMaxFileBytes): a FIFO would
+  // block, a device (/dev/zero) has no end (tof/regular_file.h).
   Fd f;
-  f.fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
-  if (f.fd < 0) throw std::runtime_error(path + ": cannot open (" + std::strerror(errno) + ")");
-  struct stat st {};
-  if (::fstat(f.fd, &st) != 0) throw std::runtime_error(path + ": cannot stat (" + std::strerror(errno) + ")");
-  if (!S_ISREG(st.st_mode)) throw std::runtime_error(path + ": not a regular file (a .npy file was expected)");
-  const int flags = ::fcntl(f.fd, F_GETFL);
-  if (flags >= 0) ::fcntl(f.fd, F_SETFL, flags & ~O_NONBLOCK);
-  const std::size_t file_size = static_cast<std::size_t>(st.st_size);
+  std::uint64_t size = 0;
+  std::string why;
+  f.fd = files::open_regular(path, std::numeric_limits<std::uint64_t>::max(), &size, &why);
+  if (f.fd < 0) throw std::runtime_error(why + " (a .npy file was expected)");
+  const std::size_t file_size = static_cast<std::size_t>(size);
   char magic[8];
   if (!read_exact(f.fd, magic, 8) || std::memcmp(magic, "\x93NUMPY", 6) != 0)
     throw std::runtime_error(path + ": not a .npy file (bad magic)");

@@ -23,6 +23,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "tof/regular_file.h"
+
 namespace tof::json {
 
 // Bad input, so an invalid_argument: callers that validate settings catch one type.
@@ -205,13 +207,12 @@ inline nlohmann::json parse(const std::string& text, const std::string& file) {
   }
 }
 
-// Reads and parses a JSON file; a missing file or bad syntax is a JsonError naming the file.
+// Reads and parses a JSON file; a missing file, one that is not a regular file of at most
+// files::kMaxFileBytes (a FIFO would block), or bad syntax is a JsonError naming the file.
 inline nlohmann::json read_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw JsonError(path, "", "cannot open");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parse(ss.str(), path);
+  std::string text, why;
+  if (!files::read_regular(path, &text, &why)) throw JsonError(path, "", why.substr(path.size() + 2));  // why = "path: reason"
+  return parse(text, path);
 }
 
 }  // namespace tof::json
