@@ -1,0 +1,90 @@
+#!/usr/bin/python3
+"""Hash every file under OUT_DIR for tools/regress/hash_outputs.sh (docs/regression.md).
+
+Usage: hash_tree.py OUT_DIR WORK_DIR REPO_DIR > hashes.txt
+
+One line per file, sorted by path: "<sha256>  <path relative to OUT_DIR>". JSON (.json, and
+.jsonl line by line) is hashed after normalising: the keys in DROP_KEYS removed at any depth
+(timing and machine-dependent values), the absolute WORK_DIR and REPO_DIR replaced by <work>
+and <repo> in strings, then dumped with sorted keys. Text files (.csv, .txt) get the same path
+replacement. Every other file is hashed byte for byte, except the SKIPPED suffixes, listed as
+"skipped  <path>  <reason>" lines. Standard library only.
+"""
+import hashlib
+import json
+import os
+import sys
+
+# Values that depend on the clock or the machine, never on the physics (docs/regression.md).
+DROP_KEYS = {
+    "seconds",            # render meta.json stats.seconds, solve meta.json: wall-clock time
+    "seconds_per_pixel",  # solve meta.json
+    "commit",             # git commit of the binary (render, solve, calibrate)
+}
+
+# Files whose bytes are not a function of the inputs alone.
+SKIPPED = {
+    ".mp4": "x264 output depends on the encoder's version and its thread count (cores); the PNG frames fed to it are hashed",
+}
+
+
+def normalise(value, subs):
+    if isinstance(value, dict):
+        return {k: normalise(v, subs) for k, v in value.items() if k not in DROP_KEYS}
+    if isinstance(value, list):
+        return [normalise(v, subs) for v in value]
+    if isinstance(value, str):
+        for old, new in subs:
+            value = value.replace(old, new)
+        return value
+    return value
+
+
+def dump(value):
+    return json.dumps(value, sort_keys=True, separators=(",", ":"), allow_nan=True).encode()
+
+
+def digest(path, subs):
+    ext = os.path.splitext(path)[1].lower()
+    with open(path, "rb") as f:
+        data = f.read()
+    if ext == ".json":
+        data = dump(normalise(json.loads(data), subs))
+    elif ext == ".jsonl":
+        data = b"\n".join(dump(normalise(json.loads(line), subs)) for line in data.splitlines() if line.strip())
+    elif ext in (".csv", ".txt"):
+        text = data.decode()
+        for old, new in subs:
+            text = text.replace(old, new)
+        data = text.encode()
+    return hashlib.sha256(data).hexdigest()
+
+
+def main():
+    if len(sys.argv) != 4:
+        sys.exit("usage: hash_tree.py OUT_DIR WORK_DIR REPO_DIR")
+    root, work, repo = (os.path.realpath(p) for p in sys.argv[1:])
+    # Longest first: the work folder may lie inside the repository.
+    subs = sorted([(work, "<work>"), (repo, "<repo>")], key=lambda s: -len(s[0]))
+    lines = []
+    for dirpath, dirnames, filenames in os.walk(root):
+        dirnames.sort()
+        for name in filenames:
+            path = os.path.join(dirpath, name)
+            rel = os.path.relpath(path, root)
+            ext = os.path.splitext(name)[1].lower()
+            if ext in SKIPPED:
+                lines.append((rel, "skipped  %s  %s" % (rel, SKIPPED[ext])))
+            else:
+                try:
+                    lines.append((rel, "%s  %s" % (digest(path, subs), rel)))
+                except (ValueError, UnicodeDecodeError) as e:
+                    sys.exit("hash_tree.py: %s: cannot normalise (%s)" % (path, e))
+    if not lines:
+        sys.exit("hash_tree.py: no files under %s" % root)
+    for _, line in sorted(lines):
+        print(line)
+
+
+if __name__ == "__main__":
+    main()
