@@ -9,6 +9,9 @@
 # Run from anywhere; commands run in the repository root with relative scene paths. Exit 0 on
 # success, non-zero with the failing command and its log if any command fails.
 set -euo pipefail
+# One brace group: bash parses the whole script before running it, so editing this file during a
+# run cannot change the run.
+{
 
 repo=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
 tof="$repo/build/bin/tof"
@@ -21,6 +24,10 @@ usage() {
 }
 
 while [ $# -gt 0 ]; do
+  case "$1" in
+    --tof|--work|--out|--threads)
+      [ $# -ge 2 ] || { echo "hash_outputs.sh: $1 needs a value" >&2; exit 2; } ;;
+  esac
   case "$1" in
     --tof) tof=$2; shift 2 ;;
     --work) work=$2; shift 2 ;;
@@ -36,7 +43,7 @@ die() { echo "hash_outputs.sh: $*" >&2; exit 1; }
 case "$tof" in /*) ;; *) tof="$PWD/$tof" ;; esac
 [ -x "$tof" ] || die "--tof $tof: not an executable (build it: cmake --build build --target tof)"
 [ -x /usr/bin/python3 ] || die "/usr/bin/python3 is needed to hash the outputs"
-command -v ffmpeg > /dev/null || die "ffmpeg not on PATH (tof video needs it; tools/setup.sh installs it)"
+command -v ffprobe > /dev/null && command -v ffmpeg > /dev/null || die "ffmpeg/ffprobe not on PATH (tof video needs it; tools/setup.sh installs it)"
 if [ -n "$threads" ]; then
   [[ "$threads" =~ ^[0-9]+$ ]] || die "--threads $threads: expected a non-negative integer"
 fi
@@ -188,6 +195,12 @@ run streak-png streak "$o/render/default-transient" --row 12 --out "$o/video/str
 run streak-exr streak "$o/render/default-transient" --row 12 --out "$o/video/streak.exr"
 
 # 7. Hashes.
-/usr/bin/python3 "$repo/tools/regress/hash_tree.py" "$o" "$work" "$repo" > "$out.tmp"
+# Written under a temporary name and renamed when complete.
+if ! /usr/bin/python3 "$repo/tools/regress/hash_tree.py" "$o" "$work" "$repo" > "$out.tmp"; then
+  rm -f "$out.tmp"
+  die "hashing the outputs under $o failed"
+fi
 mv "$out.tmp" "$out"
 echo "hash_outputs.sh: $n commands, $(grep -vc '^#' "$out") files hashed into $out (outputs in $o)"
+exit 0
+}

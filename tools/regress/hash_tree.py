@@ -7,12 +7,15 @@ One line per file, sorted by path: "<sha256>  <path relative to OUT_DIR>". JSON 
 .jsonl line by line) is hashed after normalising: the keys in DROP_KEYS removed at any depth
 (timing and machine-dependent values), the absolute WORK_DIR and REPO_DIR replaced by <work>
 and <repo> in strings, then dumped with sorted keys. Text files (.csv, .txt) get the same path
-replacement. Every other file is hashed byte for byte, except the SKIPPED suffixes, listed as
-"skipped  <path>  <reason>" lines. Standard library only.
+replacement. An MP4 is hashed by its stream layout from ffprobe (codec, size, pixel format,
+frame rate, frame count): x264's bytes and decoded pixels depend on its thread count, which it
+takes from the number of cores; the PNG frames fed to the encoder are hashed byte for byte
+instead (tof video --png-dir). Every other file is hashed byte for byte. Standard library only.
 """
 import hashlib
 import json
 import os
+import subprocess
 import sys
 
 # Values that depend on the clock or the machine, never on the physics (docs/regression.md).
@@ -22,10 +25,8 @@ DROP_KEYS = {
     "commit",             # git commit of the binary (render, solve, calibrate)
 }
 
-# Files whose bytes are not a function of the inputs alone.
-SKIPPED = {
-    ".mp4": "x264 output depends on the encoder's version and its thread count (cores); the PNG frames fed to it are hashed",
-}
+FFPROBE = ["ffprobe", "-v", "error", "-count_frames", "-select_streams", "v:0", "-show_entries",
+           "stream=codec_name,width,height,pix_fmt,r_frame_rate,nb_read_frames", "-of", "csv=p=0"]
 
 
 def normalise(value, subs):
@@ -52,6 +53,11 @@ def digest(path, subs):
         data = dump(normalise(json.loads(data), subs))
     elif ext == ".jsonl":
         data = b"\n".join(dump(normalise(json.loads(line), subs)) for line in data.splitlines() if line.strip())
+    elif ext == ".mp4":
+        try:
+            data = subprocess.run(FFPROBE + [path], check=True, capture_output=True).stdout
+        except (OSError, subprocess.CalledProcessError) as e:
+            raise ValueError("ffprobe failed: %s" % e)
     elif ext in (".csv", ".txt"):
         text = data.decode()
         for old, new in subs:
@@ -72,14 +78,10 @@ def main():
         for name in filenames:
             path = os.path.join(dirpath, name)
             rel = os.path.relpath(path, root)
-            ext = os.path.splitext(name)[1].lower()
-            if ext in SKIPPED:
-                lines.append((rel, "skipped  %s  %s" % (rel, SKIPPED[ext])))
-            else:
-                try:
-                    lines.append((rel, "%s  %s" % (digest(path, subs), rel)))
-                except (ValueError, UnicodeDecodeError) as e:
-                    sys.exit("hash_tree.py: %s: cannot normalise (%s)" % (path, e))
+            try:
+                lines.append((rel, "%s  %s" % (digest(path, subs), rel)))
+            except (ValueError, UnicodeDecodeError) as e:
+                sys.exit("hash_tree.py: %s: cannot normalise (%s)" % (path, e))
     if not lines:
         sys.exit("hash_tree.py: no files under %s" % root)
     for _, line in sorted(lines):
