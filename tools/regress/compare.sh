@@ -14,7 +14,8 @@ fi
 for f in "$1" "$2"; do
   [ -f "$f" ] || { echo "compare.sh: $f: no such file" >&2; exit 2; }
   if grep -qvE '^[0-9a-f]{64}  [^ ].*$' "$f"; then
-    echo "compare.sh: $f: line $(grep -nvE '^[0-9a-f]{64}  [^ ].*$' "$f" | head -1 | cut -d: -f1): expected '<sha256>  <path>'" >&2
+    line=$(grep -nvE '^[0-9a-f]{64}  [^ ].*$' "$f" | head -1 | cut -d: -f1)
+    echo "compare.sh: $f: line $line: expected '<sha256>  <path>'" >&2
     exit 2
   fi
 done

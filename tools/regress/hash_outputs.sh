@@ -43,7 +43,9 @@ die() { echo "hash_outputs.sh: $*" >&2; exit 1; }
 case "$tof" in /*) ;; *) tof="$PWD/$tof" ;; esac
 [ -x "$tof" ] || die "--tof $tof: not an executable (build it: cmake --build build --target tof)"
 [ -x /usr/bin/python3 ] || die "/usr/bin/python3 is needed to hash the outputs"
-command -v ffprobe > /dev/null && command -v ffmpeg > /dev/null || die "ffmpeg/ffprobe not on PATH (tof video needs it; tools/setup.sh installs it)"
+for exe in ffmpeg ffprobe; do
+  command -v "$exe" > /dev/null || die "$exe not on PATH (tof video and the MP4 hash need it; tools/setup.sh installs it)"
+done
 if [ -n "$threads" ]; then
   [[ "$threads" =~ ^[0-9]+$ ]] || die "--threads $threads: expected a non-negative integer"
 fi

@@ -20,9 +20,9 @@ import sys
 
 # Values that depend on the clock or the machine, never on the physics (docs/regression.md).
 DROP_KEYS = {
-    "seconds",            # render meta.json stats.seconds, solve meta.json: wall-clock time
-    "seconds_per_pixel",  # solve meta.json
-    "commit",             # git commit of the binary (render, solve, calibrate)
+    "seconds",            # render meta.json stats.seconds, solve.json: wall-clock time
+    "seconds_per_pixel",  # solve.json
+    "commit",             # git commit of the binary (meta.json, solve.json, phi.json)
 }
 
 FFPROBE = ["ffprobe", "-v", "error", "-count_frames", "-select_streams", "v:0", "-show_entries",
