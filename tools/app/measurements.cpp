@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "tof/json_fields.h"
+#include "tof/regular_file.h"
 #include "tof/solvers/types.h"
 #include "tools/io/atomic_file.h"
 #include "tools/io/npy.h"
@@ -75,12 +76,12 @@ void check_time(json::Fields& f, const char* key, double v, const char* what) {
     f.fail(key, std::string("expected ") + what + " in [1e-18 s, 1 s], got " + num(v));
 }
 
-// Only regular files are read: a FIFO would block, a device never ends.
+// Only regular files are read: a FIFO would block, a device never ends (tof/regular_file.h).
 void require_regular_file(const fs::path& p) {
-  std::error_code ec;
-  const fs::file_status st = fs::status(p, ec);
-  if (ec || !fs::exists(st)) throw std::runtime_error(p.string() + ": missing");
-  if (!fs::is_regular_file(st)) throw std::runtime_error(p.string() + ": not a regular file");
+  struct stat st {};
+  if (::stat(p.c_str(), &st) != 0) throw std::runtime_error(p.string() + ": missing");
+  const std::string why = files::refusal(p.string(), st, std::numeric_limits<std::uint64_t>::max());
+  if (!why.empty()) throw std::runtime_error(why);
 }
 
 double median(std::vector<float> v) {
