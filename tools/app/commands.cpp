@@ -355,7 +355,7 @@ void add_commands(CLI::App& app) {
   solve->add_option("--out", so->out, "Output folder")->required();
   solve->add_option("--method", so->method,
                     "One of " + solvers::method_names() +
-                        " (phasor, correlation), slo (correlation), fli (phasor, correlation), transient (time-series), "
+                        " (phasor; all but four-bucket also correlation), slo (correlation), fli (phasor, correlation), transient (time-series), "
                         "unwrap (phasor, >= 2 frequencies)")
       ->capture_default_str();
   solve->add_option("--subspace", so->subspace, "slo: method on the Fourier coefficients (mpencil, cadzow, esprit, prony, nls)")
