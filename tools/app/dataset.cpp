@@ -276,6 +276,9 @@ void render_item(const Manifest& m, const ItemPlan& plan, const std::string& qua
       c.target += centre;  // looking at the content
     }
     job.camera_override = c;
+    // The manifest's file name only: item files must not depend on how its path was spelt.
+    job.camera_override_origin = fs::path(m.file).filename().string() + " item " + std::to_string(plan.index) + " pose";
+    job.camera_override_pointer = "/poses";
   }
   run_render_job(job, {});
 
@@ -375,7 +378,13 @@ DatasetSummary run_dataset(const Manifest& m, const DatasetOptions& o, const Dat
         const fs::path tmp = fs::path(o.out_dir) / temp_item_name(i);
         fs::remove_all(tmp);
         io::ensure_directory(tmp.string());  // exists while the item renders: a kill leaves only it
-        render_item(m, plan_item(m, i), quality, o.threads, tmp.string(), scenes);
+        try {
+          render_item(m, plan_item(m, i), quality, o.threads, tmp.string(), scenes);
+        } catch (...) {
+          std::error_code ec;
+          fs::remove_all(tmp, ec);  // a failed item leaves nothing behind (a kill leaves only tmp)
+          throw;
+        }
         io::commit_temporary(tmp.string(), final_dir.string());
         ++sum.rendered;
       }

@@ -139,11 +139,12 @@ TransientWindow transient_window(const render::RenderResult& res, bool crop) {
 }  // namespace
 
 Viewpoint resolve_viewpoint(const scene::Scene& scene, const Rig& rig,
-                            const std::optional<CameraSpec>& camera_override) {
+                            const std::optional<CameraSpec>& camera_override, const std::string& override_origin,
+                            const std::string& override_pointer) {
   Viewpoint v;
   if (camera_override) {
-    v.camera = make_camera(*camera_override, "command line");
-    v.camera_source = "command line";
+    v.camera = make_camera(*camera_override, override_origin, override_pointer);
+    v.camera_source = override_origin;
   } else if (scene.camera) {
     v.camera = *scene.camera;
     v.camera_source = "scene " + scene.camera->loc.pointer;
@@ -185,7 +186,7 @@ static RenderJobSummary render_into(const RenderJob& job, const render::Progress
       job.scene ? job.scene : std::make_shared<const scene::Scene>(scene::load_gltf(job.scene_path));
   const scene::Scene& scene = *loaded;
 
-  const Viewpoint view = resolve_viewpoint(scene, job.rig, job.camera_override);
+  const Viewpoint view = resolve_viewpoint(scene, job.rig, job.camera_override, job.camera_override_origin, job.camera_override_pointer);
   RenderJobSummary summary;
   summary.camera_source = view.camera_source;
   summary.emitter_source = view.emitter_source;

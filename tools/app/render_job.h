@@ -21,6 +21,8 @@ struct RenderJob {
   int threads = 0;
   render::TransientSettings transient;      // replaces rig.render.transient
   std::optional<CameraSpec> camera_override;  // --camera-* options: beats the scene's camera
+  // Where camera_override came from (errors, meta.json camera_source): file and JSON pointer.
+  std::string camera_override_origin = "command line", camera_override_pointer = "/camera";
   bool write_exr = true;
   // A scene already loaded (and edited, e.g. by `tof dataset`); null: load scene_path.
   std::shared_ptr<const scene::Scene> scene;
@@ -62,7 +64,9 @@ struct Viewpoint {
   std::string camera_source, emitter_source;
 };
 Viewpoint resolve_viewpoint(const scene::Scene& scene, const Rig& rig,
-                            const std::optional<CameraSpec>& camera_override);
+                            const std::optional<CameraSpec>& camera_override,
+                            const std::string& override_origin = "command line",
+                            const std::string& override_pointer = "/camera");
 
 // Runs the job. Throws scene::SceneError / std::runtime_error / std::invalid_argument with a
 // message naming the file at fault. Refuses, before allocating, a render whose memory estimate

@@ -33,7 +33,7 @@ glm::dvec3 vec3_field(json::Fields& f, const std::string& key, glm::dvec3 def) {
   return {v[0], v[1], v[2]};
 }
 
-scene::Camera make_camera(const CameraSpec& spec, const std::string& origin) {
+scene::Camera make_camera(const CameraSpec& spec, const std::string& origin, const std::string& pointer) {
   const glm::dvec3 forward = spec.target - spec.position;
   if (glm::length(forward) <= 0 || glm::length(glm::cross(forward, spec.up)) <= 1e-12 * glm::length(forward))
     throw std::invalid_argument(origin + ": camera target must differ from position and not lie along up");
@@ -42,7 +42,7 @@ scene::Camera make_camera(const CameraSpec& spec, const std::string& origin) {
   cam.camera_to_world = glm::inverse(glm::lookAt(spec.position, spec.target, spec.up));
   cam.yfov = spec.yfov_deg * kDeg;
   cam.aspect_ratio = 0;
-  cam.loc = {origin, "/camera"};
+  cam.loc = {origin, pointer};
   return cam;
 }
 

@@ -28,7 +28,8 @@ struct CameraSpec {
   double yfov_deg = 50.0;
 };
 
-scene::Camera make_camera(const CameraSpec& spec, const std::string& origin);
+// `origin` and `pointer` say where the spec came from, for error messages and meta.json.
+scene::Camera make_camera(const CameraSpec& spec, const std::string& origin, const std::string& pointer = "/camera");
 
 struct Rig {
   std::string name = "default";
