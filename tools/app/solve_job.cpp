@@ -142,6 +142,10 @@ SolveSummary run_solve_job(const SolveJob& job) {
     for (std::size_t k = 0; k < K && ok; ++k)
       ok = representable(r.ranges[p * K + k]) && representable(r.amplitudes[p * K + k].real()) &&
            representable(r.amplitudes[p * K + k].imag());
+    for (const auto& e : solved.extras) {  // lifetime, rho, subsurface tail: stored as float32
+      const std::size_t per = e.data.size() / npix;
+      for (std::size_t i = 0; i < per && ok; ++i) ok = std::isfinite(e.data[p * per + i]);
+    }
     if (!ok) zero_pixel(p, solvers::Status::IllConditioned, "estimate not representable in float32 (non-finite or > 3.4e38)");
   }
 

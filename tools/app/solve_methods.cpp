@@ -35,7 +35,12 @@ solvers::Result empty_result(int H, int W, int K) {
   return r;
 }
 
-float finite(double v) { return std::isfinite(v) ? static_cast<float>(std::clamp(v, -3.0e38, 3.0e38)) : 0.0f; }
+// The float32 an extra array stores; a value float32 cannot hold becomes an infinity or NaN that
+// the solve job's representability check turns into a flagged, zeroed pixel (never a silent 0).
+float stored(double v) {
+  return std::isfinite(v) && std::abs(v) <= std::numeric_limits<float>::max() ? static_cast<float>(v)
+                                                                              : std::numeric_limits<float>::quiet_NaN();
+}
 
 }  // namespace
 
@@ -183,8 +188,8 @@ Solved solve_fli(const Measurement& m, const SolveJob& job) {
     r.ranges[p] = fr.range;
     r.amplitudes[p] = fr.mu;
     r.residual[p] = fr.residual;
-    lifetime[p] = finite(fr.lifetime);
-    rho[p] = finite(fr.rho);
+    lifetime[p] = stored(fr.lifetime);
+    rho[p] = stored(fr.rho);
   }
   for (std::size_t p = 0; p < P; ++p)
     if (!std::isfinite(r.ranges[p]) || !std::isfinite(std::abs(r.amplitudes[p])) || !std::isfinite(r.residual[p])) {
@@ -247,9 +252,9 @@ Solved solve_transient(const Measurement& m, const SolveJob& job) {
     r.residual[p] = f.residual;
     if (f.subsurface) {
       sub[p * 4 + 0] = 1;
-      sub[p * 4 + 1] = finite(f.subsurface_range);
-      sub[p * 4 + 2] = finite(f.subsurface_amplitude);
-      sub[p * 4 + 3] = finite(f.subsurface_decay);
+      sub[p * 4 + 1] = stored(f.subsurface_range);
+      sub[p * 4 + 2] = stored(f.subsurface_amplitude);
+      sub[p * 4 + 3] = stored(f.subsurface_decay);
     }
   }
   out.extras.push_back({"subsurface.npy", {static_cast<std::size_t>(m.H), static_cast<std::size_t>(m.W), 4},
