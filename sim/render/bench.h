@@ -1,4 +1,4 @@
-// Render throughput against raw Embree throughput on the same BVH (issue 2 item 10).
+// Render throughput against raw Embree throughput on the same BVH.
 // A measurement, never a test: nothing here asserts a speed.
 #pragma once
 

@@ -59,7 +59,7 @@ double fresnel_dielectric(double cos_i, double eta, double* rs = nullptr, double
 // with T = 1 - R, averaged over s and p. Transmittance = 1 - R_slab (docs/rendering.md).
 double thin_slab_reflectance(double cos_i, double eta);
 
-// Sampling triplets (STYLE.md rule 6).
+// Sampling triplets.
 glm::dvec3 sample_cosine_hemisphere(double u1, double u2);
 double pdf_cosine_hemisphere(const glm::dvec3& w);
 // GGX visible normal h for the view direction wo (wo.z > 0), Heitz 2018 "Sampling the GGX

@@ -1,4 +1,4 @@
-// Embree 3 behind one file pair (STYLE.md rule 2): device + scene with RAII, errors turned
+// Embree 3 behind one file pair: device + scene with RAII, errors turned
 // into exceptions, closest-hit and occlusion queries, robust ray offsets.
 #include "sim/render/embree_scene.h"
 
@@ -81,7 +81,7 @@ EmbreeScene::EmbreeScene(const scene::Scene& s) : impl_(std::make_unique<Impl>()
   if (!m.device)
     throw std::runtime_error(std::string("embree: cannot create device: ") +
                              error_name(rtcGetDeviceError(nullptr)));
-  // Registered first thing, so that every later error is caught (STYLE.md rule 2).
+  // Registered first thing, so that every later error is caught.
   rtcSetDeviceErrorFunction(m.device, &Impl::on_error, &m);
 
   m.scene = rtcNewScene(m.device);

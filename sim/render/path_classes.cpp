@@ -88,7 +88,7 @@ void PixelAccum::add(Channel ch, int n, double w, double L, const FluorTrace* fl
   acc[c] += w;
   if (cb >= 0) acc[cb] += w;
   for (int f = 0; f < nf; ++f) {
-    // phase -2 pi f L / c: for L = 2d, phi = omega 2d / c (thesis sec. 2.2.1), sign per REFERENCE.md
+    // phase -2 pi f L / c: for L = 2d, phi = omega 2d / c (thesis sec. 2.2.1), sign per docs/conventions.md
     const double a = -(*k)[f] * L;
     std::complex<double> z(w * std::cos(a), w * std::sin(a));
     if (fl) {

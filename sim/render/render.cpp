@@ -693,7 +693,7 @@ class Integrator {
   struct Return {
     double range = 0, amp = 0;
   };
-  // Deterministic delta tree of the ray origin + t dir in medium `cur` (issue 5 item 3): at
+  // Deterministic delta tree of the ray origin + t dir in medium `cur`: at
   // every vertex the NEE value of the non-delta part (as trace() computes it, with the delta
   // weights of the branch instead of sampled choices, elastic BRDF only), then both delta
   // branches (reflection and refraction at solids) up to `depth` delta events. Segments inside a

@@ -17,8 +17,7 @@
 
 namespace tof::render {
 
-// Path classes kept apart so that ground truth is always known (thesis ch. 1, Example IV;
-// issue 5 item 2). The channel layout of the output arrays is a runtime property
+// Path classes kept apart so that ground truth is always known (thesis ch. 1, Example IV). The channel layout of the output arrays is a runtime property
 // (RenderResult::channels), chosen by RenderSettings::path_classes:
 //   false (default, the legacy layout, kNumChannels = 3): total, direct, inter_reflection, where
 //         direct = Direct + Specular below and inter_reflection = Indirect + Subsurface +
@@ -159,7 +158,7 @@ struct GroundTruth {
   std::vector<float> base_color;  // (H,W,3) linear rgb at the hit
   std::vector<std::int32_t> object_id;    // (H,W) node index, -1 = miss
   std::vector<std::int32_t> material_id;  // (H,W) material index, -1 = miss or default
-  // Discrete returns a K-sparse solver should find (issue 5 item 3): per pixel, up to Kmax =
+  // Discrete returns a K-sparse solver should find: per pixel, up to Kmax =
   // settings.max_returns (range L/2 in m, amplitude in W m^-2 sr^-1) pairs, sorted by range,
   // unused slots 0. A return is one NEE connection of a vertex of the deterministic delta tree
   // of the pixel-centre ray (the non-delta part of the BSDF times the delta weights before it,

@@ -1,7 +1,7 @@
 // Modulation codes, illumination / demodulation responses and the correlation function phi a
-// lock-in pixel sees (issue 4, thesis ch. 4.3.3 and 6.4, docs/sensor.md).
+// lock-in pixel sees (thesis ch. 4.3.3 and 6.4, docs/sensor.md).
 //
-// Conventions (REFERENCE.md, docs/sensor.md):
+// Conventions (docs/conventions.md, docs/sensor.md):
 //   * A code is a T-periodic waveform. Its Fourier series coefficients are normalised,
 //       c_m = (1/T) integral_0^T x(t) exp(-j 2 pi m t / T) dt,  x(t) = sum_m c_m exp(j 2 pi m t / T).
 //   * The pixel sees illumination p (the emitter's power waveform, normalised to mean 1 so that

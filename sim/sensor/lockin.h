@@ -1,13 +1,13 @@
-// Minimal lock-in pixel (issue 2): sinusoidal modulation at a list of frequencies, Q phase
+// Minimal lock-in pixel: sinusoidal modulation at a list of frequencies, Q phase
 // steps per frequency, correlation samples made from the renderer's exact phasors.
 //
-// Model (REFERENCE.md, thesis sec. 2.2.1): for a pixel with transient h(t), steady image
+// Model (docs/conventions.md, thesis sec. 2.2.1): for a pixel with transient h(t), steady image
 // D = H(0) = integral h dt and phasor H(f) = integral h(t) exp(-j 2 pi f t) dt, the sample at
 // phase step theta_q is
 //     c_q = kappa * (D + Re(H(f) exp(j theta_q))) = kappa * (D + A cos(theta_q - phi)),
 // with A = |H(f)| and phi = -arg H(f) (= 2 pi f tau for a single return). The gain kappa is 1
 // (samples in the renderer's radiance units); modulation contrast, radiometry in electrons
-// and noise belong to the full sensor model (issue 4). No noise is added here.
+// and noise belong to the full sensor model. No noise is added here.
 #pragma once
 
 #include <complex>

@@ -1,5 +1,5 @@
-// Lock-in and coded correlation samples from the renderer's exact quantities (issue 4,
-// docs/sensor.md). The sample at reference delay t of a pixel with returns (w_k, tau_k) and
+// Lock-in and coded correlation samples from the renderer's exact quantities
+// (docs/sensor.md). The sample at reference delay t of a pixel with returns (w_k, tau_k) and
 // ambient/offset D is
 //     y(t) = sum_k w_k phi(t - tau_k) + D                                  (thesis eq. 4.10)
 //          = sum_{|m|<=M} phi-hat_m H(m/T) exp(j 2 pi m t / T) + D,         (thesis eq. 6.5)

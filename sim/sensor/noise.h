@@ -1,4 +1,4 @@
-// Radiometry in electrons and the noise chain of a ToF pixel (issue 4, docs/sensor.md).
+// Radiometry in electrons and the noise chain of a ToF pixel (docs/sensor.md).
 //
 // Radiometry (camera equation, e.g. Ohta & others / Jahne "Digital Image Processing" ch. 4; CamSim):
 // a pixel seeing scene radiance L (W m^-2 sr^-1) through a lens of f-number N collects
@@ -33,7 +33,7 @@ enum class AmbientPreset {
 inline constexpr double kMaxElectrons = 1e12;
 
 struct SensorSettings {
-  // CamSim / WurblPT defaults (REFERENCE.md).
+  // CamSim / WurblPT defaults (docs/sensor.md).
   double wavelength_m = 880e-9;
   double pixel_pitch_m = 12e-6;
   double fill_factor = 1.0;

@@ -1,4 +1,4 @@
-# tof::solvers_bench: the `tof bench solvers` experiments (issue 6; docs/results.md).
+# tof::solvers_bench: the `tof bench solvers` experiments (docs/results.md).
 # Needs only tof::solvers and TBB. Wired into the build by `add_subdirectory(bench)` in
 # solvers/CMakeLists.txt; the CLI (tools/tof) calls run_solvers_bench().
 find_package(TBB REQUIRED)
@@ -14,6 +14,6 @@ add_library(tof::solvers_bench ALIAS tof_solvers_bench)
 target_include_directories(tof_solvers_bench PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(tof_solvers_bench PUBLIC tof::solvers PRIVATE TBB::tbb tof_warnings)
 
-# Standalone micro-benchmark of the matrix pencil pipeline (not a test; issue 3 item 7).
+# Standalone micro-benchmark of the matrix pencil pipeline (not a test).
 add_executable(solvers_micro_bench micro_mpencil.cpp)
 target_link_libraries(solvers_micro_bench PRIVATE tof::solvers_bench tof::solvers tof_warnings)

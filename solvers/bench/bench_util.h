@@ -1,5 +1,5 @@
 // Internal helpers of the solvers benchmark: seeded per-trial generators, synthetic data written
-// from the conventions of REFERENCE.md (independently of the solvers' forward model), circular
+// from the conventions of docs/conventions.md (independently of the solvers' forward model), circular
 // matching of estimated to true ranges, CSV output with atomic rename, timing.
 #pragma once
 
@@ -41,7 +41,7 @@ class Rng {
 // Uniformly spaced frequency list f_n = f0 + n df, n = 0..N-1.
 std::vector<double> uniform_frequencies(double f0, double df, int N);
 
-// REFERENCE.md: M(f) = sum_k a_k exp(-j 2 pi f 2 r_k / c).
+// docs/conventions.md: M(f) = sum_k a_k exp(-j 2 pi f 2 r_k / c).
 std::vector<cd> phasor_data(const std::vector<double>& f, const std::vector<double>& r, const std::vector<cd>& a);
 void add_complex_noise(std::vector<cd>& m, double sigma, Rng& rng);
 

@@ -1,5 +1,5 @@
 // solvers_micro_bench: standalone single-thread micro-benchmark of the matrix pencil pipeline
-// (issue 3 item 7), not a test. Same data as `tof bench solvers --only speed_accuracy`
+//, not a test. Same data as `tof bench solvers --only speed_accuracy`
 // (K = 3, amplitudes 1, 0.6, 0.45; phasor kind N = 2 eta K + 1, f_n = 20 MHz + n 10 MHz,
 // sigma = 0.01; coded kind: 31-chip M-sequence, N = 59, sigma_y = 2.5e-3), timed stage by stage:
 // mpencil_poles alone, PixelSolver::solve (poles + amplitudes + status), SloSolver pole coefficients,

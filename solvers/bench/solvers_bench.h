@@ -1,5 +1,5 @@
-// `tof bench solvers`: synthetic mixed-pixel benchmark of the inverse solvers (issue 6 items
-// 1, 2, 4; issue 3 item 7). Speed against accuracy with the Cramer-Rao bound, MSE against SNR
+// `tof bench solvers`: synthetic mixed-pixel benchmark of the inverse solvers
+// (docs/results.md). Speed against accuracy with the Cramer-Rao bound, MSE against SNR
 // (thesis Fig. 4-2(a)), stability maps and breakdown thresholds. Every experiment writes one
 // CSV (header row, columns documented in docs/results.md) into out_dir, atomically (temporary
 // name, then rename). All accuracy columns are deterministic from `seed`: the same bytes for

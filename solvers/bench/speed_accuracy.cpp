@@ -1,4 +1,4 @@
-// Experiment `speed_accuracy` (issue 3 item 7, issue 6 items 1-2): K = 3 mixed pixels, every
+// Experiment `speed_accuracy`: K = 3 mixed pixels, every
 // method and setting, seconds per pixel (one thread, batch) against range RMSE, with the
 // Cramer-Rao bound (crb.h) of the same data.
 //  - phasor kind: N = 2 eta K + 1 uniform frequencies f_n = 20 MHz + n 10 MHz (eta = 1..5),

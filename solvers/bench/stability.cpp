@@ -1,5 +1,5 @@
-// Experiments `stability_separation`, `stability_amplitude`, `stability_order` (issue 6 item 1,
-// stability maps) on one phasor configuration: N = 19 uniform frequencies 20..200 MHz
+// Experiments `stability_separation`, `stability_amplitude`, `stability_order` (stability
+// maps) on one phasor configuration: N = 19 uniform frequencies 20..200 MHz
 // (df = 10 MHz, bandwidth B = 180 MHz), resolution cell c / (2 B) = 0.833 m, unambiguous range
 // R = c / (2 df) = 14.99 m. Noise CN(0, sigma^2) with SNR = 1 / sigma^2 per sample, i.e. the
 // SNR of the strongest return (amplitude 1). Methods: prony, mpencil, esprit, cadzow, omp,

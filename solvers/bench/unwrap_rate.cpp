@@ -1,6 +1,6 @@
-// Experiment `unwrap` (issue 4 item 7): wrap-error rate of multi-frequency phase unwrapping
+// Experiment `unwrap`: wrap-error rate of multi-frequency phase unwrapping
 // against phasor noise, the lattice method against libfreenect2's Kinect v2 scheme (the
-// baseline) on the same data: Kinect v2 frequencies 16, 80, 120 MHz (REFERENCE.md), one return
+// baseline) on the same data: Kinect v2 frequencies 16, 80, 120 MHz (docs/sensor.md), one return
 // per pixel at a range uniform over the combined unambiguous range, M(f) = a exp(-j 4 pi f r / c)
 // plus CN(0, sigma^2) per frequency; phase = -arg M, amplitude |M| (the four-bucket outputs).
 #include <algorithm>

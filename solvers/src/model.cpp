@@ -62,7 +62,7 @@ Eigen::MatrixXcd vandermonde(std::span<const double> f, std::span<const double> 
   Eigen::MatrixXcd v(static_cast<Eigen::Index>(f.size()), static_cast<Eigen::Index>(r.size()));
   for (std::size_t k = 0; k < r.size(); ++k)
     for (std::size_t n = 0; n < f.size(); ++n) {
-      // REFERENCE.md: exp(-j 2 pi f tau), tau = 2 r / c.
+      // docs/conventions.md: exp(-j 2 pi f tau), tau = 2 r / c.
       const double ph = -2.0 * kTwoPi * f[n] * r[k] / kSpeedOfLight;
       v(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(k)) = cd(std::cos(ph), std::sin(ph));
     }
@@ -89,7 +89,7 @@ double pole_to_range(cd z, double df) {
 
 namespace {
 
-// Vandermonde matrix V(n, k) = exp(-j 4 pi f_n r_k / c) (REFERENCE.md). On a uniform list
+// Vandermonde matrix V(n, k) = exp(-j 4 pi f_n r_k / c) (docs/conventions.md). On a uniform list
 // (check_uniform) by the recurrence V(n+1, k) = V(n, k) w_k, w_k = exp(-j 4 pi df r_k / c), times
 // exp(-j eps_{n,k}), eps_{n,k} = 4 pi (f_n - f0 - n df) r_k / c (|eps| <= 2 pi N 1e-9 by the
 // uniformity tolerance; second-order series, error < |eps|^3 / 6): 2 sin/cos per column instead

@@ -1,4 +1,4 @@
-// `tof dataset` and `tof video` end to end through the executable (issue 7 item 5): shards are
+// `tof dataset` and `tof video` end to end through the executable: shards are
 // disjoint and their union is the unsharded run byte for byte; a run killed in the middle of an
 // item leaves no partial item and a rerun completes the rest; index.jsonl validates against
 // docs/schemas/dataset-index.schema.json with an independent validator (python3-jsonschema).

@@ -127,7 +127,7 @@ TEST(Crb, MatrixPencilApproachesTheBoundAtHighSnr) {
 }
 
 TEST(Crb, NlsIsEfficientWithinTenPercent) {
-  // NLS is the ML estimator here; at 40 dB its MSE is the CRB (issue 3: within 10 %). Two
+  // NLS is the ML estimator here; at 40 dB its MSE is the CRB (within 10 %). Two
   // returns 2 resolution cells apart; 4000 trials give a ~2.2 % MC std on the variance.
   const std::vector<double> f = test::uniform_frequencies(20e6, 10e6, 21);
   const std::vector<double> r = {3.21, 4.83};

@@ -1,10 +1,10 @@
-// The fast paths of the matrix pencil pipeline (issue 3 item 7) against independent, plain
+// The fast paths of the matrix pencil pipeline against independent, plain
 // implementations written here from their definitions:
 //  - mpencil_poles (unitary real-valued form, stack matrices, closed-form K <= 2 eigenvalues)
 //    against the textbook complex form: Jacobi SVD of the forward-backward snapshot matrix,
 //    least-squares shift invariance U1 Psi = U2 by SVD, eig(Psi) (Hua & Sarkar 1990);
 //  - fit_amplitudes (phase recurrence for V, normal equations or QR) against a Jacobi-SVD least
-//    squares on V(n, k) = exp(-j 4 pi f_n r_k / c) (REFERENCE.md) built entry by entry.
+//    squares on V(n, k) = exp(-j 4 pi f_n r_k / c) (docs/conventions.md) built entry by entry.
 // Both sides are the same estimator, so they must agree to rounding on noisy data as well.
 #include <algorithm>
 #include <cmath>

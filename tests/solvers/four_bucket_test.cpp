@@ -10,7 +10,7 @@
 namespace tof::solvers {
 namespace {
 
-// Samples of c_q = D + A cos(theta_q - phi) written from the definition (REFERENCE.md),
+// Samples of c_q = D + A cos(theta_q - phi) written from the definition (docs/conventions.md),
 // independently of the estimator.
 std::vector<double> samples_for(double d, double a, double phi, const std::vector<double>& theta) {
   std::vector<double> c;
@@ -19,7 +19,7 @@ std::vector<double> samples_for(double d, double a, double phi, const std::vecto
 }
 
 TEST(FourBucket, ReferenceFormulaForFourBuckets) {
-  // REFERENCE.md: theta = 0, pi/2, pi, 3pi/2 give M = ((c0 - c2) - j (c1 - c3)) / 2.
+  // docs/conventions.md: theta = 0, pi/2, pi, 3pi/2 give M = ((c0 - c2) - j (c1 - c3)) / 2.
   const std::vector<double> theta = {0, kPi / 2, kPi, 3 * kPi / 2};
   const auto c = samples_for(3.0, 1.25, 2.1, theta);
   const auto r = n_bucket(c, theta, 20e6);

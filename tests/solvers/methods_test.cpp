@@ -1,5 +1,5 @@
-// One parameterized suite over every multi-return method (STYLE.md: TEST_P over every backend).
-// Data come from synth.h (the REFERENCE.md formula), never from the library's forward model.
+// One parameterized suite over every multi-return method (TEST_P over every backend).
+// Data come from synth.h (the docs/conventions.md formula), never from the library's forward model.
 #include <algorithm>
 #include <cmath>
 #include <random>
@@ -147,7 +147,7 @@ TEST_P(EveryMethod, CoincidentReturnsAreFlaggedAndFinite) {
   EXPECT_TRUE(std::isfinite(r.residual));
 }
 
-// Stability (issue 6 item 5): on failure inputs every method returns finite numbers and flags,
+// Stability: on failure inputs every method returns finite numbers and flags,
 // and the flag rate (status != Ok) rises as the input worsens. Fixed seeds; 100 trials per
 // level and levels chosen so that the expected rates are far apart (below), so the monotone
 // assertions hold with a wide margin.
@@ -297,7 +297,7 @@ TEST(Subspace, NonUniformFrequenciesAreInvalidForSubspaceButNotForOmpLassoNls) {
 }  // namespace
 }  // namespace tof::solvers
 
-// ESPRIT test vector of REFERENCE.md (JuliaDSP's esprit test): fs = 10 kHz, N = 10000,
+// ESPRIT test vector of docs/solvers.md (JuliaDSP's esprit test): fs = 10 kHz, N = 10000,
 // x_n = 2 cos(2 pi 1000 n / fs + 0.7) + 1.5 cos(2 pi 1250 n / fs - 1.0) + N(0, 0.1^2), subspace
 // size 300 (covariance 300 x 300, L = 299); both frequencies within 0.01 Hz. A real tone is two
 // poles exp(+-j 2 pi f / fs) on the unit circle, so K = 4 and f = fs arg(z) / (2 pi) of the

@@ -124,7 +124,7 @@ TEST(Solve, RefusedRunsNameTheProblem) {
 }
 
 TEST(Solve, FourBucketOnPhasorsUsesTheFirstFrequency) {
-  // REFERENCE.md: r = c phi / (4 pi f), phi = -arg M, for a single return below c / 2f.
+  // docs/conventions.md: r = c phi / (4 pi f), phi = -arg M, for a single return below c / 2f.
   const std::vector<double> f = {30e6, 60e6};
   const auto m = test::synth(f, {2.7}, {cd(0.8, 0)});
   SolverSettings s;
@@ -150,7 +150,7 @@ TEST(Settings, NamesRoundTripAndValidationNamesTheField) {
   for (Method m : {Method::FourBucket, Method::Prony, Method::MPencil, Method::Esprit, Method::Cadzow, Method::Omp,
                    Method::Lasso, Method::Nls})
     EXPECT_EQ(parse_method(method_name(m)), m);
-  EXPECT_EQ(parse_method("four-bucket"), Method::FourBucket);  // the CLI spelling (issue 3)
+  EXPECT_EQ(parse_method("four-bucket"), Method::FourBucket);  // the CLI spelling
   EXPECT_FALSE(parse_method("music").has_value());
   EXPECT_NE(method_names().find("mpencil"), std::string::npos);
   EXPECT_EQ(parse_criterion("mdl"), OrderCriterion::Mdl);

@@ -1,4 +1,4 @@
-// Test-side synthesis of phasor data, written from the convention formula of REFERENCE.md
+// Test-side synthesis of phasor data, written from the convention formula of docs/conventions.md
 // (M(f) = sum_k a_k exp(-j 2 pi f 2 r_k / c)) independently of the library's forward model.
 #pragma once
 
@@ -20,7 +20,7 @@ inline std::vector<double> uniform_frequencies(double f0, double df, int n) {
   return f;
 }
 
-// REFERENCE.md: a return at range r has delay tau = 2 r / c and phasor a exp(-j 2 pi f tau).
+// docs/conventions.md: a return at range r has delay tau = 2 r / c and phasor a exp(-j 2 pi f tau).
 inline std::vector<cd> synth(const std::vector<double>& f, const std::vector<double>& r, const std::vector<cd>& a) {
   std::vector<cd> m(f.size(), cd(0, 0));
   for (std::size_t n = 0; n < f.size(); ++n)

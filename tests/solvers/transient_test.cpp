@@ -1,5 +1,5 @@
 // Parametric transient fit (thesis ch. 1 Example IV). Expected values: the scene parameters the
-// data were generated from; the data come from the convolution integral of REFERENCE.md
+// data were generated from; the data come from the convolution integral of docs/conventions.md
 // evaluated here by composite Simpson quadrature, independently of the library's erfc form.
 #include <cmath>
 #include <random>
@@ -17,7 +17,7 @@ namespace {
 constexpr double kSigma = 50e-12, kDt = 20e-12;
 constexpr int kT = 300;
 
-// (h * psi)(t) for h of REFERENCE.md, psi(t) = exp(-t^2 / 2 sigma^2): spikes exactly, the tail
+// (h * psi)(t) for h of docs/conventions.md, psi(t) = exp(-t^2 / 2 sigma^2): spikes exactly, the tail
 // integral_0^inf aS exp(-bS u) psi(t - tS - u) du by composite Simpson (40000 intervals). The
 // integrand is a Gaussian in u of width sigma centred at mu = t - tS - bS sigma^2, so the
 // integral is taken over [max(0, mu - 12 sigma), max(0, mu + 12 sigma) + 12 sigma]; what lies
@@ -79,7 +79,7 @@ void expect_exact_tail_fit(const TransientFit& f, double dD, double aD, double d
 }
 
 TEST(Transient, NoiselessWithSubsurfaceRecoversEveryParameter) {
-  // aS is a density (per second, REFERENCE.md): aS / bS = 0.3 is the tail's area in
+  // aS is a density (per second, docs/conventions.md): aS / bS = 0.3 is the tail's area in
   // amplitude-seconds, i.e. ~ 0.3 x the area of a unit spike / (sigma sqrt(2 pi)).
   const double dD = 0.15, d1 = 0.45, aD = 1.0, a1 = 0.5, bS = 1 / 200e-12, aS = 0.3 * bS;
   const auto y = series({t_of(dD), t_of(d1)}, {aD, a1}, t_of(dD), aS, bS);
@@ -90,7 +90,7 @@ TEST(Transient, NoiselessWithSubsurfaceRecoversEveryParameter) {
 }
 
 TEST(Transient, NoiselessFreeOnsetRecoversEveryParameter) {
-  // aS is a density (per second, REFERENCE.md): aS / bS = 0.3 is the tail's area in
+  // aS is a density (per second, docs/conventions.md): aS / bS = 0.3 is the tail's area in
   // amplitude-seconds, i.e. ~ 0.3 x the area of a unit spike / (sigma sqrt(2 pi)).
   const double dD = 0.15, d1 = 0.45, aD = 1.0, a1 = 0.5, bS = 1 / 200e-12, aS = 0.3 * bS, dS = 0.18;  // onset 0.2 ns = 4 sigma behind the direct spike
   const auto y = series({t_of(dD), t_of(d1)}, {aD, a1}, t_of(dS), aS, bS);

@@ -1,4 +1,4 @@
-// Multi-frequency phase unwrapping (unwrap.h). Test data: phases from the REFERENCE.md
+// Multi-frequency phase unwrapping (unwrap.h). Test data: phases from the docs/conventions.md
 // convention, phi = 4 pi f r / c mod 2 pi (M = a exp(-j phi)), computed here independently.
 #include "tof/solvers/unwrap.h"
 
@@ -17,7 +17,7 @@
 namespace tof::solvers {
 namespace {
 
-const std::vector<double> kKinect = {80e6, 16e6, 120e6};  // libfreenect2 order, REFERENCE.md
+const std::vector<double> kKinect = {80e6, 16e6, 120e6};  // libfreenect2 order, docs/sensor.md
 
 struct Data {
   std::vector<float> phase, amp;
@@ -262,7 +262,7 @@ TEST(Unwrap, LatticeWrapErrorRateNoHigherThanFreenect2) {
     EXPECT_LE(lat.wrap_ok, lat.wrap);
     if (L.a[1] == 1.0) lattice_flagged.push_back(lat.flagged);
   }
-  // Stability (issue 6 item 5): the lattice flag rate rises with the noise (measured 0, 0.7 %,
+  // Stability: the lattice flag rate rises with the noise (measured 0, 0.7 %,
   // 9.5 % at sigma = 0.1, 0.2, 0.3; 20000 pixels, so a 0.7 % rate is ~140 +- 12 pixels).
   ASSERT_EQ(lattice_flagged.size(), 3u);
   EXPECT_LT(lattice_flagged[0], lattice_flagged[1]);

@@ -65,7 +65,7 @@ if "bounce_2" in ch:
 # |H(f)| <= H(0) for a non-negative transient (triangle inequality).
 assert (np.abs(ph[0]) <= st[0][None] * (1 + 1e-5) + 1e-30).all()
 # Frames of the minimal sensor: c_q = D + A cos(theta_q - phi) with D = steady total
-# (REFERENCE.md), recomputed here.
+# (docs/conventions.md), recomputed here.
 fr = arrays["frames.npy"]
 for f in range(F if not sensor else 0):
     for q in range(Q):

@@ -88,7 +88,7 @@ TEST(Cli, FourBucketRangeOnANoiseFreePlaneIsExact) {
   // scenes/plane.gltf: a Lambertian plane z = 0 (4 x 4 m). A camera at (0.3, -0.2, 2) with a
   // 0.05 degree field of view sees a footprint under 1 mm wide, over which the range varies by
   // < 1e-7 m, so the four-bucket range of the frames must equal the ground-truth range L/2 to
-  // 1e-6 m (issue 2), with the emitter at the camera and offset by a 5 cm baseline. Below
+  // 1e-6 m, with the emitter at the camera and offset by a 5 cm baseline. Below
   // c/2f = 7.49 m at 20 MHz, so no wrapping.
   for (const char* baseline : {"0,0,0", "0.05,0.02,0"}) {
     const fs::path out = temp_dir("exact");
@@ -110,7 +110,7 @@ TEST(Cli, FourBucketRangeOnANoiseFreePlaneIsExact) {
 
 TEST(Cli, SolveReadsACameraMeasurementPair) {
   // A 2x3 frame of two returns each, written in the documented measurements.npy/.json form
-  // from the REFERENCE.md model M(f) = sum a_k exp(-j 4 pi f r_k / c); matrix pencil with
+  // from the docs/conventions.md model M(f) = sum a_k exp(-j 4 pi f r_k / c); matrix pencil with
   // K = 2 must find both ranges (noise-free: to 1e-5 m, float32 data).
   const fs::path d = temp_dir("meas");
   fs::create_directories(d);

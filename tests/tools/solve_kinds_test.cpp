@@ -135,7 +135,7 @@ TEST(SolveKinds, CodedCalibrateThenSolve) {
 
 TEST(SolveKinds, ImpulseTransientFindsThePlane) {
   // impulse-streak rig (sigma 3 ps, 2 ps bins): the plane at 2 m is a Gaussian centred at
-  // 2 d / c (issue 4); the transient fit's direct return must be 2 m to well under one bin
+  // 2 d / c; the transient fit's direct return must be 2 m to well under one bin
   // (0.3 mm of range).
   const fs::path d = tof_test::temp_dir("impulse");
   const auto r = run_tof("render " + plane_view(2.0) + "--rig " + tof_test::source("scenes/rigs/impulse-streak.json") +

@@ -34,7 +34,7 @@ namespace {
 const std::vector<std::string> kScenes = {"sheets-mit",        "unicorn-plexi-wall", "diffuser-placard",
                                           "acrylic-mannequin", "quantum-dot-slide",  "cornell-corner",
                                           "wax-slab"};
-// Continuous multipath (issue 6 item 1): scenes without a K-sparse truth, re-rendered at the
+// Continuous multipath: scenes without a K-sparse truth, re-rendered at the
 // uniform sweep f_n = n x 10 MHz, n = 1..19 (N = 19 = 2 eta K + 1 for K = 3, eta = 3, as the
 // solver bench's phasor case; unambiguous range c / (2 x 10 MHz) = 15 m).
 const std::vector<std::string> kContinuousScenes = {"cornell-corner", "wax-slab"};

@@ -1,4 +1,4 @@
-// `tof bench scenes`: the end-to-end scoreboard of issue 6 (items 1 and 3). Every seed scene
+// `tof bench scenes`: the end-to-end scoreboard (docs/results.md). Every seed scene
 // (docs/scenes.md) is rendered with its rig by run_render_job (the code behind `tof render`),
 // solved with every method that applies to its measurement kind by run_solve_job (`tof solve`)
 // and scored by evaluate_solve (`tof eval EST TRUTH`): the direct return (estimate 0) against

@@ -1,5 +1,5 @@
-// `tof dataset`: synthetic multipath datasets from a JSON manifest (issue 7 item 2,
-// docs/formats.md "Dataset manifest" and "Dataset folder").
+// `tof dataset`: synthetic multipath datasets from a JSON manifest
+// (docs/formats.md "Dataset manifest" and "Dataset folder").
 //
 // Contract:
 //  - item i is a pure function of (manifest, i): its scene, rig, pose, material draw and

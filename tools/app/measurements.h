@@ -1,7 +1,7 @@
 // Measurement input of `tof solve`, `tof calibrate` and `tof eval` (docs/formats.md,
 // "Measurements"): a `tof render` folder or a measurements.npy + measurements.json pair, which
 // is how data from a real camera comes in. Three kinds:
-//   phasor       complex64 (H,W,F): M(f) = sum_k a_k exp(-j 2 pi f 2 r_k / c) (REFERENCE.md);
+//   phasor       complex64 (H,W,F): M(f) = sum_k a_k exp(-j 2 pi f 2 r_k / c) (docs/conventions.md);
 //   correlation  float32 (H,W,N): y_n = sum_k beta_k phi(n Ts - tau_k) + D (thesis eq. 4.10),
 //                with the code's period T, sample period Ts and phi-hat_m;
 //   time-series  float32 (H,W,T): m_i = (h * psi)(t0 + i dt), psi a Gaussian of std sigma

@@ -385,7 +385,7 @@ static RenderJobSummary render_into(const RenderJob& job, const render::Progress
                           {"definition", "a pixel counts when any of its samples is saturated or clipped (saturation.npy != 0)"}};
   else
     meta["saturation"] = nullptr;
-  // Raw frames: what each channel of frames.npy / frames.exr is (issue 4 item 6).
+  // Raw frames: what each channel of frames.npy / frames.exr is.
   meta["raw_frames"] = raw_frames_json(frames, exr_frame_names, job.write_exr);
 
   // The measurement in the form `tof solve` reads (docs/formats.md), built by the same code

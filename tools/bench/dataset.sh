@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Dataset throughput benchmark (issue 7 item 4): items per hour and peak memory of
+# Dataset throughput benchmark: items per hour and peak memory of
 # `tof dataset` on a manifest at preview and final quality, at 1 and 2 threads, each in its own
 # process (peak memory is per process) and a fresh folder. Prints a table and the ratios against
 # the 1-thread preview run measured in the same invocation.

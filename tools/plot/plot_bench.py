@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Charts and the results report of `tof bench solvers` (issue 6; docs/results.md).
+"""Charts and the results report of `tof bench solvers` (docs/results.md).
 
 Usage:
   /usr/bin/python3 tools/plot/plot_bench.py CSV_DIR [--fig-dir DIR] [--results FILE]
@@ -448,7 +448,7 @@ def write_results(path, csv_dir, fig_dir, data, figs, commands_file, repo):
     cm = find("coded", "mpencil", sigma=sigmas[0]) if sigmas else None
     pm, po, pl = find("phasor", "mpencil", eta="3"), find("phasor", "omp", eta="3"), find("phasor", "lasso", eta="3")
     if pm and po:
-        rows.append(["issue 3 target: mpencil < 5 us/pixel, K = 3, eta = 3 (phasor N = 19)", "-",
+        rows.append(["target: mpencil < 5 us/pixel, K = 3, eta = 3 (phasor N = 19)", "-",
                      "%s us/pixel" % g(fnum(pm["seconds_per_pixel"]) * 1e6)])
         rows.append(["mpencil speed-up over OMP, and MSE ratio (phasor eta = 3; not the 16.7x comparison, which is the "
                      "coded case above: OMP's dictionary is small at N = 19)", "-",
@@ -456,7 +456,7 @@ def write_results(path, csv_dir, fig_dir, data, figs, commands_file, repo):
         if pl:
             rows.append(["LASSO time per pixel (phasor eta = 3)", "-", "%s s" % g(pl["seconds_per_pixel"])])
         if pm.get("frame_640x480_s"):
-            rows.append(["issue 3 target: 640 x 480 frame < 1 s on 2 cores (mpencil, N = 19)", "-",
+            rows.append(["target: 640 x 480 frame < 1 s on 2 cores (mpencil, N = 19)", "-",
                          "%s s wall on %s threads; CPU %s s, i.e. ~%s s on idle cores" % (
                              g(pm["frame_640x480_s"]), pm["frame_threads"], g(pm.get("frame_cpu_s")),
                              g(fnum(pm.get("frame_cpu_s")) / max(1.0, fnum(pm["frame_threads"]))))])

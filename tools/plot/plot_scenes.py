@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Charts and report sections of `tof bench scenes` (issue 6 items 1 and 3; docs/results.md).
+"""Charts and report sections of `tof bench scenes` (docs/results.md).
 
 Usage:
   /usr/bin/python3 tools/plot/plot_scenes.py CSV_DIR [--fig-dir DIR] [--results FILE]

@@ -1,5 +1,5 @@
 #!/bin/sh
-# Regenerates docs/results.md and its charts from the committed benchmark CSVs (issue 6 item 4):
+# Regenerates docs/results.md and its charts from the committed benchmark CSVs:
 # the solver sections from docs/results/solvers/*.csv (plot_bench.py, which rewrites the file),
 # then the scene sections from docs/results/scenes/*.csv (plot_scenes.py, between its markers).
 #   tools/plot/results.sh                      # charts + report from the committed CSVs

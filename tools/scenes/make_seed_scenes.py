@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Writes the seven seed scenes of issue 5 (thesis ch. 3-6, /work/shared/REFERENCE.md) into
+"""Writes the seven seed scenes (thesis ch. 3-6, docs/scenes.md) into
 scenes/ and their preview rigs into scenes/rigs/ (deterministic; Python standard library only).
 
     python3 tools/scenes/make_seed_scenes.py [--out DIR] [--rigs DIR]
@@ -87,7 +87,7 @@ def text_panel(g, name, lines, centre, cell, extent, z, mat_bg, mat_ink):
 
 
 # ---------------------------------------------------------------------------------------------
-# Scenes (numbers: REFERENCE.md "Numbers from the seeds"; the rest is documented as assumed)
+# Scenes (numbers: docs/scenes.md; the rest is documented as assumed)
 
 
 def make_sheets_mit(path):

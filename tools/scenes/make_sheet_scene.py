@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Writes scenes/sheet_wall.gltf: a semi-transparent thin sheet 1 m in front of the camera and a
-diffuse wall 3 m away (the two-return mixed pixel of thesis ch. 3 and 5, issue 5).
+diffuse wall 3 m away (the two-return mixed pixel of thesis ch. 3 and 5).
 
     python3 tools/scenes/make_sheet_scene.py [--out DIR]     # default DIR: <repo>/scenes
 

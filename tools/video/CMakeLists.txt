@@ -1,4 +1,4 @@
-# tof::video: transient videos (ffmpeg) and streak images from render folders (issue 7).
+# tof::video: transient videos (ffmpeg) and streak images from render folders.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 

@@ -1,4 +1,4 @@
-// Transient videos and streak images from a `tof render --transient` folder (issue 7 item 1).
+// Transient videos and streak images from a `tof render --transient` folder.
 //
 // Contract: every frame of one video uses one exposure (fixed before the first frame is drawn,
 // so the video does not flicker); panels are the requested channels side by side, each labelled,

@@ -13,7 +13,7 @@ inline constexpr double kTwoPi = 2.0 * std::numbers::pi;
 
 // A return with optical path length L (metres) has time of flight tau = L / c and
 // range L / 2. Its phasor at modulation frequency f is exp(-j 2 pi f tau): the
-// measurement phasor M(f) = kappa H(f) has phase -2 pi f tau (REFERENCE.md).
+// measurement phasor M(f) = kappa H(f) has phase -2 pi f tau (docs/conventions.md).
 inline constexpr double path_length_to_delay(double L) { return L / kSpeedOfLight; }
 inline constexpr double delay_to_path_length(double tau) { return tau * kSpeedOfLight; }
 inline constexpr double range_to_delay(double r) { return 2.0 * r / kSpeedOfLight; }

@@ -1,5 +1,5 @@
 // Chi-square goodness of fit of every direction sampler of the renderer against its pdf on the
-// whole sphere (issue 5 item 5), Pearson statistic as in Mitsuba 3 (chi2.h), rejected at
+// whole sphere, Pearson statistic as in Mitsuba 3 (chi2.h), rejected at
 // family-wise significance 0.01 with a Sidak correction over all kCases cases of this file.
 // Per case also: the pdf integrates to the sampler's probability of a valid sample (binomial
 // 4 sigma plus 2e-3 for the cell quadrature), and the sample weight equals f |cos| / pdf.

@@ -1,10 +1,10 @@
 // Smooth dielectric solids (KHR_materials_transmission + _ior + _volume with thickness > 0):
 // exact Fresnel reflection at an interface, refraction, optical path n l inside, Beer-Lambert
-// absorption, and the measured bias of straight-line NEE through a solid (issue 5 items 1, 5).
+// absorption, and the measured bias of straight-line NEE through a solid.
 // Expected values: Fresnel's sine / tangent laws (Born & Wolf eq. 1.5.21-22), Lambertian
 // point-source radiance rho/pi I cos / r^2, Beer-Lambert exp(-sigma l) with sigma =
 // -ln(attenuationColor) / attenuationDistance (KHR_materials_volume), the paraxial image of a
-// point source behind a slab (apparent distance z - d (1 - 1/n)), phasors per REFERENCE.md.
+// point source behind a slab (apparent distance z - d (1 - 1/n)), phasors per docs/conventions.md.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -40,7 +40,7 @@ int add_solid(scene::Scene& sc, double n, double att_distance, double att_color)
   return m;
 }
 
-std::complex<double> ret(double a, double range, double f) {  // REFERENCE.md phasor of a return
+std::complex<double> ret(double a, double range, double f) {  // docs/conventions.md phasor of a return
   return a * std::exp(std::complex<double>(0, -4 * kPi * f * range / kSpeedOfLight));
 }
 

@@ -1,4 +1,4 @@
-// Fluorescence (TOF_materials_fluorescence, issue 5 item 1): Lambertian re-emission with an
+// Fluorescence (TOF_materials_fluorescence): Lambertian re-emission with an
 // exponentially distributed delay of mean tau. Expected values: the Fourier transform of the
 // delay density (1/tau) exp(-t/tau), 1 / (1 + j 2 pi f tau), so the phase lags the geometric
 // phase by atan(2 pi f tau) (thesis ch. 6, h-hat(omega) with rho = 0); the histogram mass of bin

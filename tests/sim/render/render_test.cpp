@@ -1,4 +1,4 @@
-// Analytic tests of the transient path tracer (issue 2 item 9). Scenes are built by hand
+// Analytic tests of the transient path tracer. Scenes are built by hand
 // (test_scenes.h). Every expected value states its source.
 #include <gtest/gtest.h>
 
@@ -71,7 +71,7 @@ std::string baseline_name(const ::testing::TestParamInfo<Baseline>& i) { return 
 class PlaneRange : public ::testing::TestWithParam<Baseline> {};
 
 // Ground-truth range = (|e - x| + |x - camera|) / 2 with x the pixel-centre ray's hit on
-// the plane (geometry of the test scene, REFERENCE.md "range = L / 2"); distance = |x|,
+// the plane (geometry of the test scene, docs/conventions.md "range = L / 2"); distance = |x|,
 // depth = 2 m. Exact to 0.1 mm.
 TEST_P(PlaneRange, GroundTruthMatchesGeometry) {
   const glm::dvec3 baseline = GetParam().b;
@@ -97,7 +97,7 @@ TEST_P(PlaneRange, GroundTruthMatchesGeometry) {
 }
 
 // Direct range from the phasor phase: phi = -arg M_direct(f), range = c phi / (4 pi f)
-// (REFERENCE.md). 10 MHz: unambiguous range 15 m, no wrap at 2 m. A 1 mrad field of view
+// (docs/conventions.md). 10 MHz: unambiguous range 15 m, no wrap at 2 m. A 1 mrad field of view
 // makes the range spread over a pixel footprint < 1e-5 m, so the footprint-averaged phasor
 // has the centre's range to 0.1 mm.
 TEST_P(PlaneRange, PhasorPhaseGivesRange) {

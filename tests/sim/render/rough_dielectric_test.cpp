@@ -1,4 +1,4 @@
-// Rough dielectric (sim/render/rough_dielectric.h, issue 5 items 1 and 5): smooth limit against
+// Rough dielectric (sim/render/rough_dielectric.h): smooth limit against
 // Fresnel's sine / tangent laws and the thin-slab sum, basic-radiance reciprocity, energy
 // conservation (white furnace), and renders of rough sheets and slabs. The sampler itself is
 // chi-square tested in chi2_test.cpp. Hemispherical integrals here are deterministic

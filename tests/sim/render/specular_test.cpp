@@ -1,8 +1,8 @@
 // Delta materials (thin smooth sheets, perfect mirrors), path-class channels and the
-// discrete-return ground truth (issue 5 items 1-3). Expected values are closed forms:
+// discrete-return ground truth. Expected values are closed forms:
 // Fresnel's sine and tangent laws, the thin-slab sum R + T^2 R / (1 - R^2) = 2R / (1 + R),
 // the Lambertian point-source radiance rho/pi I cos / r^2, and phasors exp(-j 2 pi f L / c)
-// (REFERENCE.md). Narrow fields of view make the pixel-centre closed forms hold within 1e-3.
+// (docs/conventions.md). Narrow fields of view make the pixel-centre closed forms hold within 1e-3.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -95,7 +95,7 @@ std::complex<double> phasor_mean(const RenderResult& r, Channel c) {
   return sum / static_cast<double>(npix);
 }
 
-std::complex<double> ret(double a, double range, double f) {  // REFERENCE.md phasor of a return
+std::complex<double> ret(double a, double range, double f) {  // docs/conventions.md phasor of a return
   return a * std::exp(std::complex<double>(0, -4 * kPi * f * range / kSpeedOfLight));
 }
 

@@ -1,4 +1,4 @@
-// Subsurface scattering (TOF_materials_subsurface, issue 5 item 1) and the Henyey-Greenstein
+// Subsurface scattering (TOF_materials_subsurface) and the Henyey-Greenstein
 // phase function. Expected values: the plane albedo of a semi-infinite isotropically scattering
 // medium with a matched boundary, R(mu0) = 1 - H(mu0) sqrt(1 - albedo) (Chandrasekhar 1960,
 // Radiative Transfer, ch. IV), with H solved here from its integral equation; the HG density and

@@ -1,5 +1,5 @@
-// The seven seed scenes of issue 5 (scenes/*.gltf written by tools/scenes/make_seed_scenes.py)
-// against the experiments of the seeds (/work/shared/REFERENCE.md, thesis ch. 3-6) and
+// The seven seed scenes (scenes/*.gltf written by tools/scenes/make_seed_scenes.py)
+// against the experiments of the seeds (docs/scenes.md, thesis ch. 3-6) and
 // docs/scenes.md. Geometry is checked by this file's own ray casting (Moeller-Trumbore in
 // double precision over the loaded triangles), materials through the loader and through the
 // file's JSON read independently (test_util.h).
@@ -186,7 +186,7 @@ TEST(SeedScenes, AllLoadWithCameraEmitterAndRig) {
   }
 }
 
-// Thesis ch. 3 (REFERENCE.md): sheet at 0.3 m, a second sheet covering only the left half of
+// Thesis ch. 3 (docs/conventions.md): sheet at 0.3 m, a second sheet covering only the left half of
 // the view between it and the wall, wall with grey text "MIT" at 8.1 m; K = 3 on the left,
 // 2 on the right. Depths are z-depths along the camera axis (the camera looks down -Z).
 TEST(SeedScenes, SheetsMitThreeLayersLeftTwoRight) {
@@ -247,7 +247,7 @@ TEST(SeedScenes, SheetsMitThreeLayersLeftTwoRight) {
   }
 }
 
-// Thesis ch. 4 / ICASSP 2014 (REFERENCE.md): glass unicorn at depth 0, plexiglass sheet at
+// Thesis ch. 4 / ICASSP 2014 (docs/conventions.md): glass unicorn at depth 0, plexiglass sheet at
 // 2.00 m, wall at 3.875 m. The camera cannot stand at depth 0: docs/scenes.md puts it 1.0 m
 // in front of the figure, so along the centre ray the sheet and the wall are 2.00 m and
 // 3.875 m beyond the figure's front face.
@@ -291,7 +291,7 @@ TEST(SeedScenes, UnicornPlexiWallReturnsAtSeedDepths) {
   EXPECT_EQ(corner[0].mesh, sheet);
 }
 
-// Thesis ch. 4 second experiment (REFERENCE.md): K = 2, a diffusing sheet over a placard
+// Thesis ch. 4 second experiment (docs/conventions.md): K = 2, a diffusing sheet over a placard
 // reading "Time of Flight" 2 m away (2 m behind the sheet, as the task states).
 TEST(SeedScenes, DiffuserPlacardTwoMetresBehind) {
   const Scene s = load("diffuser-placard");
@@ -323,7 +323,7 @@ TEST(SeedScenes, DiffuserPlacardTwoMetresBehind) {
   EXPECT_LT(material_of(s, "placard_text").base_color.x, material_of(s, "placard").base_color.x);
 }
 
-// Thesis ch. 5 (REFERENCE.md): Kinect ~1.5 m from a mannequin on a table, wall behind,
+// Thesis ch. 5 (docs/conventions.md): Kinect ~1.5 m from a mannequin on a table, wall behind,
 // acrylic sheet 15 cm in front of the camera; the table came out at 1.67 m.
 TEST(SeedScenes, AcrylicMannequinSheetFifteenCentimetres) {
   const Scene s = load("acrylic-mannequin");
@@ -381,7 +381,7 @@ TEST(SeedScenes, AcrylicMannequinSheetFifteenCentimetres) {
   EXPECT_GT(past.back().t, to_m[1].t + 0.3);
 }
 
-// Thesis ch. 6 (REFERENCE.md): glass slide with CdSe-CdS quantum dots, tau = 32 ns, before a
+// Thesis ch. 6 (docs/conventions.md): glass slide with CdSe-CdS quantum dots, tau = 32 ns, before a
 // wall; the lifetime comes from TOF_materials_fluorescence (docs/materials.md, docs/scenes.md).
 TEST(SeedScenes, QuantumDotSlideFluorescentBeforeWall) {
   const Scene s = load("quantum-dot-slide");

@@ -15,7 +15,7 @@ using tof::sensor::correlate;
 using tof::sensor::LockInSettings;
 
 TEST(LockIn, SamplesFollowTheCosineModel) {
-  // Expected: REFERENCE.md, c_q = D + A cos(theta_q - phi) evaluated directly.
+  // Expected: docs/conventions.md, c_q = D + A cos(theta_q - phi) evaluated directly.
   const double A = 0.3, phi = 2.1, D = 0.7;
   const std::vector<std::complex<float>> h{std::polar<float>(A, -phi)};
   const std::vector<float> steady{static_cast<float>(D)};
@@ -31,7 +31,7 @@ TEST(LockIn, SamplesFollowTheCosineModel) {
 }
 
 TEST(LockIn, FourBucketClosedFormRecoversThePhasor) {
-  // Expected: REFERENCE.md four-bucket formula M = ((c0 - c2) - j (c1 - c3)) / 2 gives back H.
+  // Expected: docs/conventions.md four-bucket formula M = ((c0 - c2) - j (c1 - c3)) / 2 gives back H.
   const std::complex<float> h = std::polar<float>(0.25f, -4.0f);
   const float steady = 1.0f;
   const auto fr = correlate(&h, &steady, 1, 1, 1, LockInSettings{});
@@ -60,7 +60,7 @@ TEST(LockIn, ArbitraryOffsetsPerFrequencyAndLayout) {
 }
 
 TEST(LockIn, RangeOfASingleReturnIsExact) {
-  // A return at range r has H = a exp(-j 4 pi f r / c) (REFERENCE.md); four-bucket range is r.
+  // A return at range r has H = a exp(-j 4 pi f r / c) (docs/conventions.md); four-bucket range is r.
   const double f = 20e6, r = 3.217;
   const std::complex<float> h = std::polar<float>(0.5f, static_cast<float>(-4 * tof::kPi * f * r / tof::kSpeedOfLight));
   const float steady = 0.5f;

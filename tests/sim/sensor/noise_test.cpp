@@ -97,7 +97,7 @@ TEST(Noise, PhaseStdOnAPlaneMatchesShotNoisePrediction) {
   // Four buckets c_q = B + A cos(theta_q - phi) electrons (B = 20000, A = 6000, phi = 1.1), read
   // noise 20 e-. Prediction: var(phi) = (sin^2 Var I + cos^2 Var Q) / (4 A^2) with I = c0 - c2,
   // Q = c1 - c3, Var I = Var Q = 2 B + 2 r^2 -> sigma_phi = sqrt((B + r^2) / (2 A^2)).
-  // Issue 4: within 10 % over 2000 draws (standard error of a std estimate: 1/sqrt(2*2000) = 1.6 %).
+  // Within 10 % over 2000 draws (standard error of a std estimate: 1/sqrt(2*2000) = 1.6 %).
   SensorSettings s;
   const double B = 20000, A = 6000, phi = 1.1;
   const std::size_t draws = 2000;

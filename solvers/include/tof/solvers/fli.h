@@ -2,7 +2,7 @@
 //   h(w) = (mu rho + mu / (1/tau + j w)) exp(-j w 2 d / c),   w = 2 pi f,
 // d the range (metres), tau the lifetime (s), mu the complex fluorescence gain and rho the
 // relative direct (non-fluorescent) reflection. Input: the spectrum h at any frequency list,
-// e.g. phasor frames M(f) (REFERENCE.md convention) or the coefficients b_m of coded ToF
+// e.g. phasor frames M(f) (docs/conventions.md convention) or the coefficients b_m of coded ToF
 // (SloSolver::coefficients, f = m / T, which is the thesis' D_{1/phi} V^+ m).
 //
 // Fit: variable projection (Golub & Pereyra 1973) on the complex residual, i.e. for each

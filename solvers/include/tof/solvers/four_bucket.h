@@ -4,7 +4,7 @@
 // (radians), one modulation frequency f. Output: the measurement phasor
 // M = A exp(-j phi), amplitude A, phase phi in [0, 2 pi) and range r = c phi / (4 pi f),
 // wrapped to [0, c / 2f). For equally spaced offsets the estimate is the least-squares fit;
-// four buckets (0, pi/2, pi, 3pi/2) give M = ((c0 - c2) - j (c1 - c3)) / 2 (REFERENCE.md).
+// four buckets (0, pi/2, pi, 3pi/2) give M = ((c0 - c2) - j (c1 - c3)) / 2 (docs/conventions.md).
 #pragma once
 
 #include <complex>

@@ -1,4 +1,4 @@
-// The forward model M(f) = sum_k a_k exp(-j 2 pi f 2 r_k / c) (REFERENCE.md) and the pieces
+// The forward model M(f) = sum_k a_k exp(-j 2 pi f 2 r_k / c) (docs/conventions.md) and the pieces
 // every multi-return method shares: frequency-grid checks, pole -> range conversion, linear
 // least-squares amplitudes at the true frequency list, sorting.
 #pragma once
@@ -33,7 +33,7 @@ std::string frequency_list_error(std::span<const double> frequencies_hz);
 // Column k of the Vandermonde matrix: V(n, k) = exp(-j 4 pi f_n r_k / c).
 Eigen::MatrixXcd vandermonde(std::span<const double> frequencies_hz, std::span<const double> ranges);
 
-// M(f_n) for the given returns (the convention formula, REFERENCE.md).
+// M(f_n) for the given returns (the convention formula, docs/conventions.md).
 Eigen::VectorXcd phasor_model(std::span<const double> frequencies_hz, std::span<const double> ranges,
                               std::span<const cd> amplitudes);
 

@@ -1,4 +1,4 @@
-// Parametric transient imaging (thesis ch. 1, Example IV; REFERENCE.md): the scene response
+// Parametric transient imaging (thesis ch. 1, Example IV; docs/conventions.md): the scene response
 //   h(t) = aD delta(t - 2 dD / c) + sum_k ak delta(t - 2 dk / c)
 //          + delta(t - 2 dS / c) * aS exp(-bS t) 1(t >= 0)
 // observed through the camera PSF psi(t) = C0 exp(-t^2 / (2 sigma^2)) with C0 = 1 (any gain is

@@ -1,7 +1,7 @@
 // Common types of the multi-return solvers: the in-memory measurement view, the settings, the
 // per-pixel and batched results, and the status codes.
 //
-// Measurement model (REFERENCE.md, thesis eq. 3.8 / 5.8):
+// Measurement model (docs/conventions.md, thesis eq. 3.8 / 5.8):
 //   M(f_n) = sum_k a_k exp(-j 2 pi f_n 2 r_k / c),   n = 0..F-1,
 // r_k the range (metres, half the optical path) and a_k the complex amplitude of return k.
 // The library knows nothing of files: callers hand it arrays.

@@ -1,7 +1,7 @@
-// Multi-frequency phase unwrapping for one-return pixels (issue 4 item 7; docs/solvers.md,
+// Multi-frequency phase unwrapping for one-return pixels (docs/solvers.md,
 // "Phase unwrapping").
 //
-// Input per pixel and frequency f_i: the phase phi_i in [0, 2 pi) of M(f_i) in the REFERENCE.md
+// Input per pixel and frequency f_i: the phase phi_i in [0, 2 pi) of M(f_i) in the docs/conventions.md
 // convention (M = A exp(-j phi), so range r = c phi / (4 pi f) mod c / (2 f)) and its amplitude
 // a_i. With f_i = k_i f0 (k_i integers, f0 the greatest common divisor of the list to 1e-9
 // relative), u = r / R0, R0 = c / (2 f0) the combined unambiguous range, and p_i = phi_i / 2 pi:
@@ -58,7 +58,7 @@ struct UnwrapFrame {
   double unambiguous_range_m = 0;  // the range the frequency set reaches
 };
 
-// phase: F x P frequency-major (phase of M(f) in [0, 2pi), REFERENCE.md convention, i.e.
+// phase: F x P frequency-major (phase of M(f) in [0, 2pi), docs/conventions.md convention, i.e.
 // range = c phi / (4 pi f) mod c/(2f)); amplitude: F x P.
 // Per pixel: a non-finite phase or amplitude, or a negative amplitude -> InvalidInput; every
 // amplitude zero or below min_amplitude -> BelowNoiseFloor (frequencies below it on their own
