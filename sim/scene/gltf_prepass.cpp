@@ -455,57 +455,47 @@ bool prevalidate(const std::string& path, const RawGltf& raw) {
 
   // Mesh primitives name accessors that exist (tinygltf: "primitive indices accessor out of
   // bounds", "accessor[k] invalid bufferView", without a pointer).
-  if (const json* meshes = get_array(path, doc, "meshes")) {
-    for (size_t i = 0; i < meshes->size(); ++i) {
-      const std::string mptr = "/meshes/" + std::to_string(i);
-      const json& m = (*meshes)[i];
-      if (!m.is_object()) fail(path, mptr, "expected an object");
-      auto prims = m.find("primitives");
-      if (prims == m.end()) fail(path, mptr, "missing required property 'primitives'");
-      if (!prims->is_array()) fail(path, mptr + "/primitives", "expected an array");
-      for (size_t j = 0; j < prims->size(); ++j) {
-        const std::string pptr = mptr + "/primitives/" + std::to_string(j);
-        const json& p = (*prims)[j];
-        if (!p.is_object()) fail(path, pptr, "expected an object");
-        auto attrs = p.find("attributes");
-        if (attrs == p.end()) fail(path, pptr, "missing required property 'attributes'");
-        if (!attrs->is_object()) fail(path, pptr + "/attributes", "expected an object");
-        for (auto it = attrs->begin(); it != attrs->end(); ++it) {
-          const std::uint64_t k = get_uint(path, *attrs, pptr + "/attributes", it.key().c_str(), true, 0);
-          if (k >= num_accessors)
-            fail(path, pptr + "/attributes/" + it.key(), "accessor index " + std::to_string(k) +
-                                                             " out of range (" + std::to_string(num_accessors) + " accessors)");
-        }
-        if (p.contains("indices")) {
-          const std::uint64_t k = get_uint(path, p, pptr, "indices", true, 0);
-          if (k >= num_accessors)
-            fail(path, pptr + "/indices", "accessor index " + std::to_string(k) + " out of range (" +
-                                              std::to_string(num_accessors) + " accessors)");
-          if (!accessor_has_view[k])
-            fail(path, "/accessors/" + std::to_string(k),
-                 "index accessor (" + pptr + "/indices) has no bufferView");
-        }
+  for_each_object(path, doc, "meshes", [&](const json& m, const std::string& mptr) {
+    auto prims = m.find("primitives");
+    if (prims == m.end()) fail(path, mptr, "missing required property 'primitives'");
+    if (!prims->is_array()) fail(path, mptr + "/primitives", "expected an array");
+    for (size_t j = 0; j < prims->size(); ++j) {
+      const std::string pptr = mptr + "/primitives/" + std::to_string(j);
+      const json& p = (*prims)[j];
+      if (!p.is_object()) fail(path, pptr, "expected an object");
+      auto attrs = p.find("attributes");
+      if (attrs == p.end()) fail(path, pptr, "missing required property 'attributes'");
+      if (!attrs->is_object()) fail(path, pptr + "/attributes", "expected an object");
+      for (auto it = attrs->begin(); it != attrs->end(); ++it) {
+        const std::uint64_t k = get_uint(path, *attrs, pptr + "/attributes", it.key().c_str(), true, 0);
+        if (k >= num_accessors)
+          fail(path, pptr + "/attributes/" + it.key(), "accessor index " + std::to_string(k) +
+                                                           " out of range (" + std::to_string(num_accessors) + " accessors)");
+      }
+      if (p.contains("indices")) {
+        const std::uint64_t k = get_uint(path, p, pptr, "indices", true, 0);
+        if (k >= num_accessors)
+          fail(path, pptr + "/indices", "accessor index " + std::to_string(k) + " out of range (" +
+                                            std::to_string(num_accessors) + " accessors)");
+        if (!accessor_has_view[k])
+          fail(path, "/accessors/" + std::to_string(k),
+               "index accessor (" + pptr + "/indices) has no bufferView");
       }
     }
-  }
+  });
 
   // Cameras: the properties tinygltf requires (it names no pointer when one is missing).
-  if (const json* cams = get_array(path, doc, "cameras")) {
-    for (size_t i = 0; i < cams->size(); ++i) {
-      const std::string ptr = "/cameras/" + std::to_string(i);
-      const json& c = (*cams)[i];
-      if (!c.is_object()) fail(path, ptr, "expected an object");
-      auto type = c.find("type");
-      if (type == c.end() || !type->is_string())
-        fail(path, ptr + "/type", "expected \"perspective\" or \"orthographic\"");
-      if (type->get<std::string>() != "perspective") continue;
-      auto pc = c.find("perspective");
-      if (pc == c.end() || !pc->is_object()) fail(path, ptr + "/perspective", "expected an object");
-      for (const char* key : {"yfov", "znear"})
-        if (!pc->contains(key) || !(*pc)[key].is_number())
-          fail(path, ptr + "/perspective/" + key, "expected a number");
-    }
-  }
+  for_each_object(path, doc, "cameras", [&](const json& c, const std::string& ptr) {
+    auto type = c.find("type");
+    if (type == c.end() || !type->is_string())
+      fail(path, ptr + "/type", "expected \"perspective\" or \"orthographic\"");
+    if (type->get<std::string>() != "perspective") return;
+    auto pc = c.find("perspective");
+    if (pc == c.end() || !pc->is_object()) fail(path, ptr + "/perspective", "expected an object");
+    for (const char* key : {"yfov", "znear"})
+      if (!pc->contains(key) || !(*pc)[key].is_number())
+        fail(path, ptr + "/perspective/" + key, "expected a number");
+  });
 
   check_types(path, doc);
 
