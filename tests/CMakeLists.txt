@@ -13,6 +13,7 @@ function(tof_cli_test name source)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
+add_subdirectory(common)
 add_subdirectory(solvers)
 if(NOT TOF_SOLVERS_ONLY)
   add_subdirectory(sim)

@@ -16,15 +16,6 @@
 namespace tof::app {
 namespace fs = std::filesystem;
 
-const char* kind_name(MeasurementKind k) {
-  switch (k) {
-    case MeasurementKind::Phasor: return "phasor";
-    case MeasurementKind::Correlation: return "correlation";
-    case MeasurementKind::TimeSeries: return "time-series";
-  }
-  return "?";
-}
-
 nlohmann::json phi_hat_json(const std::vector<std::complex<double>>& phi_hat) {
   std::vector<double> re, im;
   for (const auto& v : phi_hat) {

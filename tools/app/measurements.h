@@ -18,36 +18,14 @@
 
 #include <nlohmann/json.hpp>
 
+#include "tof/measurement.h"
+
 namespace tof::app {
 
-enum class MeasurementKind { Phasor, Correlation, TimeSeries };
-const char* kind_name(MeasurementKind k);
-
-struct Measurement {
-  MeasurementKind kind = MeasurementKind::Phasor;
-  std::string source;                       // what was read, for messages and solve.json
-  int H = 0, W = 0, S = 0;                  // S = F (phasor), N (correlation), T (time-series)
-  std::vector<std::complex<float>> phasors;  // (H,W,F), phasor kind
-  std::vector<float> samples;               // (H,W,S), correlation and time-series kinds
-  // phasor
-  std::vector<double> frequencies_hz;
-  // correlation: phi(t) = sum_{|m| <= Omega} phi_hat_m exp(+j 2 pi m t / T), m = -Omega..Omega
-  double period_s = 0, sample_period_s = 0;
-  std::vector<std::complex<double>> phi_hat;
-  bool offset = true;
-  // time-series: sample i at t0 + i dt (s); Gaussian PSF std sigma (s)
-  double t0_s = 0, dt_s = 0, psf_sigma_s = 0;
-  // Noise std of one measurement value (phasor: E|e|^2 = sigma^2; samples: real std), < 0 unknown;
-  // per pixel when known (render folders with a sensor), and a scalar summary (the median).
-  double noise_sigma = -1;
-  std::vector<float> noise_sigma_map;       // (H,W) or empty
-  std::string units;
-  // (H,W) 1 = unusable pixel (saturated sample: a render's saturation_mask.npy, or the pair's
-  // `invalid_npy`); `tof solve` reports such pixels as invalid-input with zeros. Empty: none.
-  std::vector<std::uint8_t> invalid;
-  // Ground truth, render folders only.
-  std::optional<std::vector<float>> range_gt;  // (H,W)
-};
+// The shared type (common/include/tof/measurement.h).
+using tof::kind_name;
+using tof::Measurement;
+using tof::MeasurementKind;
 
 // Reads `path`: a folder holding meta.json (a render; preferred when both exist), a folder
 // holding measurements.json + measurements.npy, or either file of a pair. Throws
