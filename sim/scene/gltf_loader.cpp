@@ -414,28 +414,15 @@ void Loader::traverse_scene() {
   warn_unreached(visited);
 }
 
-void Loader::add_primitive(int node, const glm::dmat4& world, int mesh_index, int prim_index) {
-  const tinygltf::Mesh& gm = m_.meshes[static_cast<size_t>(mesh_index)];
-  const tinygltf::Primitive& p = gm.primitives[static_cast<size_t>(prim_index)];
-  const std::string pptr = idx(idx("/meshes", static_cast<size_t>(mesh_index)) + "/primitives",
-                               static_cast<size_t>(prim_index));
-  const int mode = p.mode < 0 ? TINYGLTF_MODE_TRIANGLES : p.mode;
-  if (mode != TINYGLTF_MODE_TRIANGLES && mode != TINYGLTF_MODE_TRIANGLE_STRIP &&
-      mode != TINYGLTF_MODE_TRIANGLE_FAN) {
-    static const char* names[] = {"POINTS", "LINES", "LINE_LOOP", "LINE_STRIP"};
-    const std::string name = mode >= 0 && mode < 4 ? names[mode] : "unknown";
-    fail(pptr + "/mode", "primitive mode " + std::to_string(mode) + " (" + name +
-                             ") is not supported: only TRIANGLES (4), TRIANGLE_STRIP (5) and "
-                             "TRIANGLE_FAN (6) describe surfaces");
-  }
-  if (!p.targets.empty()) warn(pptr + "/targets", "morph targets ignored");
+// POSITION of a primitive (VEC3 float, finite, inside the coordinate bound); its accessor in *acc.
+AccessorData Loader::read_positions(const tinygltf::Primitive& p, const std::string& pptr, int* acc) const {
   auto pos_it = p.attributes.find("POSITION");
   if (pos_it == p.attributes.end()) fail(pptr + "/attributes", "missing POSITION attribute");
   const int pos_acc = pos_it->second;
+  *acc = pos_acc;
   const std::string pos_user = pptr + "/attributes/POSITION";
   check_accessor_format(pos_acc, pos_user, {TINYGLTF_TYPE_VEC3}, {TINYGLTF_COMPONENT_TYPE_FLOAT}, false, "POSITION");
   const AccessorData pos = read_accessor(pos_acc, pos_user);
-  const size_t nv = pos.count;
   for (size_t k = 0; k < pos.v.size(); ++k) {
     if (!std::isfinite(pos.v[k]))
       fail(idx("/accessors", static_cast<size_t>(pos_acc)),
@@ -446,7 +433,12 @@ void Loader::add_primitive(int node, const glm::dmat4& world, int mesh_index, in
                " is outside [-" + num(kMaxCoordinate) + ", " + num(kMaxCoordinate) + "] m");
   }
 
-  // Triangles in file order (sec. 3.7.2.1 for strips and fans).
+  return pos;
+}
+
+// The primitive's triangles in file order (indices or 0..nv-1; sec. 3.7.2.1 for strips and fans).
+std::vector<glm::uvec3> Loader::read_triangles(const tinygltf::Primitive& p, const std::string& pptr, int mode,
+                                               int pos_acc, size_t nv) const {
   std::vector<std::uint64_t> ids;
   std::string ids_ptr = idx("/accessors", static_cast<size_t>(pos_acc));
   if (p.indices >= 0) {
@@ -484,31 +476,14 @@ void Loader::add_primitive(int node, const glm::dmat4& world, int mesh_index, in
     for (size_t k = 0; k + 2 < ids.size(); ++k) tris.emplace_back(ids[k + 1], ids[k + 2], ids[0]);
   }
 
-  const glm::dmat3 lin(world);
-  const double det = glm::determinant(lin);
-  if (!(std::abs(det) > 1e-300) || !std::isfinite(det)) {
-    warn(pptr, "node " + std::to_string(node) + " has a singular world transform; primitive skipped");
-    return;
-  }
-  const glm::dmat3 normal_matrix = glm::transpose(glm::inverse(lin));  // n' = (M^-1)^T n
-  if (det < 0)  // a mirroring transform reverses the winding; restore counter-clockwise fronts
-    for (auto& t : tris) std::swap(t.y, t.z);
+  return tris;
+}
 
-  Mesh out;
-  out.name = gm.name;
-  out.object_id = node;
-  out.loc = {path_, pptr};
-  out.triangles = std::move(tris);
-  out.positions.resize(nv);
-  for (size_t k = 0; k < nv; ++k) {
-    const glm::dvec4 w = world * glm::dvec4(pos.v[3 * k], pos.v[3 * k + 1], pos.v[3 * k + 2], 1.0);
-    if (!in_range(glm::dvec3(w)))
-      fail(idx("/nodes", static_cast<size_t>(node)),
-           "places vertex " + std::to_string(k) + " of " + pptr + " at " + vec_str(glm::dvec3(w)) +
-               ", " + kRangeText);
-    out.positions[k] = glm::vec3(w);
-  }
-
+// out.normals: the NORMAL attribute through the normal matrix, or area-weighted vertex normals
+// of the world-space mesh where the attribute is absent or a normal has zero length.
+void Loader::read_normals(const tinygltf::Primitive& p, const std::string& pptr, const glm::dmat3& normal_matrix,
+                          Mesh& out) const {
+  const size_t nv = out.positions.size();
   // Area-weighted vertex normals of the world-space mesh: sum of (b - a) x (c - a), normalised.
   std::vector<glm::dvec3> gen;
   auto generated = [&]() -> const std::vector<glm::dvec3>& {
@@ -547,6 +522,11 @@ void Loader::add_primitive(int node, const glm::dmat4& world, int mesh_index, in
     for (size_t k = 0; k < nv; ++k) out.normals[k] = glm::vec3(g[k]);
   }
 
+}
+
+// out.uvs from TEXCOORD_0 when present (finite, inside the texture-coordinate bound).
+void Loader::read_uvs(const tinygltf::Primitive& p, const std::string& pptr, Mesh& out) const {
+  const size_t nv = out.positions.size();
   auto uv_it = p.attributes.find("TEXCOORD_0");
   if (uv_it != p.attributes.end()) {
     const std::string user = pptr + "/attributes/TEXCOORD_0";
@@ -567,6 +547,56 @@ void Loader::add_primitive(int node, const glm::dmat4& world, int mesh_index, in
                  std::to_string(k) + " is outside [-" + num(kMaxTexcoord) + ", " + num(kMaxTexcoord) + "]");
     }
   }
+
+}
+
+void Loader::add_primitive(int node, const glm::dmat4& world, int mesh_index, int prim_index) {
+  const tinygltf::Mesh& gm = m_.meshes[static_cast<size_t>(mesh_index)];
+  const tinygltf::Primitive& p = gm.primitives[static_cast<size_t>(prim_index)];
+  const std::string pptr = idx(idx("/meshes", static_cast<size_t>(mesh_index)) + "/primitives",
+                               static_cast<size_t>(prim_index));
+  const int mode = p.mode < 0 ? TINYGLTF_MODE_TRIANGLES : p.mode;
+  if (mode != TINYGLTF_MODE_TRIANGLES && mode != TINYGLTF_MODE_TRIANGLE_STRIP &&
+      mode != TINYGLTF_MODE_TRIANGLE_FAN) {
+    static const char* names[] = {"POINTS", "LINES", "LINE_LOOP", "LINE_STRIP"};
+    const std::string name = mode >= 0 && mode < 4 ? names[mode] : "unknown";
+    fail(pptr + "/mode", "primitive mode " + std::to_string(mode) + " (" + name +
+                             ") is not supported: only TRIANGLES (4), TRIANGLE_STRIP (5) and "
+                             "TRIANGLE_FAN (6) describe surfaces");
+  }
+  if (!p.targets.empty()) warn(pptr + "/targets", "morph targets ignored");
+  int pos_acc = -1;
+  const AccessorData pos = read_positions(p, pptr, &pos_acc);
+  const size_t nv = pos.count;
+  std::vector<glm::uvec3> tris = read_triangles(p, pptr, mode, pos_acc, nv);
+
+  const glm::dmat3 lin(world);
+  const double det = glm::determinant(lin);
+  if (!(std::abs(det) > 1e-300) || !std::isfinite(det)) {
+    warn(pptr, "node " + std::to_string(node) + " has a singular world transform; primitive skipped");
+    return;
+  }
+  const glm::dmat3 normal_matrix = glm::transpose(glm::inverse(lin));  // n' = (M^-1)^T n
+  if (det < 0)  // a mirroring transform reverses the winding; restore counter-clockwise fronts
+    for (auto& t : tris) std::swap(t.y, t.z);
+
+  Mesh out;
+  out.name = gm.name;
+  out.object_id = node;
+  out.loc = {path_, pptr};
+  out.triangles = std::move(tris);
+  out.positions.resize(nv);
+  for (size_t k = 0; k < nv; ++k) {
+    const glm::dvec4 w = world * glm::dvec4(pos.v[3 * k], pos.v[3 * k + 1], pos.v[3 * k + 2], 1.0);
+    if (!in_range(glm::dvec3(w)))
+      fail(idx("/nodes", static_cast<size_t>(node)),
+           "places vertex " + std::to_string(k) + " of " + pptr + " at " + vec_str(glm::dvec3(w)) +
+               ", " + kRangeText);
+    out.positions[k] = glm::vec3(w);
+  }
+
+  read_normals(p, pptr, normal_matrix, out);
+  read_uvs(p, pptr, out);
 
   if (p.material >= 0 && static_cast<size_t>(p.material) >= m_.materials.size())
     fail(pptr + "/material", "material index " + std::to_string(p.material) + " out of range");

@@ -55,6 +55,12 @@ class Loader {
   void warn_unreached(const std::vector<char>& visited);
   void traverse_scene();
   void add_primitive(int node, const glm::dmat4& world, int mesh, int prim);
+  AccessorData read_positions(const tinygltf::Primitive& p, const std::string& pptr, int* acc) const;
+  std::vector<glm::uvec3> read_triangles(const tinygltf::Primitive& p, const std::string& pptr, int mode,
+                                         int pos_acc, size_t nv) const;
+  void read_normals(const tinygltf::Primitive& p, const std::string& pptr, const glm::dmat3& normal_matrix,
+                    Mesh& out) const;
+  void read_uvs(const tinygltf::Primitive& p, const std::string& pptr, Mesh& out) const;
   void add_camera(int node, const glm::dmat4& world);
   void add_light(int node, const glm::dmat4& world, int light);
   void convert_materials();

@@ -311,10 +311,11 @@ RawGltf read_container(const std::string& path) {
   return raw;
 }
 
-bool prevalidate(const std::string& path, const RawGltf& raw) {
-  const json doc = json::parse(raw.json_text, nullptr, /*allow_exceptions=*/false);
-  if (doc.is_discarded() || !doc.is_object()) return false;
+namespace {
 
+// The checks of prevalidate, in document order; each fails with the pointer of the bad value.
+
+void check_required_extensions(const std::string& path, const json& doc) {
   // extensionsRequired (glTF 2.0 section 3.12): anything not implemented must be rejected.
   if (const json* req = get_array(path, doc, "extensionsRequired")) {
     const auto& ok = supported_required_extensions();
@@ -329,7 +330,10 @@ bool prevalidate(const std::string& path, const RawGltf& raw) {
       }
     }
   }
+}
 
+// Returns each buffer's byteLength.
+std::vector<std::uint64_t> check_buffers(const std::string& path, const RawGltf& raw, const json& doc) {
   // Buffers: the data must exist and its length equal byteLength.
   std::vector<std::uint64_t> buffer_len;
   if (const json* buffers = get_array(path, doc, "buffers")) {
@@ -372,9 +376,16 @@ bool prevalidate(const std::string& path, const RawGltf& raw) {
       buffer_len.push_back(byte_length);
     }
   }
+  return buffer_len;
+}
 
+struct View {
+  std::uint64_t len, stride;
+};
+
+std::vector<View> check_buffer_views(const std::string& path, const json& doc,
+                                     const std::vector<std::uint64_t>& buffer_len) {
   // Buffer views: inside their buffer (glTF 2.0 section 3.6.2).
-  struct View { std::uint64_t len, stride; };
   std::vector<View> views_info;
   if (const json* views = get_array(path, doc, "bufferViews")) {
     for (size_t i = 0; i < views->size(); ++i) {
@@ -398,8 +409,11 @@ bool prevalidate(const std::string& path, const RawGltf& raw) {
       views_info.push_back({len, stride});
     }
   }
-  const size_t num_views = views_info.size();
+  return views_info;
+}
 
+// Returns, per accessor, whether it has a bufferView.
+std::vector<char> check_accessors(const std::string& path, const json& doc, const std::vector<View>& views_info) {
   // Accessors (glTF 2.0 section 3.6.2; tinygltf reports some of these without a pointer).
   std::vector<char> accessor_has_view;
   if (const json* accs = get_array(path, doc, "accessors")) {
@@ -436,9 +450,9 @@ bool prevalidate(const std::string& path, const RawGltf& raw) {
       accessor_has_view.push_back(has_view);
       if (!has_view) continue;
       const std::uint64_t v = get_uint(path, a, ptr, "bufferView", true, 0);
-      if (v >= num_views)
+      if (v >= views_info.size())
         fail(path, ptr + "/bufferView", "bufferView index " + std::to_string(v) + " out of range (" +
-                                            std::to_string(num_views) + " bufferViews)");
+                                            std::to_string(views_info.size()) + " bufferViews)");
       // byteOffset + stride * (count - 1) + element size <= byteLength (sec. 3.6.2.4),
       // overflow-safe.
       const std::uint64_t elem = csize * ncomp, len = views_info[v].len;
@@ -451,8 +465,10 @@ bool prevalidate(const std::string& path, const RawGltf& raw) {
                             std::to_string(len));
     }
   }
-  const size_t num_accessors = accessor_has_view.size();
+  return accessor_has_view;
+}
 
+void check_mesh_primitives(const std::string& path, const json& doc, const std::vector<char>& accessor_has_view) {
   // Mesh primitives name accessors that exist (tinygltf: "primitive indices accessor out of
   // bounds", "accessor[k] invalid bufferView", without a pointer).
   for_each_object(path, doc, "meshes", [&](const json& m, const std::string& mptr) {
@@ -468,22 +484,24 @@ bool prevalidate(const std::string& path, const RawGltf& raw) {
       if (!attrs->is_object()) fail(path, pptr + "/attributes", "expected an object");
       for (auto it = attrs->begin(); it != attrs->end(); ++it) {
         const std::uint64_t k = get_uint(path, *attrs, pptr + "/attributes", it.key().c_str(), true, 0);
-        if (k >= num_accessors)
+        if (k >= accessor_has_view.size())
           fail(path, pptr + "/attributes/" + it.key(), "accessor index " + std::to_string(k) +
-                                                           " out of range (" + std::to_string(num_accessors) + " accessors)");
+                                                           " out of range (" + std::to_string(accessor_has_view.size()) + " accessors)");
       }
       if (p.contains("indices")) {
         const std::uint64_t k = get_uint(path, p, pptr, "indices", true, 0);
-        if (k >= num_accessors)
+        if (k >= accessor_has_view.size())
           fail(path, pptr + "/indices", "accessor index " + std::to_string(k) + " out of range (" +
-                                            std::to_string(num_accessors) + " accessors)");
+                                            std::to_string(accessor_has_view.size()) + " accessors)");
         if (!accessor_has_view[k])
           fail(path, "/accessors/" + std::to_string(k),
                "index accessor (" + pptr + "/indices) has no bufferView");
       }
     }
   });
+}
 
+void check_cameras(const std::string& path, const json& doc) {
   // Cameras: the properties tinygltf requires (it names no pointer when one is missing).
   for_each_object(path, doc, "cameras", [&](const json& c, const std::string& ptr) {
     auto type = c.find("type");
@@ -496,9 +514,9 @@ bool prevalidate(const std::string& path, const RawGltf& raw) {
       if (!pc->contains(key) || !(*pc)[key].is_number())
         fail(path, ptr + "/perspective/" + key, "expected a number");
   });
+}
 
-  check_types(path, doc);
-
+void check_images(const std::string& path, const RawGltf& raw, const json& doc, std::size_t num_views) {
   // Images stored in buffer views (tinygltf reads them without a range check).
   if (const json* images = get_array(path, doc, "images")) {
     for (size_t i = 0; i < images->size(); ++i) {
@@ -523,6 +541,21 @@ bool prevalidate(const std::string& path, const RawGltf& raw) {
       }
     }
   }
+}
+
+}  // namespace
+
+bool prevalidate(const std::string& path, const RawGltf& raw) {
+  const json doc = json::parse(raw.json_text, nullptr, /*allow_exceptions=*/false);
+  if (doc.is_discarded() || !doc.is_object()) return false;
+  check_required_extensions(path, doc);
+  const std::vector<std::uint64_t> buffer_len = check_buffers(path, raw, doc);
+  const std::vector<View> views = check_buffer_views(path, doc, buffer_len);
+  const std::vector<char> accessor_has_view = check_accessors(path, doc, views);
+  check_mesh_primitives(path, doc, accessor_has_view);
+  check_cameras(path, doc);
+  check_types(path, doc);
+  check_images(path, raw, doc, views.size());
   return true;
 }
 
