@@ -7,18 +7,24 @@ find_package(fmt REQUIRED)
 find_package(TBB REQUIRED)
 
 add_library(tof_app
+  app/bench_commands.cpp
   app/bench_scenes.cpp
+  app/calibrate_command.cpp
   app/calibrate_job.cpp
   app/camera_frames.cpp
+  app/cli_options.cpp
   app/commands.cpp
   app/dataset.cpp
   app/dataset_command.cpp
   app/eval.cpp
+  app/eval_command.cpp
   app/eval_solve.cpp
   app/progress.cpp
+  app/render_command.cpp
   app/render_job.cpp
   app/measurements.cpp
   app/rig.cpp
+  app/solve_command.cpp
   app/solve_job.cpp
   app/solve_methods.cpp
   app/units.cpp

@@ -5,6 +5,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "tools/app/cli_options.h"
 #include "tools/app/dataset.h"
 #include "tools/app/progress.h"
 

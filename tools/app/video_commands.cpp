@@ -1,4 +1,4 @@
-#include "tools/app/video_commands.h"
+#include "tools/app/cli_options.h"
 
 #include <cstdio>
 #include <map>

@@ -1,0 +1,131 @@
+// `tof bench render | solvers | scenes`: the benchmarks' command wiring. A benchmark prints
+// ratios measured in the same run; it never asserts a speed.
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include "tools/app/cli_options.h"
+#include "sim/render/bench.h"
+#include "sim/scene/gltf_loader.h"
+#include "tools/app/bench_scenes.h"
+#include "tools/app/render_job.h"
+
+#ifdef TOF_HAVE_SOLVERS_BENCH
+#include "solvers_bench.h"
+#endif
+
+namespace tof::app {
+namespace {
+
+struct BenchOptions : RigOptions {
+  std::string scene = "scenes/default.gltf";
+};
+
+// tof bench render: path tracer throughput against a pure Embree loop on the same BVH, both
+// measured in this run (a benchmark prints ratios; it never asserts a speed).
+void run_bench_render(const BenchOptions& o) {
+  Rig rig = rig_with_overrides(o);
+  validate(rig);
+  const scene::Scene scene = scene::load_gltf(o.scene);
+  const Viewpoint view = resolve_viewpoint(scene, rig, std::nullopt);
+  render::RenderSettings rs = render_settings(rig);
+  rs.seed = o.seed();
+  rs.threads = o.threads.value_or(0);
+  const render::BenchResult b = render::bench_render(scene, view.camera, view.emitter, rs);
+  const auto& st = b.render;
+  std::printf("bench render: %s, %dx%d, %d spp, %zu frequencies, threads %s\n", o.scene.c_str(), rig.width,
+              rig.height, rig.render.spp, rig.frequencies_hz.size(),
+              rs.threads == 0 ? "all" : std::to_string(rs.threads).c_str());
+  std::printf("  path tracer : %8.3f s  %10.4g samples/s  %10.4g rays/s (%llu camera, %llu extension, %llu shadow)\n",
+              st.seconds, b.samples_per_second, b.render_rays_per_second,
+              static_cast<unsigned long long>(st.camera_rays), static_cast<unsigned long long>(st.extension_rays),
+              static_cast<unsigned long long>(st.shadow_rays));
+  std::printf("  pure Embree : %8.3f s  %10s            %10.4g rays/s (%llu rays, same BVH, random rays)\n",
+              b.embree_seconds, "", b.embree_rays_per_second, static_cast<unsigned long long>(b.embree_rays));
+  std::printf("  ratio       : path tracer rays/s / Embree rays/s = %.3f\n", b.ratio);
+}
+
+}  // namespace
+
+void add_bench_commands(CLI::App& app) {
+  auto bo = std::make_shared<BenchOptions>();
+  auto* bench = app.add_subcommand("bench", "Benchmarks (speed measurements, printed as ratios)");
+  bench->require_subcommand(1);
+  auto* br = bench->add_subcommand("render", "Path tracer throughput against a pure Embree loop on the same BVH");
+  br->add_option("scene", bo->scene, "glTF scene (default scenes/default.gltf)")->check(CLI::ExistingFile);
+  add_rig_options(br, *bo);
+  br->callback([bo] { run_bench_render(*bo); });
+
+  struct BenchSolversOptions {
+    std::string out = "out/bench-solvers";
+    bool full = false;
+    std::uint64_t seed = 1;
+    int threads = 0;
+    std::vector<std::string> only;
+  };
+  auto bs = std::make_shared<BenchSolversOptions>();
+  auto* bsc = bench->add_subcommand("solvers", "Solver speed and accuracy against the Cramer-Rao bound (CSV per experiment)");
+  bsc->add_option("--out", bs->out, "Output folder for the CSVs")->capture_default_str();
+  bsc->add_flag("--full", bs->full, "The papers' trial counts (default: quick)");
+  bsc->add_option_function<std::string>(
+      "--seed", [bs](const std::string& t) { bs->seed = parse_seed(t, "--seed"); },
+      "Random seed in [0, 2^64 - 1] (accuracy columns are deterministic from it)");
+  bsc->add_option("--threads", bs->threads, "Worker threads (0 = all cores)");
+  bsc->add_option("--only", bs->only, "Run only these experiments");
+  bsc->callback([bs] {
+#ifdef TOF_HAVE_SOLVERS_BENCH
+    tof::bench::SolversBenchOptions o;
+    o.out_dir = bs->out;
+    o.quick = !bs->full;
+    o.seed = bs->seed;
+    o.threads = bs->threads;
+    o.only = bs->only;
+    const int rc = tof::bench::run_solvers_bench(o, std::cout);
+    if (rc == 1) {
+      std::string names;
+      for (const auto& n : tof::bench::solvers_bench_experiments()) names += (names.empty() ? "" : ", ") + n;
+      throw std::invalid_argument("--only: unknown experiment (valid: " + names + ")");
+    }
+    if (rc != 0) throw std::runtime_error(bs->out + ": a benchmark CSV could not be written");
+#else
+    throw std::runtime_error("bench solvers: not in this build (solvers/bench is not part of the CMake build)");
+#endif
+  });
+
+  // tof bench scenes: the end-to-end scoreboard (tools/app/bench_scenes.h).
+  auto bn = std::make_shared<ScenesBenchOptions>();
+  auto* bnc = bench->add_subcommand("scenes", "Seed scenes rendered, solved with every method and scored (scoreboard.csv, continuous.csv)");
+  bnc->add_option("--out", bn->out_dir, "Output folder for the CSVs")->capture_default_str();
+  bnc->add_option("--work", bn->work_dir, "Renders and solver outputs (default OUT/work)");
+  bnc->add_option("--scenes", bn->scenes_dir, "Folder with <scene>.gltf and rigs/<scene>.json")->capture_default_str();
+  bnc->add_flag("--full", [bn](std::int64_t) { bn->quick = false; }, "The rigs' resolution and spp, all pixels (default: quick)");
+  bnc->add_option_function<std::string>(
+      "--seed", [bn](const std::string& t) { bn->seed = parse_seed(t, "--seed"); },
+      "Random seed in [0, 2^64 - 1] (accuracy columns are deterministic from it)");
+  bnc->add_option("--threads", bn->threads, "Worker threads (0 = all cores)");
+  bnc->add_option("--only", bn->only, "Only these scenes, comma separated")->delimiter(',');
+  bnc->add_flag("--no-continuous", [bn](std::int64_t) { bn->continuous = false; }, "Skip the continuous-multipath experiment");
+  bnc->add_option("--render-pixels", bn->max_render_pixels)->group("");  // test hooks
+  bnc->add_option("--pixels", bn->max_solve_pixels)->group("");
+  bnc->add_flag("--reuse-renders", bn->reuse_renders)->group("");
+  bnc->callback([bn] {
+    const int rc = run_scenes_bench(*bn, std::cout);
+    if (rc == 1) {
+      std::string names;
+      for (const auto& n : scenes_bench_scenes()) names += (names.empty() ? "" : ", ") + n;
+      throw std::invalid_argument("--only: unknown scene (valid: " + names + ")");
+    }
+    if (rc != 0) throw std::runtime_error(bn->out_dir + ": a CSV could not be written");
+  });
+}
+
+}  // namespace tof::app
