@@ -5,6 +5,8 @@
 #   tof::scene        glTF -> plain scene description (tinygltf, GLM)
 #   tof::render       Embree path tracer (Embree behind render/embree_scene.{h,cpp})
 #   tof::sensor       lock-in correlation of rendered phasors
+#   tof::camera       rig, capture (render -> frames -> N-bucket, unwrapped range) and the
+#                     Measurement it makes; above sim and solvers, which never include each other
 #   tof::io           npy / json / exr writers with atomic renames
 #   tof (executable)  thin CLI in tools/tof
 cmake_minimum_required(VERSION 3.20)
@@ -54,6 +56,7 @@ add_subdirectory(common)
 add_subdirectory(solvers)
 if(NOT TOF_SOLVERS_ONLY)
   add_subdirectory(sim)
+  add_subdirectory(camera)
   add_subdirectory(tools)
 endif()
 

@@ -12,11 +12,14 @@ target_link_options(tof_fuzz_main INTERFACE -fsanitize=fuzzer,address,undefined)
 add_executable(gltf_loader_fuzz gltf_loader_fuzz.cpp)
 target_link_libraries(gltf_loader_fuzz PRIVATE tof::scene tof_fuzz_main tof_warnings)
 
-# The measurement reader (tools/app/measurements.h): built from the three reader sources, so it
-# needs neither Embree nor the solvers library.
+# The measurement reader (tools/io/measurement_io.h): built from the reader's sources (with the
+# camera's measurement builder and the SNR of tools/app), so it needs neither Embree nor the
+# solvers library.
 add_executable(measurement_fuzz
   measurement_fuzz.cpp
   ${PROJECT_SOURCE_DIR}/tools/app/measurements.cpp
+  ${PROJECT_SOURCE_DIR}/tools/io/measurement_io.cpp
+  ${PROJECT_SOURCE_DIR}/camera/measurement.cpp
   ${PROJECT_SOURCE_DIR}/tools/io/npy.cpp
   ${PROJECT_SOURCE_DIR}/tools/io/atomic_file.cpp
 )

@@ -1,4 +1,4 @@
-// libFuzzer target for the measurement reader (tools/app/measurements.h, read_measurements):
+// libFuzzer target for the measurement reader (tools/io/measurement_io.h, read_measurements):
 // the input is split into a measurements.json and a measurements.npy, written to a private
 // temporary folder, and the folder is read. docs/fuzzing.md says how to build and run it.
 //

@@ -9,7 +9,6 @@ find_package(TBB REQUIRED)
 add_library(tof_app
   app/bench_scenes.cpp
   app/calibrate_job.cpp
-  app/camera_frames.cpp
   app/commands.cpp
   app/dataset.cpp
   app/dataset_command.cpp
@@ -18,7 +17,6 @@ add_library(tof_app
   app/progress.cpp
   app/render_job.cpp
   app/measurements.cpp
-  app/rig.cpp
   app/solve_job.cpp
   app/solve_methods.cpp
   app/units.cpp
@@ -29,7 +27,7 @@ add_library(tof::app ALIAS tof_app)
 target_include_directories(tof_app PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(tof_app PRIVATE TOF_GIT_COMMIT="${TOF_GIT_COMMIT}")
 target_link_libraries(tof_app
-  PUBLIC tof::render tof::sensor tof::solvers tof::json
+  PUBLIC tof::camera tof::render tof::sensor tof::solvers tof::json
   PRIVATE tof::scene tof::io tof::video tof::conventions CLI11::CLI11 fmt::fmt TBB::tbb tof_warnings)
 
 # `tof bench solvers` when the solvers benchmark library is part of the build (solvers/bench).

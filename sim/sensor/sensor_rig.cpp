@@ -172,7 +172,7 @@ double auto_exposure_s(const SensorRig& r, const std::vector<float>& clean, std:
       peak[p] = m + offset;
     }
   // Nearest-rank percentile: deterministic, independent of any ordering but the values'.
-  const std::size_t rank = std::min(P - 1, static_cast<std::size_t>(std::ceil(0.999 * static_cast<double>(P))) - 1);
+  const std::size_t rank = std::min(P - 1, static_cast<std::size_t>(std::ceil(kAutoExposureQuantile * static_cast<double>(P))) - 1);
   std::nth_element(peak.begin(), peak.begin() + static_cast<std::ptrdiff_t>(rank), peak.end());
   const double eq = peak[rank];
   if (!(eq > 0) || !std::isfinite(eq)) return px.exposure_s;

@@ -1,7 +1,7 @@
 // The sensor part of a rig (the "sensor" object of scenes/rigs/*.json, docs/sensor.md) and the
 // chain that turns one render channel into camera frames: clean correlation samples (renderer
 // units) -> electrons -> noise -> DN. The rig's top-level frequencies_hz / phase_steps /
-// phase_offsets_rad (lead's rig parser) are passed in as plain values.
+// phase_offsets_rad (the camera's rig, camera/rig.h) are passed in as plain values.
 #pragma once
 
 #include <complex>
@@ -85,8 +85,10 @@ std::vector<float> clean_samples(const SensorRig& r, const std::vector<double>& 
 // phi-hat_0; 1 for Impulse) and the seed. With r.noise false, noisy = clean (no draws).
 NoisyFrames sense(const SensorRig& r, const std::vector<float>& clean, std::size_t samples, int width, int height,
                   double rendered_intensity_w_sr, double gate_mean, std::uint64_t seed);
+// The quantile of auto exposure: 0.999, the 99.9th percentile (meta.json exposure.percentile).
+inline constexpr double kAutoExposureQuantile = 0.999;
 // Auto exposure (SensorSettings::auto_exposure): the exposure t <= r.pixel.exposure_s at which the
-// 99.9th percentile over pixels (nearest rank) of each pixel's brightest clean sample reaches
+// kAutoExposureQuantile (99.9th) percentile over pixels (nearest rank) of each pixel's brightest clean sample reaches
 // auto_exposure_fill x full_well_e. Every electron term (signal, ambient, dark) is proportional to
 // the exposure, so t = t0 min(1, fill FW / e_q(t0)), e_q(t0) the percentile at t0 = exposure_s;
 // t0 when e_q is 0. Same arguments as sense(); r.pixel.exposure_s when auto_exposure is off.

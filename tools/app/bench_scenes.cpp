@@ -20,7 +20,6 @@
 #include "tools/app/eval_solve.h"
 #include "tools/app/measurements.h"
 #include "tools/app/render_job.h"
-#include "tools/app/rig.h"
 #include "tools/app/solve_job.h"
 #include "tools/app/version.h"
 #include "tools/io/atomic_file.h"

@@ -22,7 +22,6 @@
 #include "tools/app/eval_solve.h"
 #include "tools/app/progress.h"
 #include "tools/app/render_job.h"
-#include "tools/app/rig.h"
 #include "tools/app/solve_job.h"
 #include "tools/app/units.h"
 #include "tools/app/video_commands.h"

@@ -20,13 +20,13 @@
 
 #include <nlohmann/json.hpp>
 
-#include "tools/app/rig.h"
+#include "camera/rig.h"
 
 namespace tof::app {
 
 struct PoseSampler {
   enum class Kind { Scene, List, Random } kind = Kind::Scene;  // Scene: the scene's (or rig's) camera
-  std::vector<CameraSpec> list;                                 // List: item i uses list[i mod size]
+  std::vector<camera::CameraSpec> list;                                // List: item i uses list[i mod size]
   glm::dvec3 position_min{0.0}, position_max{0.0};              // Random: uniform in this box
   std::optional<glm::dvec3> target;                             // Random: default = scene bounds centre
   double target_jitter_m = 0;                                   // uniform in a cube of this half-width
@@ -71,7 +71,7 @@ nlohmann::json manifest_to_json(const Manifest& m);
 struct ItemPlan {
   int index = 0;
   std::string scene, rig;
-  std::optional<CameraSpec> camera;  // nullopt: the scene's camera (PoseSampler::Scene)
+  std::optional<camera::CameraSpec> camera;  // nullopt: the scene's camera (PoseSampler::Scene)
   std::uint64_t render_seed = 0;
   std::uint64_t material_seed = 0;
 };

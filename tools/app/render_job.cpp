@@ -1,10 +1,8 @@
 #include "tools/app/render_job.h"
 
-#include <cmath>
-#include <complex>
-#include <cstdio>
-#include <type_traits>
+#include <algorithm>
 #include <filesystem>
+#include <optional>
 #include <stdexcept>
 
 #include <fmt/format.h>
@@ -12,16 +10,13 @@
 
 #include "sim/render/settings_json.h"
 #include "sim/scene/gltf_loader.h"
-#include "tools/app/camera_frames.h"
 #include "tools/app/measurements.h"
 #include "tools/app/version.h"
 #include "tof/conventions.h"
-#include "tof/solvers/four_bucket.h"
-#include "tof/solvers/unwrap.h"
+#include "tof/json_fields.h"
 #include "tools/io/atomic_file.h"
 #include "tools/io/exr.h"
 #include "tools/io/npy.h"
-#include "tof/json_fields.h"
 
 namespace tof::app {
 namespace {
@@ -37,35 +32,8 @@ nlohmann::json mat4_rows(const glm::dmat4& m) {
 
 nlohmann::json vec3(const glm::dvec3& v) { return {v.x, v.y, v.z}; }
 
-
-struct Estimates {
-  std::vector<float> amplitude, phase, range;  // (F,H,W)
-};
-
-// Four-bucket (N-bucket) estimate per rig frequency and pixel from lock-in samples
-// (F, Q, H, W) (thesis eq. 3.4); empty without lock-in samples (coded, impulse rigs).
-Estimates estimate(const CameraFrames& fr, const std::vector<double>& freqs, std::size_t npix) {
-  Estimates e;
-  if (fr.lockin.empty()) return e;
-  const std::size_t F = freqs.size(), Q = fr.offsets.empty() ? 0 : fr.offsets[0].size();
-  e.amplitude.resize(F * npix);
-  e.phase.resize(F * npix);
-  e.range.resize(F * npix);
-  std::vector<double> samples(Q);
-  for (std::size_t f = 0; f < F; ++f) {
-    for (std::size_t i = 0; i < npix; ++i) {
-      for (std::size_t q = 0; q < Q; ++q) samples[q] = fr.lockin[(f * Q + q) * npix + i];
-      const auto r = solvers::n_bucket(samples, fr.offsets[f], freqs[f]);
-      e.amplitude[f * npix + i] = static_cast<float>(r.amplitude);
-      e.phase[f * npix + i] = static_cast<float>(r.phase);
-      e.range[f * npix + i] = static_cast<float>(r.range);
-    }
-  }
-  return e;
-}
-
 // meta.json "raw_frames": the order, sign convention and units of frames.npy / frames.exr.
-nlohmann::json raw_frames_json(const CameraFrames& fr, const std::vector<std::string>& names, bool exr) {
+nlohmann::json raw_frames_json(const camera::CameraFrames& fr, const std::vector<std::string>& names, bool exr) {
   nlohmann::json j;
   j["files"] = exr ? nlohmann::json{"frames.npy", "frames.exr"} : nlohmann::json{"frames.npy"};
   j["shape"] = fr.shape;
@@ -103,21 +71,6 @@ struct TransientWindow {
   }
 };
 
-// Throws naming the array and the first bad element when `v` holds a NaN or an infinity: a
-// value overflowed (an absurd intensity, frequency or noise level) and nothing is written.
-template <class T>
-void require_finite(const std::vector<T>& v, const char* name) {
-  for (std::size_t i = 0; i < v.size(); ++i) {
-    bool ok;
-    if constexpr (std::is_same_v<T, std::complex<float>>) ok = std::isfinite(v[i].real()) && std::isfinite(v[i].imag());
-    else ok = std::isfinite(v[i]);
-    if (!ok)
-      throw std::runtime_error(std::string(name) + ": element " + std::to_string(i) + " of " + std::to_string(v.size()) +
-                               " is not finite (a value in the scene or rig is too large to compute with); "
-                               "nothing was written");
-  }
-}
-
 TransientWindow transient_window(const render::RenderResult& res, bool crop) {
   TransientWindow w;
   w.T = static_cast<std::size_t>(std::max(res.axis.bins, 0));
@@ -136,138 +89,36 @@ TransientWindow transient_window(const render::RenderResult& res, bool crop) {
   return w;
 }
 
-}  // namespace
-
-Viewpoint resolve_viewpoint(const scene::Scene& scene, const Rig& rig,
-                            const std::optional<CameraSpec>& camera_override, const std::string& override_origin,
-                            const std::string& override_pointer) {
-  Viewpoint v;
-  if (camera_override) {
-    v.camera = make_camera(*camera_override, override_origin, override_pointer);
-    v.camera_source = override_origin;
-  } else if (scene.camera) {
-    v.camera = *scene.camera;
-    v.camera_source = "scene " + scene.camera->loc.pointer;
-  } else if (rig.camera) {
-    v.camera = make_camera(*rig.camera, rig.file.empty() ? "rig" : rig.file);
-    v.camera_source = "rig " + rig.file;
-  } else {
-    throw std::runtime_error(scene.file +
-                             ": the default scene has no perspective camera node; give one in the rig "
-                             "(/camera) or with --camera-position/--camera-target");
-  }
-  if (scene.emitter) {
-    v.emitter = *scene.emitter;
-    v.emitter_source = "scene " + scene.emitter->loc.pointer;
-  } else {
-    v.emitter = render::make_camera_emitter(v.camera, rig.emitter);
-    v.emitter_source = "camera + baseline";
-  }
-  return v;
-}
-
-bool is_replaceable_render_folder(const std::string& dir) {
-  std::error_code ec;
-  if (fs::is_empty(dir, ec) && !ec) return true;
-  const fs::path meta = fs::path(dir) / "meta.json";
-  if (!fs::is_regular_file(meta, ec)) return false;
-  try {
-    return json::read_file(meta.string()).value("format", "") == "tof-render";
-  } catch (const std::exception&) {
-    return false;  // unreadable: not known to be ours
-  }
-}
-
-// Renders the job into `out_dir` (a temporary folder or the caller's) and writes every output,
-// meta.json last.
-static RenderJobSummary render_into(const RenderJob& job, const render::ProgressFn& progress,
-                             const render::RenderSettings& rs, const std::string& out_dir, bool made_folder) {
-  const std::shared_ptr<const scene::Scene> loaded =
-      job.scene ? job.scene : std::make_shared<const scene::Scene>(scene::load_gltf(job.scene_path));
-  const scene::Scene& scene = *loaded;
-
-  const Viewpoint view = resolve_viewpoint(scene, job.rig, job.camera_override, job.camera_override_origin, job.camera_override_pointer);
-  RenderJobSummary summary;
-  summary.camera_source = view.camera_source;
-  summary.emitter_source = view.emitter_source;
-  summary.scene_warnings = scene.warnings;
-
-  const render::RenderResult res = render::render(scene, view.camera, view.emitter, rs, progress);
-  const int W = res.width, H = res.height;
-  const std::size_t F = res.frequencies_hz.size(), C = res.channels.size();
-  const std::size_t npix = static_cast<std::size_t>(W) * H;
-  summary.stats = res.stats;
-  summary.scene_warnings.insert(summary.scene_warnings.end(), res.warnings.begin(), res.warnings.end());
-  if (!res.transient.empty() && !res.steady.empty()) {
-    // Light beyond the histogram axis is counted, not stored: say so when it is not negligible.
-    double total = 0;
-    for (std::size_t p = 0; p < npix; ++p) total += res.steady[p];
-    const double lost = total > 0 ? res.stats.transient_out_of_range_weight / total : 0;
-    if (lost > 1e-3) {
-      char buf[256];
-      std::snprintf(buf, sizeof buf,
-                    "%.3g %% of the light lies outside the transient axis [%.4g, %.4g) m of path length "
-                    "(set --t-start / --bin-width / --bins)",
-                    100 * lost, res.axis.start_m, res.axis.start_m + res.axis.bins * res.axis.bin_width_m);
-      summary.scene_warnings.push_back(buf);
-    }
-  }
-  summary.width = W;
-  summary.height = H;
-
-  // The camera sees the total channel. Noise draws use their own seed stream (docs/sensor.md).
-  const CameraFrames frames = make_camera_frames(job.rig, res, job.seed ^ 0x5E4D5E4D5E4D5E4DULL);
-  const Estimates est = estimate(frames, job.rig.frequencies_hz, npix);
-  require_finite(res.phasors, "phasors.npy");
-  require_finite(res.steady, "steady.npy");
-  require_finite(res.transient, "transient.npy");
-  require_finite(frames.frames, "frames.npy");
-  require_finite(frames.noisy_e, "frames_electrons.npy");
-  require_finite(est.amplitude, "amplitude_est.npy");
-
-  // Saturation: say how much of the image a sensor rig clipped (docs/sensor.md).
-  std::size_t saturated_pixels = 0, saturated_samples = 0;
-  if (frames.has_sensor) {
-    std::vector<std::uint8_t> any(npix, 0);
-    for (std::size_t i = 0; i < frames.flags.size(); ++i)
-      if (frames.flags[i]) ++saturated_samples, any[i % npix] = 1;
-    saturated_pixels = static_cast<std::size_t>(std::count(any.begin(), any.end(), 1));
-    summary.saturated_fraction = npix ? static_cast<double>(saturated_pixels) / npix : 0.0;
-    if (summary.saturated_fraction > kSaturationWarnFraction) {
-      char buf[256];
-      std::snprintf(buf, sizeof buf,
-                    "%.3g %% of the pixels have a saturated or clipped sample (saturation_mask.npy); their ranges "
-                    "are not to be trusted: lower the exposure or emitter power, or use auto_exposure",
-                    100 * summary.saturated_fraction);
-      summary.scene_warnings.push_back(buf);
-    }
-  }
-
-  if (!made_folder) io::ensure_directory(out_dir);
-  auto path = [&](const char* name) { return (fs::path(out_dir) / name).string(); };
-  const std::size_t Hs = H, Ws = W, Q = job.rig.lockin.phase_steps, Frig = job.rig.frequencies_hz.size();
-  const bool has_estimates = !frames.lockin.empty();
+// Writes .npy files into one folder and records each in meta.json "arrays".
+struct NpyWriter {
+  std::string dir;
   nlohmann::json arrays;
-  auto npy = [&](const char* name, const Shape& shape, const auto& data, const char* axes, const char* unit) {
-    io::write_npy(path(name), shape, data);
+  template <class T>
+  void operator()(const char* name, const Shape& shape, const std::vector<T>& data, const char* axes, const char* unit) {
+    io::write_npy((fs::path(dir) / name).string(), shape, data);
     arrays[name] = {{"shape", shape}, {"axes", axes}, {"unit", unit}};
-  };
+  }
+};
+
+// The arrays of the render, the frames and the estimates (docs/formats.md).
+void write_capture_npy(const camera::Capture& c, const RenderJob& job, const TransientWindow& tw, NpyWriter& npy) {
+  const render::RenderResult& res = c.render;
+  const camera::CameraFrames& frames = c.frames;
+  const std::size_t F = res.frequencies_hz.size(), C = res.channels.size(), Hs = res.height, Ws = res.width;
+  const std::size_t Frig = job.rig.frequencies_hz.size();
   npy("phasors.npy", Shape{C, F, Hs, Ws}, res.phasors, "C,F,H,W", "W m^-2 sr^-1 per W sr^-1 (complex)");
   npy("steady.npy", Shape{C, Hs, Ws}, res.steady, "C,H,W", "W m^-2 sr^-1 per W sr^-1");
-  const TransientWindow tw = transient_window(res, job.crop_transient);
-  const bool keep_transient = job.write_transient && !res.transient.empty();
-  if (keep_transient)
+  if (job.write_transient && !res.transient.empty())
     npy("transient.npy", Shape{C, Hs, Ws, tw.hi - tw.lo}, tw.crop(res), "C,H,W,T", "W m^-2 sr^-1 per W sr^-1 per bin");
   npy("frames.npy", frames.shape, frames.frames, frames.axes.c_str(), frames.unit.c_str());
   if (frames.has_sensor) {
     npy("frames_clean.npy", frames.shape, frames.clean_e, frames.axes.c_str(), "electrons, noise-free");
     npy("frames_electrons.npy", frames.shape, frames.noisy_e, frames.axes.c_str(), "electrons, with noise");
     npy("saturation.npy", frames.shape, frames.flags, frames.axes.c_str(), "bit 1 saturated, bit 2 clipped");
-    std::vector<std::uint8_t> mask(npix, 0);
-    for (std::size_t i = 0; i < frames.flags.size(); ++i) mask[i % npix] |= frames.flags[i];
-    npy("saturation_mask.npy", Shape{Hs, Ws}, mask, "H,W", "OR of saturation.npy over samples");
+    npy("saturation_mask.npy", Shape{Hs, Ws}, c.saturation.mask, "H,W", "OR of saturation.npy over samples");
   }
-  if (has_estimates) {
+  if (!frames.lockin.empty()) {
+    const camera::Estimates& est = c.estimates;
     npy("amplitude_est.npy", Shape{Frig, Hs, Ws}, est.amplitude, "F,H,W", frames.has_sensor ? "electrons" : "radiance units");
     npy("phase_est.npy", Shape{Frig, Hs, Ws}, est.phase, "F,H,W", "rad, [0, 2 pi)");
     npy("range_est.npy", Shape{Frig, Hs, Ws}, est.range, "F,H,W", "m, wrapped to [0, c/2f)");
@@ -285,57 +136,68 @@ static RenderJobSummary render_into(const RenderJob& job, const render::Progress
   }
   npy("object_id.npy", Shape{Hs, Ws}, res.gt.object_id, "H,W", "glTF node index, -1 = miss");
   npy("material_id.npy", Shape{Hs, Ws}, res.gt.material_id, "H,W", "glTF material index, -1 = miss/default");
+}
 
-  const std::vector<std::string>& channels = res.channels;
-  std::vector<std::string> exr_frame_names;  // frames.exr channels in frames.npy order
-  {
-    const std::size_t S = frames.frames.size() / std::max<std::size_t>(1, npix);
-    if (frames.axes.rfind("F,Q", 0) == 0) {
-      for (std::size_t f = 0; f < Frig; ++f)
-        for (std::size_t q = 0; q < Q; ++q) exr_frame_names.push_back(fmt::format("f{}.q{}", f, q));
-    } else {
-      for (std::size_t n = 0; n < S; ++n) exr_frame_names.push_back(fmt::format("s{:04}", n));
-    }
+// frames.exr channels in frames.npy order.
+std::vector<std::string> exr_frame_names(const camera::Capture& c, const Rig& rig) {
+  std::vector<std::string> names;
+  const std::size_t npix = static_cast<std::size_t>(c.render.width) * c.render.height;
+  const std::size_t S = c.frames.frames.size() / std::max<std::size_t>(1, npix);
+  if (c.frames.axes.rfind("F,Q", 0) == 0) {
+    for (std::size_t f = 0; f < rig.frequencies_hz.size(); ++f)
+      for (int q = 0; q < rig.lockin.phase_steps; ++q) names.push_back(fmt::format("f{}.q{}", f, q));
+  } else {
+    for (std::size_t n = 0; n < S; ++n) names.push_back(fmt::format("s{:04}", n));
   }
-  if (job.write_exr) {
-    io::write_exr(path("steady.exr"), W, H, channels, res.steady);
-    std::vector<std::string> names;
-    if (!exr_frame_names.empty()) io::write_exr(path("frames.exr"), W, H, exr_frame_names, frames.frames);
-    // range.exr: range_est per frequency, then the three ground-truth distances.
-    std::vector<float> planes(est.range);
+  return names;
+}
+
+void write_capture_exr(const camera::Capture& c, const std::vector<std::string>& frame_names, const std::string& dir) {
+  const render::RenderResult& res = c.render;
+  const int W = res.width, H = res.height;
+  const std::size_t F = res.frequencies_hz.size(), C = res.channels.size(), npix = static_cast<std::size_t>(W) * H;
+  auto path = [&](const char* name) { return (fs::path(dir) / name).string(); };
+  io::write_exr(path("steady.exr"), W, H, res.channels, res.steady);
+  if (!frame_names.empty()) io::write_exr(path("frames.exr"), W, H, frame_names, c.frames.frames);
+  // range.exr: range_est per frequency, then the three ground-truth distances.
+  std::vector<float> planes(c.estimates.range);
+  std::vector<std::string> names;
+  for (std::size_t f = 0; f < c.estimates.range.size() / std::max<std::size_t>(1, npix); ++f)
+    names.push_back(fmt::format("range_est.f{}", f));
+  for (const auto* gt : {&res.gt.range, &res.gt.depth, &res.gt.distance}) planes.insert(planes.end(), gt->begin(), gt->end());
+  names.insert(names.end(), {"range_gt", "depth_gt", "distance_gt"});
+  io::write_exr(path("range.exr"), W, H, names, planes);
+  // phasors.exr: re/im per channel and frequency.
+  if (F > 0) {
+    std::vector<float> ph(2 * C * F * npix);
     names.clear();
-    for (std::size_t f = 0; f < est.range.size() / std::max<std::size_t>(1, npix); ++f)
-      names.push_back(fmt::format("range_est.f{}", f));
-    for (const auto* gt : {&res.gt.range, &res.gt.depth, &res.gt.distance}) planes.insert(planes.end(), gt->begin(), gt->end());
-    names.insert(names.end(), {"range_gt", "depth_gt", "distance_gt"});
-    io::write_exr(path("range.exr"), W, H, names, planes);
-    // phasors.exr: re/im per channel and frequency.
-    if (F > 0) {
-      std::vector<float> ph(2 * C * F * npix);
-      names.clear();
-      for (std::size_t c = 0; c < C; ++c)
-        for (std::size_t f = 0; f < F; ++f) {
-          for (const char* part : {"re", "im"}) names.push_back(fmt::format("{}.f{}.{}", channels[c], f, part));
-          const std::size_t base = (c * F + f) * npix, out = 2 * (c * F + f) * npix;
-          for (std::size_t i = 0; i < npix; ++i) {
-            ph[out + i] = res.phasors[base + i].real();
-            ph[out + npix + i] = res.phasors[base + i].imag();
-          }
+    for (std::size_t ch = 0; ch < C; ++ch)
+      for (std::size_t f = 0; f < F; ++f) {
+        for (const char* part : {"re", "im"}) names.push_back(fmt::format("{}.f{}.{}", res.channels[ch], f, part));
+        const std::size_t base = (ch * F + f) * npix, out = 2 * (ch * F + f) * npix;
+        for (std::size_t i = 0; i < npix; ++i) {
+          ph[out + i] = res.phasors[base + i].real();
+          ph[out + npix + i] = res.phasors[base + i].imag();
         }
-      io::write_exr(path("phasors.exr"), W, H, names, ph);
-    }
+      }
+    io::write_exr(path("phasors.exr"), W, H, names, ph);
   }
+}
 
-  // meta.json last: its presence marks a complete run.
+// meta.json without "arrays", "low_signal" and "unwrap" (docs/formats.md).
+nlohmann::json capture_meta(const camera::Capture& c, const RenderJob& job, const RenderJobSummary& summary,
+                            const TransientWindow& tw, const std::vector<std::string>& frame_names) {
+  const render::RenderResult& res = c.render;
+  const render::RenderSettings& rs = c.settings;
   nlohmann::json meta;
   meta["format"] = "tof-render";
   meta["format_version"] = 1;
   meta["commit"] = version_string();
   meta["scene"] = job.scene_path;
   meta["scene_warnings"] = summary.scene_warnings;  // the loader's, then the render's
-  meta["rig"] = rig_to_json(job.rig);
-  meta["width"] = W;
-  meta["height"] = H;
+  meta["rig"] = camera::rig_to_json(job.rig);
+  meta["width"] = res.width;
+  meta["height"] = res.height;
   meta["image_origin"] = "row 0 = top, column 0 = left, as the camera sees it";
   const render::Intrinsics& K = res.intrinsics;  // what the image was rendered with
   meta["intrinsics"] = {{"fx", K.fx}, {"fy", K.fy}, {"cx", K.cx}, {"cy", K.cy}, {"yfov_rad", res.camera.yfov},
@@ -355,12 +217,12 @@ static RenderJobSummary render_into(const RenderJob& job, const render::Progress
                      {"source", summary.emitter_source}};
   meta["frequencies_hz"] = res.frequencies_hz;
   meta["rig_frequencies_hz"] = job.rig.frequencies_hz;
-  meta["phase_offsets_rad"] = frames.offsets;
-  meta["channels"] = channels;
-  meta["sensor"] = frames.meta;
+  meta["phase_offsets_rad"] = c.frames.offsets;
+  meta["channels"] = res.channels;
+  meta["sensor"] = c.frames.meta;
   meta["phasor_convention"] = "H(f) = sum w exp(-j 2 pi f L / c); phase phi = -arg H; range = c phi / (4 pi f)";
   meta["speed_of_light_m_s"] = kSpeedOfLight;
-  if (keep_transient) {
+  if (job.write_transient && !res.transient.empty()) {
     const double start_m = res.axis.start_m + static_cast<double>(tw.lo) * res.axis.bin_width_m;
     meta["transient"] = {{"start_m", start_m},
                          {"bin_width_m", res.axis.bin_width_m},
@@ -376,75 +238,17 @@ static RenderJobSummary render_into(const RenderJob& job, const render::Progress
   meta["spp"] = rs.spp;
   meta["seed"] = rs.seed;
   meta["max_bounces"] = rs.max_bounces;
-  if (frames.has_sensor)
-    meta["saturation"] = {{"saturated_pixel_fraction", summary.saturated_fraction},
-                          {"saturated_pixels", saturated_pixels},
-                          {"saturated_sample_fraction",
-                           frames.flags.empty() ? 0.0 : static_cast<double>(saturated_samples) / frames.flags.size()},
+  const camera::Saturation& sat = c.saturation;
+  if (c.frames.has_sensor)
+    meta["saturation"] = {{"saturated_pixel_fraction", sat.pixel_fraction},
+                          {"saturated_pixels", sat.pixels},
+                          {"saturated_sample_fraction", sat.sample_fraction},
                           {"warn_above_fraction", kSaturationWarnFraction},
                           {"definition", "a pixel counts when any of its samples is saturated or clipped (saturation.npy != 0)"}};
   else
     meta["saturation"] = nullptr;
   // Raw frames: what each channel of frames.npy / frames.exr is.
-  meta["raw_frames"] = raw_frames_json(frames, exr_frame_names, job.write_exr);
-
-  // The measurement in the form `tof solve` reads (docs/formats.md), built by the same code
-  // that reads a render folder, plus the per-pixel low-signal mask beside the saturation mask.
-  {
-    RenderArrays ra;
-    ra.phasors = &res.phasors;
-    if (frames.has_sensor) ra.electrons = &frames.noisy_e;
-    if (has_estimates) {
-      ra.amplitude_est = &est.amplitude;
-      ra.phase_est = &est.phase;
-    }
-    ra.range_gt = &res.gt.range;
-    std::vector<std::uint8_t> sat(npix, 0);
-    if (frames.has_sensor) {
-      for (std::size_t i = 0; i < frames.flags.size(); ++i) sat[i % npix] |= frames.flags[i];
-      ra.saturation_mask = &sat;
-    }
-    // Errors name the final meta.json (the temporary folder is gone after a failure).
-    const Measurement m = measurement_from_render(meta, (fs::path(job.out_dir) / "meta.json").string(), ra);
-    write_measurements(out_dir, m);
-    arrays["measurements.npy"] = {{"shape", {Hs, Ws, static_cast<std::size_t>(m.S)}},
-                                  {"axes", "H,W,S"},
-                                  {"unit", m.units},
-                                  {"kind", kind_name(m.kind)}};
-    if (!m.noise_sigma_map.empty())
-      arrays["noise_sigma.npy"] = {{"shape", Shape{Hs, Ws}}, {"axes", "H,W"},
-                                   {"unit", "std of one measurement value (measurements.json units)"}};
-    const std::vector<float> snr = signal_to_noise(m);
-    if (!snr.empty()) {
-      std::vector<std::uint8_t> low(npix);
-      for (std::size_t i = 0; i < npix; ++i) low[i] = snr[i] < kLowSignalSnr ? 1 : 0;
-      npy("snr.npy", Shape{Hs, Ws}, snr, "H,W", "matched-filter signal-to-noise ratio (docs/formats.md)");
-      npy("low_signal_mask.npy", Shape{Hs, Ws}, low, "H,W", "1 where snr < 3");
-      meta["low_signal"] = {{"threshold_snr", kLowSignalSnr},
-                            {"pixels", std::count(low.begin(), low.end(), 1)},
-                            {"definition", m.kind == MeasurementKind::Phasor
-                                               ? "snr = min_f |M(f)| / sigma_M, sigma_M^2 = E|e|^2 of the N-bucket phasor"
-                                               : "snr = sqrt(max(0, sum (y - mean y)^2 - (S - 1) sigma^2)) / sigma"}};
-    }
-  }
-  // Multi-frequency lock-in: the unwrapped one-return range (solvers/unwrap.h, lattice) from
-  // the four-bucket phase and amplitude per rig frequency.
-  if (has_estimates && Frig >= 2) {
-    solvers::UnwrapSettings us;
-    us.threads = job.threads;
-    try {
-      const solvers::UnwrapFrame u = solvers::unwrap_frame(job.rig.frequencies_hz, est.phase, est.amplitude, npix, us);
-      std::vector<std::uint8_t> ust(npix);
-      for (std::size_t i = 0; i < npix; ++i) ust[i] = static_cast<std::uint8_t>(u.status[i]);
-      npy("range_unwrapped.npy", Shape{Hs, Ws}, u.range_m, "H,W", "m, lattice unwrapping of range_est over rig frequencies");
-      npy("confidence_unwrapped.npy", Shape{Hs, Ws}, u.confidence, "H,W", "[0, 1], 1 = unambiguous wrap decision");
-      npy("status_unwrapped.npy", Shape{Hs, Ws}, ust, "H,W", "solver status codes (docs/solvers.md)");
-      meta["unwrap"] = {{"method", "lattice"}, {"unambiguous_range_m", u.unambiguous_range_m}};
-    } catch (const std::invalid_argument& e) {
-      meta["unwrap"] = {{"method", "lattice"}, {"error", e.what()}};  // e.g. no usable common divisor
-    }
-  }
-  meta["arrays"] = arrays;
+  meta["raw_frames"] = raw_frames_json(c.frames, frame_names, job.write_exr);
   meta["stats"] = {{"seconds", job.record_timing ? nlohmann::json(res.stats.seconds) : nlohmann::json(nullptr)},
                    {"camera_rays", res.stats.camera_rays},
                    {"shadow_rays", res.stats.shadow_rays},
@@ -456,22 +260,100 @@ static RenderJobSummary render_into(const RenderJob& job, const render::Progress
                    {"fluorescence_events", res.stats.fluorescence_events},
                    {"transient_out_of_range", res.stats.transient_out_of_range},
                    {"transient_out_of_range_weight", res.stats.transient_out_of_range_weight}};
-  io::write_file_atomic(path("meta.json"), meta.dump(2) + "\n");
+  return meta;
+}
+
+// The measurement in the form `tof solve` reads (docs/formats.md), the per-pixel low-signal
+// mask beside the saturation mask, and the unwrapped range.
+void write_measurement_outputs(const camera::Capture& c, const std::string& dir, NpyWriter& npy, nlohmann::json& meta) {
+  const Measurement& m = c.measurement;
+  const std::size_t Hs = m.H, Ws = m.W, npix = Hs * Ws;
+  write_measurements(dir, m);
+  npy.arrays["measurements.npy"] = {{"shape", {Hs, Ws, static_cast<std::size_t>(m.S)}},
+                                    {"axes", "H,W,S"},
+                                    {"unit", m.units},
+                                    {"kind", kind_name(m.kind)}};
+  if (!m.noise_sigma_map.empty())
+    npy.arrays["noise_sigma.npy"] = {{"shape", Shape{Hs, Ws}}, {"axes", "H,W"},
+                                     {"unit", "std of one measurement value (measurements.json units)"}};
+  const std::vector<float> snr = signal_to_noise(m);
+  if (!snr.empty()) {
+    std::vector<std::uint8_t> low(npix);
+    for (std::size_t i = 0; i < npix; ++i) low[i] = snr[i] < kLowSignalSnr ? 1 : 0;
+    npy("snr.npy", Shape{Hs, Ws}, snr, "H,W", "matched-filter signal-to-noise ratio (docs/formats.md)");
+    npy("low_signal_mask.npy", Shape{Hs, Ws}, low, "H,W", "1 where snr < 3");
+    meta["low_signal"] = {{"threshold_snr", kLowSignalSnr},
+                          {"pixels", std::count(low.begin(), low.end(), 1)},
+                          {"definition", m.kind == MeasurementKind::Phasor
+                                             ? "snr = min_f |M(f)| / sigma_M, sigma_M^2 = E|e|^2 of the N-bucket phasor"
+                                             : "snr = sqrt(max(0, sum (y - mean y)^2 - (S - 1) sigma^2)) / sigma"}};
+  }
+  if (c.unwrapped) {
+    const camera::Unwrapped& u = *c.unwrapped;
+    if (!u.error.empty()) {
+      meta["unwrap"] = {{"method", "lattice"}, {"error", u.error}};  // e.g. no usable common divisor
+    } else {
+      npy("range_unwrapped.npy", Shape{Hs, Ws}, u.range_m, "H,W", "m, lattice unwrapping of range_est over rig frequencies");
+      npy("confidence_unwrapped.npy", Shape{Hs, Ws}, u.confidence, "H,W", "[0, 1], 1 = unambiguous wrap decision");
+      npy("status_unwrapped.npy", Shape{Hs, Ws}, u.status, "H,W", "solver status codes (docs/solvers.md)");
+      meta["unwrap"] = {{"method", "lattice"}, {"unambiguous_range_m", u.unambiguous_range_m}};
+    }
+  }
+}
+
+// Captures the job's scene into `out_dir` (a temporary folder or the caller's) and writes every
+// output, meta.json last.
+RenderJobSummary render_into(const RenderJob& job, const render::ProgressFn& progress, const std::string& out_dir,
+                             bool made_folder) {
+  const std::shared_ptr<const scene::Scene> loaded =
+      job.scene ? job.scene : std::make_shared<const scene::Scene>(scene::load_gltf(job.scene_path));
+  camera::CaptureOptions options = job;
+  // Errors name the final meta.json (the temporary folder is gone after a failure).
+  options.measurement_source = (fs::path(job.out_dir) / "meta.json").string();
+  const camera::Capture c = camera::capture(*loaded, job.rig, options, progress);
+
+  RenderJobSummary summary;
+  summary.camera_source = c.view.camera_source;
+  summary.emitter_source = c.view.emitter_source;
+  summary.scene_warnings = loaded->warnings;
+  summary.scene_warnings.insert(summary.scene_warnings.end(), c.warnings.begin(), c.warnings.end());
+  summary.stats = c.render.stats;
+  summary.width = c.render.width;
+  summary.height = c.render.height;
+  summary.saturated_fraction = c.saturation.pixel_fraction;
+
+  if (!made_folder) io::ensure_directory(out_dir);
+  NpyWriter npy{out_dir, nlohmann::json()};
+  const TransientWindow tw = transient_window(c.render, job.crop_transient);
+  write_capture_npy(c, job, tw, npy);
+  const std::vector<std::string> frame_names = exr_frame_names(c, job.rig);
+  if (job.write_exr) write_capture_exr(c, frame_names, out_dir);
+  // meta.json last: its presence marks a complete run.
+  nlohmann::json meta = capture_meta(c, job, summary, tw, frame_names);
+  write_measurement_outputs(c, out_dir, npy, meta);
+  meta["arrays"] = npy.arrays;
+  io::write_file_atomic((fs::path(out_dir) / "meta.json").string(), meta.dump(2) + "\n");
   return summary;
 }
 
+}  // namespace
+
+bool is_replaceable_render_folder(const std::string& dir) {
+  std::error_code ec;
+  if (fs::is_empty(dir, ec) && !ec) return true;
+  const fs::path meta = fs::path(dir) / "meta.json";
+  if (!fs::is_regular_file(meta, ec)) return false;
+  try {
+    return json::read_file(meta.string()).value("format", "") == "tof-render";
+  } catch (const std::exception&) {
+    return false;  // unreadable: not known to be ours
+  }
+}
+
 RenderJobSummary run_render_job(const RenderJob& job, const render::ProgressFn& progress) {
-  validate(job.rig);
-  // The final settings (the job's histogram replaces the rig's), checked before any work:
-  // ranges, then the memory the render, sensor and outputs need (rig.h, check_memory).
-  render::RenderSettings rs = settings_for_rig(job.rig);
-  rs.seed = job.seed;
-  rs.threads = job.threads;
-  const bool sensor_transient = rs.transient.enabled;
-  rs.transient = job.transient;
-  rs.transient.enabled = rs.transient.enabled || sensor_transient;
-  check_memory(job.rig, rs);
-  render::validate(rs);
+  // The final settings, checked before any work (camera::capture_settings: ranges, then the
+  // memory the render, sensor and outputs need).
+  const render::RenderSettings rs = camera::capture_settings(job.rig, job);
   if (job.note) job.note(estimate_memory(job.rig, rs).summary());
   // The output folder: complete or absent (refused here, before the work, if it may not be replaced).
   std::optional<io::TemporaryFolder> folder;
@@ -479,7 +361,7 @@ RenderJobSummary run_render_job(const RenderJob& job, const render::ProgressFn& 
   const std::string out_dir = folder ? folder->path() : job.out_dir;
 
   try {
-    RenderJobSummary summary = render_into(job, progress, rs, out_dir, folder.has_value());
+    RenderJobSummary summary = render_into(job, progress, out_dir, folder.has_value());
     if (folder) folder->commit();
     return summary;
   } catch (const std::exception& e) {

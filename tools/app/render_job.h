@@ -1,28 +1,39 @@
-// `tof render`: load a glTF scene, render it for a rig, correlate lock-in frames, estimate
-// four-bucket range and write every output of docs/formats.md into one folder.
+// `tof render`: load a glTF scene, capture it with a rig (camera/capture.h: render, sensor
+// frames, N-bucket estimate, unwrapped range, measurement) and write every output of
+// docs/formats.md into one folder.
 #pragma once
 
 #include <functional>
 #include <memory>
-#include <optional>
 #include <string>
 #include <vector>
 
+#include "camera/capture.h"
+#include "camera/memory.h"
+#include "camera/rig.h"
 #include "sim/render/render.h"
-#include "tools/app/rig.h"
 
 namespace tof::app {
 
-struct RenderJob {
+// The camera's names as the jobs spell them.
+using camera::CameraSpec;
+using camera::check_memory;
+using camera::estimate_memory;
+using camera::kSaturationWarnFraction;
+using camera::load_rig;
+using camera::make_camera;
+using camera::render_settings;
+using camera::resolve_viewpoint;
+using camera::Rig;
+using camera::validate;
+using camera::vec3_field;
+using camera::Viewpoint;
+
+// The capture's options (seed, threads, histogram, camera override) and what to write where.
+struct RenderJob : camera::CaptureOptions {
   std::string scene_path;
   std::string out_dir;
-  Rig rig;                                  // already validated, CLI overrides applied
-  std::uint64_t seed = 1;
-  int threads = 0;
-  render::TransientSettings transient;      // replaces rig.render.transient
-  std::optional<CameraSpec> camera_override;  // --camera-* options: beats the scene's camera
-  // Where camera_override came from (errors, meta.json camera_source): file and JSON pointer.
-  std::string camera_override_origin = "command line", camera_override_pointer = "/camera";
+  Rig rig;  // already validated, CLI overrides applied
   bool write_exr = true;
   // A scene already loaded (and edited, e.g. by `tof dataset`); null: load scene_path.
   std::shared_ptr<const scene::Scene> scene;
@@ -49,30 +60,15 @@ struct RenderJobSummary {
   double saturated_fraction = -1;
 };
 
-inline constexpr double kSaturationWarnFraction = 0.01;
-
 // True when `dir` may be replaced by a new render: it is empty or holds a meta.json of format
 // "tof-render".
 bool is_replaceable_render_folder(const std::string& dir);
 
-// The camera and emitter a render uses: the command line's camera, else the scene's first
-// perspective camera, else the rig's; the scene's tof_emitter light, else a source at the
-// camera per the rig. Throws std::runtime_error naming the scene when there is no camera.
-struct Viewpoint {
-  scene::Camera camera;
-  scene::Emitter emitter;
-  std::string camera_source, emitter_source;
-};
-Viewpoint resolve_viewpoint(const scene::Scene& scene, const Rig& rig,
-                            const std::optional<CameraSpec>& camera_override,
-                            const std::string& override_origin = "command line",
-                            const std::string& override_pointer = "/camera");
-
 // Runs the job. Throws scene::SceneError / std::runtime_error / std::invalid_argument with a
 // message naming the file at fault. Refuses, before allocating, a render whose memory estimate
-// exceeds the limit (check_memory), and writes nothing when the render produced a non-finite
-// value. Every output is written to a temporary name and renamed when complete, meta.json
-// last; with atomic_folder the whole folder appears at once, replacing the old one.
+// exceeds the limit (camera::capture_settings), and writes nothing when the render produced a
+// non-finite value. Every output is written to a temporary name and renamed when complete,
+// meta.json last; with atomic_folder the whole folder appears at once, replacing the old one.
 RenderJobSummary run_render_job(const RenderJob& job, const render::ProgressFn& progress);
 
 }  // namespace tof::app

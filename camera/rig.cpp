@@ -1,27 +1,45 @@
-#include "tools/app/rig.h"
-
-#include <unistd.h>
+#include "camera/rig.h"
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <stdexcept>
 
 #include <glm/gtc/matrix_transform.hpp>
 #include <nlohmann/json.hpp>
 
+#include "camera/memory.h"
 #include "sim/render/settings_json.h"
 #include "sim/sensor/sensor_json.h"
-#include "tools/app/camera_frames.h"
+#include "tof/conventions.h"
 #include "tof/json_fields.h"
 
-namespace tof::app {
+namespace tof::camera {
 namespace {
 
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
+constexpr double kDeg = kPi / 180.0;
+
+// The render keys that belong to the camera or the capture, not to a rig's "render" object.
+constexpr const char* kNotRigRenderKeys[] = {"width", "height", "frequencies_hz", "seed", "threads"};
 
 std::string where(const Rig& rig, const std::string& pointer) {
   return (rig.file.empty() ? std::string("rig") : rig.file) + ": " + pointer + ": ";
+}
+
+RigRender rig_render(const render::RenderSettings& s) {
+  RigRender r;
+  r.spp = s.spp;
+  r.max_bounces = s.max_bounces;
+  r.rr_start = s.rr_start;
+  r.steady = s.steady;
+  r.transient = s.transient;
+  r.tile_size = s.tile_size;
+  r.brdf = s.brdf;
+  r.max_returns = s.max_returns;
+  r.return_depth = s.return_depth;
+  r.path_classes = s.path_classes;
+  r.bounce_classes = s.bounce_classes;
+  r.rough_transmission = s.rough_transmission;
+  return r;
 }
 
 }  // namespace
@@ -72,15 +90,14 @@ void validate(const Rig& rig) {
   const auto& e = rig.emitter;
   if (!(e.intensity_w_sr >= 0 && e.intensity_w_sr <= render::kMaxEmitterIntensityWsr))
     bad("/emitter/intensity_w_sr", "expected a number in [0, 1e12] W/sr");
-  if (!(e.cone_half_angle > 0) || e.cone_half_angle > 3.14159265358979323846)
-    bad("/emitter/cone_half_angle", "expected an angle in (0, pi] radians");
+  if (!(e.cone_half_angle > 0) || e.cone_half_angle > kPi) bad("/emitter/cone_half_angle", "expected an angle in (0, pi] radians");
   for (int i = 0; i < 3; ++i)
     if (!(std::abs(e.baseline_m[i]) <= render::kMaxBaselineM))
       bad("/emitter/baseline_m/" + std::to_string(i),
           "expected an offset in [-1000, 1000] m, got " + nlohmann::json(e.baseline_m[i]).dump());
   if (rig.camera && !(rig.camera->yfov_deg > 0 && rig.camera->yfov_deg < 180))
     bad("/camera/yfov_deg", "expected an angle in (0, 180) degrees");
-  check_memory(rig, settings_for_rig(rig));  // the rig's own histogram; run_render_job checks the final one
+  check_memory(rig, settings_for_rig(rig));  // the rig's own histogram; capture_settings checks the final one
 }
 
 Rig rig_from_json(const nlohmann::json& j, const std::string& file) {
@@ -97,10 +114,10 @@ Rig rig_from_json(const nlohmann::json& j, const std::string& file) {
   // resolution and frequencies are the sensor's and live at the top level.
   if (const nlohmann::json* r = f.raw("render")) {
     if (r->is_object())
-      for (const char* k : {"width", "height", "frequencies_hz", "seed", "threads"})
+      for (const char* k : kNotRigRenderKeys)
         if (r->contains(k))
           f.fail("render", std::string("'") + k + "' belongs at the top level of a rig (or on the command line)");
-    rig.render = render::settings_from_json(*r, file, "/render");
+    rig.render = rig_render(render::settings_from_json(*r, file, "/render"));
   }
   if (const nlohmann::json* sj = f.raw("sensor")) rig.sensor = sensor::sensor_rig_from_json(*sj, file, "/sensor");
   if (const nlohmann::json* e = f.raw("emitter")) rig.emitter = render::emitter_settings_from_json(*e, file, "/emitter");
@@ -130,8 +147,8 @@ nlohmann::json rig_to_json(const Rig& rig) {
   j["frequencies_hz"] = rig.frequencies_hz;
   j["phase_steps"] = rig.lockin.phase_steps;
   if (!rig.lockin.phase_offsets.empty()) j["phase_offsets_rad"] = rig.lockin.phase_offsets;
-  nlohmann::json r = render::settings_to_json(rig.render);
-  for (const char* k : {"width", "height", "frequencies_hz", "seed", "threads"}) r.erase(k);
+  nlohmann::json r = render::settings_to_json(render_settings(rig));
+  for (const char* k : kNotRigRenderKeys) r.erase(k);
   j["render"] = r;
   j["emitter"] = render::emitter_settings_to_json(rig.emitter);
   if (rig.sensor) j["sensor"] = sensor::sensor_rig_to_json(*rig.sensor);
@@ -145,71 +162,37 @@ nlohmann::json rig_to_json(const Rig& rig) {
   return j;
 }
 
-double memory_limit_bytes() {
-  const long pages = ::sysconf(_SC_PHYS_PAGES), page = ::sysconf(_SC_PAGE_SIZE);
-  const double phys = pages > 0 && page > 0 ? static_cast<double>(pages) * static_cast<double>(page) : 4.0 * (1ull << 30);
-  return 0.5 * phys;
-}
-
-namespace {
-
-std::string bytes_text(double b) {
-  char buf[64];
-  if (b < 1024.0 * 1024 * 1024) std::snprintf(buf, sizeof buf, "%.1f MiB", b / (1024.0 * 1024));
-  else std::snprintf(buf, sizeof buf, "%.3g GiB", b / (1024.0 * 1024 * 1024));
-  return buf;
-}
-
-}  // namespace
-
-std::string MemoryEstimate::summary() const {
-  return "memory: about " + bytes_text(total()) + " (render " + bytes_text(render_bytes) + ", sensor " +
-         bytes_text(sensor_bytes) + ", output buffers " + bytes_text(output_bytes) + "), limit " + bytes_text(limit_bytes) +
-         " (half of physical memory)";
-}
-
-MemoryEstimate estimate_memory(const Rig& rig, const render::RenderSettings& rs) {
-  // In double: the point is to refuse sizes whose product would overflow size_t.
-  const double npix = static_cast<double>(rs.width) * rs.height;
-  const double C = static_cast<double>(render::channel_names(rs).size());
-  const double F = static_cast<double>(rs.frequencies_hz.size());  // rig frequencies and the code's harmonics
-  double S = static_cast<double>(rig.frequencies_hz.size()) * rig.lockin.phase_steps;  // samples per pixel
-  if (rig.sensor && rig.sensor->mode == sensor::SensorMode::Coded) S = rig.sensor->samples;
-  if (rig.sensor && rig.sensor->mode == sensor::SensorMode::Impulse)
-    S = rig.sensor->impulse.bins > 0 ? rig.sensor->impulse.bins : render::kMaxDefaultBins;
-  const double T = rs.transient.enabled ? (rs.transient.bins > 0 ? rs.transient.bins : render::kMaxDefaultBins) : 0;
-  const double returns = std::max(rs.max_returns, 0);
-  MemoryEstimate m;
-  const double transient = 4 * C * npix * T, phasors = 8 * C * F * npix, steady = 4 * C * npix;
-  const double gt = npix * (4 * 3 + 4 * 3 + 4 * 3 + 8 * returns + 4 + 4 + 1);  // ranges, normal, colour, returns, ids
-  m.render_bytes = transient + phasors + steady + gt;
-  const double frames = 4 * S * npix;
-  m.sensor_bytes = frames * (rig.sensor ? 3.25 : 1.0) + 12 * static_cast<double>(rig.frequencies_hz.size()) * npix;
-  // Writing: an encoded copy of the array being written, at most the largest one (and the crop
-  // of the transient), plus the EXR's interleaved copy of the frames.
-  m.output_bytes = std::max({transient * (rs.transient.enabled ? 2.0 : 0.0), phasors, frames}) + frames;
-  m.limit_bytes = memory_limit_bytes();
-  return m;
-}
-
-void check_memory(const Rig& rig, const render::RenderSettings& rs) {
-  const MemoryEstimate m = estimate_memory(rig, rs);
-  if (m.total() <= m.limit_bytes) return;
-  throw std::invalid_argument(
-      where(rig, "/") + "this render would need about " + bytes_text(m.total()) + " (render " + bytes_text(m.render_bytes) +
-      ", sensor " + bytes_text(m.sensor_bytes) + ", output buffers " + bytes_text(m.output_bytes) + "), more than the limit " +
-      bytes_text(m.limit_bytes) + " (half of physical memory); reduce --width/--height, --bins (transient: " +
-      std::to_string(rs.width) + "x" + std::to_string(rs.height) + " px x " + std::to_string(render::channel_names(rs).size()) +
-      " channels x " + std::to_string(rs.transient.enabled ? std::max(rs.transient.bins, 0) : 0) +
-      " bins), --frequencies or --phase-steps");
-}
-
 render::RenderSettings render_settings(const Rig& rig) {
-  render::RenderSettings s = rig.render;
+  render::RenderSettings s;
   s.width = rig.width;
   s.height = rig.height;
   s.frequencies_hz = rig.frequencies_hz;
+  const RigRender& r = rig.render;
+  s.spp = r.spp;
+  s.max_bounces = r.max_bounces;
+  s.rr_start = r.rr_start;
+  s.steady = r.steady;
+  s.transient = r.transient;
+  s.tile_size = r.tile_size;
+  s.brdf = r.brdf;
+  s.max_returns = r.max_returns;
+  s.return_depth = r.return_depth;
+  s.path_classes = r.path_classes;
+  s.bounce_classes = r.bounce_classes;
+  s.rough_transmission = r.rough_transmission;
   return s;
 }
 
-}  // namespace tof::app
+render::RenderSettings settings_for_rig(const Rig& rig) {
+  render::RenderSettings s = render_settings(rig);
+  if (rig.sensor) {
+    // Render the union of the rig's frequencies and the harmonics its code needs.
+    for (double f : sensor::required_frequencies(*rig.sensor, rig.frequencies_hz))
+      if (std::find(s.frequencies_hz.begin(), s.frequencies_hz.end(), f) == s.frequencies_hz.end())
+        s.frequencies_hz.push_back(f);
+    if (sensor::needs_transient(*rig.sensor)) s.transient.enabled = true;
+  }
+  return s;
+}
+
+}  // namespace tof::camera

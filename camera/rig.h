@@ -1,6 +1,7 @@
-// A sensor rig: what a camera is (resolution, modulation frequencies, phase steps, its
-// illuminator) and how to render for it, as one JSON file in scenes/rigs/ (docs/formats.md).
-// Parsing and validation live here, in one place; the CLI only applies overrides.
+// A camera rig: what a camera is (resolution, modulation frequencies, phase steps, its
+// illuminator, an optional pose, the sensor chain of docs/sensor.md) and the render settings it
+// fixes, as one JSON file in scenes/rigs/ (docs/formats.md). Parsing, validation and the JSON
+// form live here, in one place; the CLI only applies overrides.
 #pragma once
 
 #include <optional>
@@ -17,7 +18,7 @@ namespace tof::json {
 class Fields;
 }
 
-namespace tof::app {
+namespace tof::camera {
 
 // A camera given by position, look-at target and up vector (world space, metres) and the
 // vertical field of view; used when the scene has no perspective camera node.
@@ -31,6 +32,24 @@ struct CameraSpec {
 // `origin` and `pointer` say where the spec came from, for error messages and meta.json.
 scene::Camera make_camera(const CameraSpec& spec, const std::string& origin, const std::string& pointer = "/camera");
 
+// The render settings a rig fixes (its "render" object): sampling, bounces, BRDF model,
+// histogram, ground truth and channel layout. Resolution and frequencies are the camera's
+// (Rig), seed and threads the capture's (CaptureOptions). Defaults are render::RenderSettings'.
+struct RigRender {
+  int spp = 64;
+  int max_bounces = 6;
+  int rr_start = 3;
+  bool steady = true;
+  render::TransientSettings transient;
+  int tile_size = 16;
+  render::BrdfModel brdf = render::BrdfModel::Gltf;
+  int max_returns = 4;
+  int return_depth = 4;
+  bool path_classes = false;
+  std::vector<int> bounce_classes{2, 3, 4};
+  bool rough_transmission = false;
+};
+
 struct Rig {
   std::string name = "default";
   std::string file;  // where it was loaded from ("" = built-in defaults)
@@ -40,9 +59,7 @@ struct Rig {
   sensor::LockInSettings lockin;
   render::CameraEmitterSettings emitter;
   std::optional<CameraSpec> camera;  // used only when the scene has no camera
-  // Sampling, bounces, BRDF model, histogram. Its width, height, frequencies, seed and threads
-  // are ignored: render_settings() fills them from the rig and the command line.
-  render::RenderSettings render;
+  RigRender render;
   // The full sensor model (docs/sensor.md): codes, electrons, noise. Absent: the minimal
   // noise-free lock-in.
   std::optional<sensor::SensorRig> sensor;
@@ -57,27 +74,15 @@ void validate(const Rig& rig);
 // Reads and validates a rig file. Errors name the file and the JSON pointer.
 Rig load_rig(const std::string& path);
 Rig rig_from_json(const nlohmann::json& j, const std::string& file);
+// The rig's JSON form (meta.json "rig"); rig_from_json reads it back to the same rig.
 nlohmann::json rig_to_json(const Rig& rig);
 
-// Approximate peak memory of one `tof render` (docs/formats.md, "Memory and work limits"):
-// the renderer's arrays, the sensor's frames and the output buffers (an .npy or EXR copy of the
-// largest array), for the final render settings `rs` of the rig.
-struct MemoryEstimate {
-  double render_bytes = 0, sensor_bytes = 0, output_bytes = 0;
-  double total() const { return render_bytes + sensor_bytes + output_bytes; }
-  double limit_bytes = 0;  // memory_limit_bytes()
-  std::string summary() const;  // one line: "memory: about 12.3 MiB (render ..., limit ...)"
-};
-MemoryEstimate estimate_memory(const Rig& rig, const render::RenderSettings& rs);
-
-// The limit estimate_memory is checked against: half of the physical memory.
-double memory_limit_bytes();
-
-// Throws std::invalid_argument with the estimate, the limit and the options that drive it
-// when the estimate exceeds the limit. The one memory check of a render (before allocating).
-void check_memory(const Rig& rig, const render::RenderSettings& rs);
-
-// The render settings the rig asks for (no transient; the CLI adds that).
+// The render settings the rig asks for: its resolution, frequencies and RigRender (seed,
+// threads and the sensor's needs are not included; settings_for_rig adds the latter).
 render::RenderSettings render_settings(const Rig& rig);
 
-}  // namespace tof::app
+// The render settings a rig needs: render_settings plus the frequencies and the histogram its
+// sensor chain needs (sensor::required_frequencies, sensor::needs_transient).
+render::RenderSettings settings_for_rig(const Rig& rig);
+
+}  // namespace tof::camera

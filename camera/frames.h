@@ -9,10 +9,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include "camera/rig.h"
 #include "sim/render/render.h"
-#include "tools/app/rig.h"
 
-namespace tof::app {
+namespace tof::camera {
 
 struct CameraFrames {
   std::vector<std::size_t> shape;  // of frames.npy: (F,Q,H,W) lock-in, (N,H,W) coded, (T,H,W) impulse
@@ -21,17 +21,19 @@ struct CameraFrames {
   bool has_sensor = false;
   std::vector<float> clean_e, noisy_e;  // electrons (sensor only), same shape
   std::vector<std::uint8_t> flags;      // bit 1 saturated, bit 2 clipped (sensor only)
-  // Lock-in samples (F_rig, Q, H, W) for the four-bucket estimate, and their offsets; empty
-  // for coded and impulse rigs.
+  // Lock-in samples (F_rig, Q, H, W) for the N-bucket estimate, and their offsets; empty for
+  // coded and impulse rigs.
   std::vector<float> lockin;
   std::vector<std::vector<double>> offsets;
   nlohmann::json meta;  // meta.json "sensor"
 };
 
-// The render settings a rig needs: its own, plus the frequencies and histogram its sensor needs.
-render::RenderSettings settings_for_rig(const Rig& rig);
+// The seed of every noise draw of a capture rendered with `render_seed`: its own stream, so that
+// the noise does not repeat the renderer's sample sequence (docs/sensor.md, "Noise, ADC, saturation").
+std::uint64_t noise_seed(std::uint64_t render_seed);
 
-// `noise_seed` fixes every noise draw (docs/sensor.md).
+// The frames of the rig's camera from the total channel of `res`; `noise_seed` fixes every
+// noise draw (counter-based: the same for any thread count).
 CameraFrames make_camera_frames(const Rig& rig, const render::RenderResult& res, std::uint64_t noise_seed);
 
-}  // namespace tof::app
+}  // namespace tof::camera

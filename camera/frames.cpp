@@ -1,25 +1,14 @@
-#include "tools/app/camera_frames.h"
+#include "camera/frames.h"
 
-#include <algorithm>
 #include <stdexcept>
 
 #include "sim/sensor/lockin.h"
 #include "sim/sensor/sensor_json.h"
 #include "sim/sensor/sensor_rig.h"
 
-namespace tof::app {
+namespace tof::camera {
 
-render::RenderSettings settings_for_rig(const Rig& rig) {
-  render::RenderSettings s = render_settings(rig);
-  if (rig.sensor) {
-    // Render the union of the rig's frequencies and the harmonics its code needs.
-    for (double f : sensor::required_frequencies(*rig.sensor, rig.frequencies_hz))
-      if (std::find(s.frequencies_hz.begin(), s.frequencies_hz.end(), f) == s.frequencies_hz.end())
-        s.frequencies_hz.push_back(f);
-    if (sensor::needs_transient(*rig.sensor)) s.transient.enabled = true;
-  }
-  return s;
-}
+std::uint64_t noise_seed(std::uint64_t render_seed) { return render_seed ^ 0x5E4D5E4D5E4D5E4DULL; }
 
 CameraFrames make_camera_frames(const Rig& rig, const render::RenderResult& res, std::uint64_t noise_seed) {
   CameraFrames out;
@@ -82,10 +71,12 @@ CameraFrames make_camera_frames(const Rig& rig, const render::RenderResult& res,
   out.meta["frames_channel"] = "total";
   out.meta["exposure_s"] = sr.pixel.exposure_s;
   out.meta["exposure"] = sr.pixel.auto_exposure
-                             ? nlohmann::json{{"mode", "auto"}, {"max_exposure_s", max_exposure},
-                                              {"fill", sr.pixel.auto_exposure_fill}, {"percentile", 99.9}}
+                             ? nlohmann::json{{"mode", "auto"},
+                                              {"max_exposure_s", max_exposure},
+                                              {"fill", sr.pixel.auto_exposure_fill},
+                                              {"percentile", 100 * sensor::kAutoExposureQuantile}}
                              : nlohmann::json{{"mode", "fixed"}};
   return out;
 }
 
-}  // namespace tof::app
+}  // namespace tof::camera
