@@ -2,6 +2,7 @@
 add_executable(test_camera
   rig_test.cpp
   capture_test.cpp
+  measurement_test.cpp
   ${PROJECT_SOURCE_DIR}/tests/sim/render/test_scenes.cpp
 )
 target_include_directories(test_camera PRIVATE ${PROJECT_SOURCE_DIR}/tests/sim/render)
