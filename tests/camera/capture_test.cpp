@@ -184,8 +184,9 @@ TEST(Capture, ThreadCountDoesNotChangeTheBytes) {
 // scene; the measurement's errors name the capture's source.
 TEST(Capture, ViewpointAndErrorsNameTheirSource) {
   camera::Rig rig = plane_rig(4, 3);
+  rig.file = "r.json";
   const tof::scene::Scene s = plane_scene();
-  EXPECT_EQ(camera::resolve_viewpoint(s, rig, std::nullopt).camera_source, "rig ");
+  EXPECT_EQ(camera::resolve_viewpoint(s, rig, std::nullopt).camera_source, "rig r.json");
   camera::CameraSpec spec;
   spec.position = {0, 0, 1};
   EXPECT_EQ(camera::resolve_viewpoint(s, rig, spec, "poses.json", "/poses/0").camera_source, "poses.json");

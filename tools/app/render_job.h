@@ -29,7 +29,8 @@ using camera::validate;
 using camera::vec3_field;
 using camera::Viewpoint;
 
-// The capture's options (seed, threads, histogram, camera override) and what to write where.
+// The capture's options (seed, threads, histogram, camera override) and what to write where;
+// run_render_job sets measurement_source to the folder's meta.json.
 struct RenderJob : camera::CaptureOptions {
   std::string scene_path;
   std::string out_dir;
