@@ -11,7 +11,6 @@ add_library(tof_app
   app/bench_scenes.cpp
   app/calibrate_command.cpp
   app/calibrate_job.cpp
-  app/camera_frames.cpp
   app/cli_options.cpp
   app/commands.cpp
   app/dataset.cpp
@@ -23,7 +22,6 @@ add_library(tof_app
   app/render_command.cpp
   app/render_job.cpp
   app/measurements.cpp
-  app/rig.cpp
   app/solve_command.cpp
   app/solve_job.cpp
   app/solve_methods.cpp
@@ -35,7 +33,7 @@ add_library(tof::app ALIAS tof_app)
 target_include_directories(tof_app PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(tof_app PRIVATE TOF_GIT_COMMIT="${TOF_GIT_COMMIT}")
 target_link_libraries(tof_app
-  PUBLIC tof::render tof::sensor tof::solvers tof::json
+  PUBLIC tof::camera tof::render tof::sensor tof::solvers tof::json
   PRIVATE tof::scene tof::io tof::video tof::conventions CLI11::CLI11 fmt::fmt TBB::tbb tof_warnings)
 
 # `tof bench solvers` when the solvers benchmark library is part of the build (solvers/bench).

@@ -35,7 +35,7 @@ Rig rig_with_overrides(const RigOptions& o) {
   check_range(o.spp, "--spp", 1, render::kMaxSpp);
   check_range(o.threads, "--threads", 0, 4096);
   o.seed();  // refuses an out-of-range --seed before any work
-  Rig rig = o.rig.empty() ? Rig{} : load_rig(o.rig);
+  Rig rig = o.rig.empty() ? Rig{} : camera::load_rig(o.rig);
   if (o.width) rig.width = *o.width;
   if (o.height) rig.height = *o.height;
   if (o.spp) rig.render.spp = *o.spp;

@@ -10,7 +10,7 @@
 
 #include <glm/vec3.hpp>
 
-#include "tools/app/rig.h"
+#include "camera/rig.h"
 #include "tools/app/units.h"
 
 namespace CLI {
@@ -18,6 +18,8 @@ class App;
 }
 
 namespace tof::app {
+
+using camera::Rig;
 
 // X,Y,Z from a comma-separated option; std::invalid_argument naming `option` otherwise.
 glm::dvec3 parse_vec3(const std::vector<double>& v, const char* option);
