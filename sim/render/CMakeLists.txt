@@ -7,6 +7,12 @@ add_library(tof_render
   embree_scene.cpp
   bsdf.cpp
   rough_dielectric.cpp
+  lobes.cpp
+  surface_bsdf.cpp
+  surface.cpp
+  fluorescence.cpp
+  integrator.cpp
+  ground_truth.cpp
   render.cpp
   render_setup.cpp
   path_classes.cpp

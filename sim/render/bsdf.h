@@ -19,6 +19,8 @@ struct BsdfParams {
 };
 
 inline constexpr double kMinAlpha = 1e-3;  // near-mirror surfaces are clamped to this alpha
+// Normal-incidence reflectance of the glTF dielectric (index 1.5: ((1.5 - 1) / (1.5 + 1))^2).
+inline constexpr double kDielectricF0 = 0.04;
 
 // GGX / Trowbridge-Reitz normal distribution D(h) (glTF spec B.3.2), alpha = roughness^2.
 double ggx_d(double cos_h, double alpha);

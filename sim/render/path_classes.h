@@ -7,21 +7,12 @@
 #include <cstdint>
 #include <vector>
 
+#include "sim/render/fluorescence.h"
 #include "sim/render/render.h"
 #include "sim/render/render_detail.h"
-#include "sim/render/rng.h"
+#include "sim/render/sampler.h"
 
 namespace tof::render {
-
-// Fluorescent events of a path: their lifetimes (the phasor of a contribution is multiplied by
-// prod_i 1 / (1 + j 2 pi f tau_i), the exact transform of the exponential delay density, thesis
-// ch. 6) and the sum of their sampled delays as path length c * sum(delay_i) (histogram only).
-inline constexpr int kMaxFluorEvents = 8;
-struct FluorTrace {
-  int count = 0;
-  double tau[kMaxFluorEvents] = {};
-  double delay_m = 0;
-};
 
 // Receives one contribution: weight w, optical path length L (m, without fluorescence delays),
 // its path class ch (Direct, Indirect, Specular, Subsurface or Fluorescence) and its number n of
@@ -44,9 +35,9 @@ struct PathLengthSink final : ContributionSink {
 // The pilot run of the default histogram axis (docs/rendering.md): traces a regular subgrid of
 // at most ~4096 pixels, max(1, spp / 4) samples each, from sample streams disjoint from the
 // render's (seed mixed with a pilot tag), into PathLengthSinks, and returns
-// pilot_transient_axis(geometric, samples). `trace(x, y, rng, sink)` traces one camera sample
+// pilot_transient_axis(geometric, samples). `trace(x, y, sampler, sink)` traces one camera sample
 // through film point (x, y). Runs on s.threads threads; the result does not depend on them.
-using PilotTraceFn = std::function<void(double x, double y, const SampleStream& rng, ContributionSink& sink)>;
+using PilotTraceFn = std::function<void(double x, double y, const Sampler& sampler, ContributionSink& sink)>;
 TransientAxis pilot_default_axis(const TransientAxis& geometric, const RenderSettings& s, const PilotTraceFn& trace);
 
 // Accumulator slots: path-class channel c >= 1 is slot c - 1: 0 direct, 1 inter_reflection,

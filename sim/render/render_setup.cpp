@@ -145,9 +145,11 @@ TransientAxis pilot_default_axis(const TransientAxis& geometric, const RenderSet
       const int x = (i % nx) * step, y = (i / nx) * step;
       const std::uint64_t pix = static_cast<std::uint64_t>(y) * W + x;
       PathLengthSink sink;
+      Sampler sampler(seed);
       for (int n = 0; n < spp; ++n) {
-        const SampleStream rng(seed, pix, static_cast<std::uint64_t>(n));
-        trace(x + rng.get(0), y + rng.get(1), rng, sink);
+        sampler.start_pixel_sample(pix, static_cast<std::uint64_t>(n));
+        const glm::dvec2 u = sampler.get_pixel_2d();
+        trace(x + u.x, y + u.y, sampler, sink);
       }
       per[static_cast<std::size_t>(i)] = std::move(sink.samples);
     });
