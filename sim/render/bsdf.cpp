@@ -9,6 +9,14 @@ namespace tof::render {
 
 namespace {
 
+// 1 - F0 of the dielectric (0.96; equal in double to the literal the glTF spec writes).
+constexpr double kDielectricF0Rest = 1.0 - kDielectricF0;
+static_assert(kDielectricF0Rest == 0.96);
+// Floor of cos^2 in Lambda: keeps tan^2 finite for a direction in the surface plane.
+constexpr double kMinCos2 = 1e-300;
+// Floor of the sampled visible normal's z: keeps it strictly above the surface plane.
+constexpr double kMinNormalZ = 1e-12;
+
 double alpha_of(const BsdfParams& p) {
   return std::max(p.roughness * p.roughness, kMinAlpha);
 }
@@ -27,13 +35,13 @@ double mean3(const glm::dvec3& v) { return (v.x + v.y + v.z) / 3.0; }
 double spec_probability(const BsdfParams& p, const glm::dvec3& wo) {
   if (p.lambertian) return 0.0;
   const double sw = schlick_weight(wo.z);
-  const glm::dvec3 f0 = glm::mix(glm::dvec3(0.04), p.base_color, p.metallic);
+  const glm::dvec3 f0 = glm::mix(glm::dvec3(kDielectricF0), p.base_color, p.metallic);
   const double spec = mean3(f0 + (1.0 - f0) * sw);
   const double diff =
-      (1.0 - p.metallic) * (1.0 - (0.04 + 0.96 * sw)) * mean3(p.base_color) * p.diffuse_scale;
+      (1.0 - p.metallic) * (1.0 - (kDielectricF0 + kDielectricF0Rest * sw)) * mean3(p.base_color) * p.diffuse_scale;
   if (diff <= 0.0) return 1.0;
   if (spec <= 0.0) return 0.0;
-  return std::clamp(spec / (spec + diff), 0.1, 0.9);
+  return std::clamp(spec / (spec + diff), kMinLobeProbability, kMaxLobeProbability);
 }
 
 }  // namespace
@@ -47,7 +55,7 @@ double ggx_d(double cos_h, double alpha) {
 
 double ggx_lambda(double cos_t, double alpha) {
   // Lambda = (-1 + sqrt(1 + alpha^2 tan^2 theta)) / 2 (Heitz 2014, eq. 72).
-  const double c2 = std::max(cos_t * cos_t, 1e-300);
+  const double c2 = std::max(cos_t * cos_t, kMinCos2);
   const double tan2 = std::max(1.0 - c2, 0.0) / c2;
   return 0.5 * (-1.0 + std::sqrt(1.0 + alpha * alpha * tan2));
 }
@@ -73,7 +81,7 @@ glm::dvec3 bsdf_eval(const BsdfParams& p, const glm::dvec3& wo, const glm::dvec3
   const double vh = std::max(glm::dot(wo, h), 0.0);
   const double sw = schlick_weight(vh);
   const double spec = ggx_v(wo.z, wi.z, alpha) * ggx_d(h.z, alpha);
-  const double fd = 0.04 + 0.96 * sw;
+  const double fd = kDielectricF0 + kDielectricF0Rest * sw;
   const glm::dvec3 dielectric =
       (1.0 - fd) * p.diffuse_scale * p.base_color / kPi + glm::dvec3(fd * spec);
   const glm::dvec3 metal = spec * (p.base_color + (1.0 - p.base_color) * sw);
@@ -102,7 +110,7 @@ glm::dvec3 sample_ggx_vndf(const glm::dvec3& wo, double alpha, double u1, double
   const double s = 0.5 * (1.0 + vh.z);
   p2 = (1.0 - s) * std::sqrt(std::max(0.0, 1.0 - p1 * p1)) + s * p2;
   const glm::dvec3 nh = p1 * t1 + p2 * t2 + std::sqrt(std::max(0.0, 1.0 - p1 * p1 - p2 * p2)) * vh;
-  return glm::normalize(glm::dvec3(alpha * nh.x, alpha * nh.y, std::max(1e-12, nh.z)));
+  return glm::normalize(glm::dvec3(alpha * nh.x, alpha * nh.y, std::max(kMinNormalZ, nh.z)));
 }
 
 double pdf_ggx_reflection(const glm::dvec3& wo, const glm::dvec3& wi, double alpha) {

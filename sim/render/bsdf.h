@@ -14,13 +14,18 @@ struct BsdfParams {
   double roughness = 1.0;    // perceptual; GGX alpha = max(roughness^2, kMinAlpha)
   bool lambertian = false;   // f = base_color / pi, no specular lobe
   // Scale of the diffuse (base colour) term: 1 - diffuseTransmissionFactor of
-  // KHR_materials_diffuse_transmission (the transmitted share is a separate lobe, render.cpp).
+  // KHR_materials_diffuse_transmission (the transmitted share is a separate lobe, lobes.h DiffuseTransmissionLobe).
   double diffuse_scale = 1.0;
 };
 
 inline constexpr double kMinAlpha = 1e-3;  // near-mirror surfaces are clamped to this alpha
 // Normal-incidence reflectance of the glTF dielectric (index 1.5: ((1.5 - 1) / (1.5 + 1))^2).
 inline constexpr double kDielectricF0 = 0.04;
+// Bounds of the probability of choosing one of two sampled lobes: a lobe the heuristic deems
+// negligible still gets 10 % of the samples (its true share may be larger at some angles), so
+// that the one-sample estimator's weight 1 / p stays below 10.
+inline constexpr double kMinLobeProbability = 0.1;
+inline constexpr double kMaxLobeProbability = 0.9;
 
 // GGX / Trowbridge-Reitz normal distribution D(h) (glTF spec B.3.2), alpha = roughness^2.
 double ggx_d(double cos_h, double alpha);

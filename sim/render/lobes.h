@@ -19,12 +19,6 @@
 
 namespace tof::render {
 
-// Bounds of the probability of choosing one of two sampled lobes: a lobe the heuristic deems
-// negligible still gets 10 % of the samples (its true share may be larger at some angles), so
-// that the one-sample estimator's weight 1 / p stays below 10.
-inline constexpr double kMinLobeProbability = 0.1;
-inline constexpr double kMaxLobeProbability = 0.9;
-
 inline double mean3(const glm::dvec3& v) { return (v.x + v.y + v.z) / 3.0; }
 
 // Orthonormal basis around n (Duff et al. 2017, "Building an Orthonormal Basis, Revisited").

@@ -47,7 +47,7 @@ MediaTable build_media(const scene::Scene& scene) {
       if (std::isfinite(d))
         for (int c = 0; c < 3; ++c) {
           // Beer-Lambert: attenuationColor is the transmittance after attenuationDistance.
-          const double col = std::clamp(static_cast<double>(m.transmission->attenuation_color[c]), 1e-30, 1.0);
+          const double col = std::clamp(static_cast<double>(m.transmission->attenuation_color[c]), kMinAttenuationColor, 1.0);
           md.sigma_rgb[c] = -std::log(col) / d;
         }
     }
@@ -56,7 +56,7 @@ MediaTable build_media(const scene::Scene& scene) {
       check_sigma(m.subsurface->sigma_a_per_m, m, "sigma_a");
       md.sigma_s = m.subsurface->sigma_s_per_m;
       md.sigma_a = m.subsurface->sigma_a_per_m;
-      md.g = std::clamp(m.subsurface->g, -0.999, 0.999);
+      md.g = std::clamp(m.subsurface->g, -kMaxHgAsymmetry, kMaxHgAsymmetry);
       if (md.scatters()) t.any_scattering = true;
     }
     t.index[i] = static_cast<int>(t.media.size());
@@ -71,7 +71,7 @@ double hg_phase(double cos_theta, double g) {
 }
 
 double hg_sample_cos(double g, double u) {
-  if (std::abs(g) < 1e-3) return 1.0 - 2.0 * u;
+  if (std::abs(g) < kHgIsotropicG) return 1.0 - 2.0 * u;
   // Inverse CDF of HG in cos: cos = (1 + g^2 - ((1 - g^2) / (1 - g + 2 g u))^2) / (2 g).
   const double s = (1.0 - g * g) / (1.0 - g + 2.0 * g * u);
   return std::clamp((1.0 + g * g - s * s) / (2.0 * g), -1.0, 1.0);

@@ -11,6 +11,15 @@
 
 namespace tof::render {
 
+// A black attenuationColor is clamped to this transmittance, so that sigma = -ln(c) / d stays
+// finite (~69 / d: nothing passes in practice).
+inline constexpr double kMinAttenuationColor = 1e-30;
+// |g| of the Henyey-Greenstein phase function is clamped to this: at |g| = 1 it is a delta
+// and its density (1 - g^2) / (1 + g^2 - 2 g cos)^(3/2) is 0 / 0 in the peak.
+inline constexpr double kMaxHgAsymmetry = 0.999;
+// Below this |g| HG sampling uses the isotropic inverse CDF (the general one divides by g).
+inline constexpr double kHgIsotropicG = 1e-3;
+
 // The interior of a solid: index of refraction, scalar scattering / absorption of the
 // subsurface extension (free-flight sampled) and the rgb Beer-Lambert absorption of
 // KHR_materials_volume (applied deterministically), docs/materials.md.

@@ -15,6 +15,21 @@ namespace tof::render {
 
 namespace {
 
+// Largest transient histogram (width * height * bins * channels cells, 8 GB of float32).
+constexpr double kMaxTransientCells = 2e9;
+// Base bin width of the default axis in time: 10 ps of path length (~3 mm), finer than any
+// modulation period the sensor model resolves.
+constexpr double kBaseBinSeconds = 10e-12;
+// Floor of the bin width of an explicit bin count over a (near) empty span.
+constexpr double kMinExplicitBinWidthM = 1e-9;
+// Pilot of the default axis (docs/rendering.md, "Time histogram"): about this many pixels,
+// spp / kPilotSppDivisor samples each; the axis ends kPilotSpanMargin of the span and
+// kPilotMarginBins base bins beyond the pilot's energy quantile.
+constexpr double kPilotPixels = 4096.0;
+constexpr int kPilotSppDivisor = 4;
+constexpr double kPilotSpanMargin = 0.05;
+constexpr double kPilotMarginBins = 2.0;
+
 double point_box_distance(const glm::dvec3& p, const scene::Bounds& b) {
   const glm::dvec3 d = glm::max(glm::max(b.lo - p, p - b.hi), glm::dvec3(0.0));
   return glm::length(d);
@@ -67,7 +82,7 @@ void validate(const RenderSettings& s) {
   if (t.enabled) {
     const double cells = static_cast<double>(s.width) * s.height * std::max(t.bins, 1) *
                          channel_names(s).size();
-    if (cells > 2e9)
+    if (cells > kMaxTransientCells)
       bad("transient histogram too large: width*height*bins*channels = " + str(cells) +
           " cells, more than the limit 2e9 (8 GB of float32); reduce the width, height or bins");
   }
@@ -86,10 +101,10 @@ TransientAxis transient_axis(const scene::Bounds& b, const glm::dvec3& cam, cons
   if (t.bin_width_m > 0) {
     a.bin_width_m = t.bin_width_m;
   } else {
-    const double base = kSpeedOfLight * 10e-12;  // 10 ps of path length, ~3 mm
+    const double base = kSpeedOfLight * kBaseBinSeconds;  // 10 ps of path length, ~3 mm
     const int nb = t.bins > 0 ? t.bins : kMaxDefaultBins;
     a.bin_width_m = std::max(base, span / nb);
-    if (t.bins > 0) a.bin_width_m = std::max(span / nb, 1e-9);
+    if (t.bins > 0) a.bin_width_m = std::max(span / nb, kMinExplicitBinWidthM);
   }
   if (t.bins > 0) {
     a.bins = t.bins;
@@ -121,10 +136,10 @@ TransientAxis pilot_transient_axis(const TransientAxis& geometric, std::vector<P
       break;
     }
   }
-  const double base = kSpeedOfLight * 10e-12;  // 10 ps of path length, as transient_axis
+  const double base = kSpeedOfLight * kBaseBinSeconds;  // as transient_axis
   const double geo_end = geometric.start_m + geometric.bins * geometric.bin_width_m;
   const double start = geometric.start_m;
-  const double end = std::min(geo_end, std::max(lq, start) + 0.05 * std::max(lq - start, 0.0) + 2 * base);
+  const double end = std::min(geo_end, std::max(lq, start) + kPilotSpanMargin * std::max(lq - start, 0.0) + kPilotMarginBins * base);
   TransientAxis a;
   a.start_m = start;
   a.bin_width_m = std::max(base, (end - start) / kMaxDefaultBins);
@@ -134,9 +149,9 @@ TransientAxis pilot_transient_axis(const TransientAxis& geometric, std::vector<P
 
 TransientAxis pilot_default_axis(const TransientAxis& geometric, const RenderSettings& s, const PilotTraceFn& trace) {
   const int W = s.width, H = s.height;
-  const int step = std::max(1, static_cast<int>(std::ceil(std::sqrt(static_cast<double>(W) * H / 4096.0))));
+  const int step = std::max(1, static_cast<int>(std::ceil(std::sqrt(static_cast<double>(W) * H / kPilotPixels))));
   const int nx = (W + step - 1) / step, ny = (H + step - 1) / step;
-  const int spp = std::max(1, s.spp / 4);
+  const int spp = std::max(1, s.spp / kPilotSppDivisor);
   const std::uint64_t seed = mix64(s.seed ^ 0x70696c6f74ull);  // "pilot": streams disjoint from the render's
   std::vector<std::vector<PathSample>> per(static_cast<std::size_t>(nx) * ny);
   tbb::task_arena arena(s.threads > 0 ? s.threads : tbb::task_arena::automatic);

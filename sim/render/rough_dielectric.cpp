@@ -7,6 +7,10 @@ namespace tof::render {
 
 namespace {
 
+// Length below which a generalized half vector is degenerate (wo and wi nearly collinear with
+// the index ratio making them cancel): no refraction pair.
+constexpr double kMinHalfLength = 1e-12;
+
 // The model seen from the side of wo: directions mirrored through the surface plane when
 // wo.z < 0 (an isotropic BSDF is invariant under the mirror), and e = n_(other side) / n_(wo
 // side) the relative index the interface presents to wo.
@@ -38,7 +42,7 @@ double facet_reflectance(const RoughDielectric& p, double c, double e) {
 bool refraction_half(const glm::dvec3& wo, const glm::dvec3& wi, double e, glm::dvec3& h) {
   h = -(wo + e * wi);
   const double len = glm::length(h);
-  if (!(len > 1e-12)) return false;
+  if (!(len > kMinHalfLength)) return false;
   h /= len;
   if (h.z < 0) h = -h;
   return true;

@@ -21,7 +21,7 @@
 //   (Veach 1997, thesis sec. 5.2: f(i->o) / n_o^2 = f(o->i) / n_i^2) becomes
 //     f~(wo, wi) / n_i^2 = f~(wi, wo) / n_o^2
 //   (both equal the symmetric kernel of eq. 21 without n_o^2). As alpha -> 0, f~_t integrates
-//   to 1 - F, the smooth interface's basic-radiance weight (render.cpp, DeltaBranch).
+//   to 1 - F, the smooth interface's basic-radiance weight (lobes.h, SpecularLobe).
 // - thin-walled sheet (thin = true): the glTF KHR_materials_transmission thin-walled model: a
 //   microfacet lobe whose transmitted part is the reflection lobe mirrored through the surface
 //   plane (centred on the straight-through direction -wo). Per microfacet h the split is the
@@ -50,6 +50,10 @@ struct RoughDielectric {
   double eta = 1.5;        // solid: n_below / n_above (> 0, != 1); sheet: its index (>= 1)
   bool thin = false;       // thin-walled sheet
   glm::dvec3 tint{1.0};    // transmitted-lobe tint (sheet: base colour; solid: 1)
+  // The lobe interface of lobes.h: the free functions below.
+  glm::dvec3 eval(const glm::dvec3& wo, const glm::dvec3& wi) const;
+  double pdf(const glm::dvec3& wo, const glm::dvec3& wi) const;
+  BsdfSample sample(const glm::dvec3& wo, double u_lobe, double u1, double u2) const;
 };
 
 // GGX alpha of a perceptual roughness, clamped like the BRDF's (bsdf.h, kMinAlpha).
@@ -73,5 +77,16 @@ double rough_dielectric_pdf(const RoughDielectric& p, const glm::dvec3& wo, cons
 // [0, 1)). weight = f |cos_i| / pdf = G1(wi) (x tint when transmitted), computed in closed form.
 BsdfSample rough_dielectric_sample(const RoughDielectric& p, const glm::dvec3& wo, double u_lobe,
                                    double u1, double u2);
+
+inline glm::dvec3 RoughDielectric::eval(const glm::dvec3& wo, const glm::dvec3& wi) const {
+  return rough_dielectric_eval(*this, wo, wi);
+}
+inline double RoughDielectric::pdf(const glm::dvec3& wo, const glm::dvec3& wi) const {
+  return rough_dielectric_pdf(*this, wo, wi);
+}
+inline BsdfSample RoughDielectric::sample(const glm::dvec3& wo, double u_lobe, double u1,
+                                          double u2) const {
+  return rough_dielectric_sample(*this, wo, u_lobe, u1, u2);
+}
 
 }  // namespace tof::render

@@ -22,8 +22,7 @@ bool SurfaceBsdf::sample_elastic(const glm::dvec3& wo, const Frame& frame, const
                                  const VertexSampler& u, ScatterSample& s) const {
   double pt = 0;  // probability of the diffuse transmission lobe
   if (diffuse_t.active()) {
-    const double at = mean3(diffuse_t.rgb);
-    pt = std::clamp(at / (at + brdf.albedo_estimate()), kMinLobeProbability, kMaxLobeProbability);
+    pt = transmit_probability();
     if (u.vertex(DimBlock::DiffuseTransmission, dims::kTransmitChoice) < pt) {
       const BsdfSample bs = diffuse_t.sample(wo, u.bounce(dims::kDir1), u.bounce(dims::kDir2));
       s.wi = frame.to_world(bs.wi);
@@ -73,8 +72,7 @@ ScatterSample SurfaceBsdf::sample(const glm::dvec3& wo, const Frame& frame, cons
     s.rest_scale = 1.0 / (1.0 - rough_t);
   }
   if (fluor.active()) {
-    const double pf = std::clamp(fluor.albedo / (fluor.albedo + mean3(base_color())),
-                                 kMinLobeProbability, kMaxLobeProbability);
+    const double pf = fluorescent_probability();
     if (u.vertex(DimBlock::Fluorescence, dims::kFluorChoice) < pf) {
       if (!fluor_room) return s;
       const BsdfSample bs = fluor.sample(wo, u.bounce(dims::kDir1), u.bounce(dims::kDir2));
@@ -93,6 +91,18 @@ ScatterSample SurfaceBsdf::sample(const glm::dvec3& wo, const Frame& frame, cons
   }
   s.valid = sample_elastic(wo, frame, ng, u, s);
   return s;
+}
+
+double SurfaceBsdf::pdf(const glm::dvec3& wo, const glm::dvec3& wi, int cur, double n_cur) const {
+  const double pt = diffuse_t.active() ? transmit_probability() : 0.0;
+  double rest = pt * diffuse_t.pdf(wo, wi) + (1.0 - pt) * brdf.pdf(wo, wi);
+  if (fluor.active()) {
+    const double pf = fluorescent_probability();
+    rest = pf * fluor.pdf(wo, wi) + (1.0 - pf) * rest;
+  }
+  if (!(rough_t > 0)) return rest;
+  const double rt = std::min(rough_t, 1.0);
+  return rt * rough_dielectric_pdf(rough_lobe(cur, n_cur), wo, wi) + (1.0 - rt) * rest;
 }
 
 DeltaBranch SurfaceBsdf::sample_delta(const glm::dvec3& wo, const glm::dvec3& ns,

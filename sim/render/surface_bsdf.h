@@ -11,6 +11,8 @@
 // the medium on the side of wo (-1 = air), `n_cur` its index.
 #pragma once
 
+#include <algorithm>
+
 #include <glm/glm.hpp>
 
 #include "sim/render/fluorescence.h"
@@ -59,6 +61,10 @@ struct SurfaceBsdf {
   // Share of the non-rough rest in the mixture (1 - rough_t).
   double fluorescent_share() const { return 1.0 - rough_t; }
 
+  // Solid-angle density with which sample() draws wi (local; the shading and geometric normals
+  // taken equal): the mixture of the lobes' densities with the choice probabilities.
+  double pdf(const glm::dvec3& wo, const glm::dvec3& wi, int cur, double n_cur) const;
+
   // Extends the path from the oriented surface (frame, geometric normal ng facing wo):
   // uniforms from `u`; `fluor_room` false when the path can take no further fluorescent event.
   ScatterSample sample(const glm::dvec3& wo, const Frame& frame, const glm::dvec3& ng,
@@ -71,6 +77,17 @@ struct SurfaceBsdf {
   DeltaBranch delta_branch(const glm::dvec3& wo, const glm::dvec3& ns, const glm::dvec3& ng,
                            bool reflect, int cur, double n_cur) const {
     return specular.branch(wo, ns, ng, reflect, cur, n_cur);
+  }
+
+  // Probability of the fluorescent lobe against the elastic rest (heuristic: its albedo
+  // against the base albedo), and of diffuse transmission against the BRDF.
+  double fluorescent_probability() const {
+    return std::clamp(fluor.albedo / (fluor.albedo + mean3(base_color())), kMinLobeProbability,
+                      kMaxLobeProbability);
+  }
+  double transmit_probability() const {
+    const double at = mean3(diffuse_t.rgb);
+    return std::clamp(at / (at + brdf.albedo_estimate()), kMinLobeProbability, kMaxLobeProbability);
   }
 
  private:
