@@ -9,12 +9,6 @@
 
 namespace tof::render {
 
-Channel path_class(int n, bool delta, bool medium, bool fluor) {
-  if (fluor) return Channel::Fluorescence;
-  if (medium) return Channel::Subsurface;
-  return n >= 2 ? Channel::Indirect : delta ? Channel::Specular : Channel::Direct;
-}
-
 namespace {
 
 // Russian roulette: survive with probability q = min(1, max rgb of beta), then beta / q.
@@ -64,13 +58,7 @@ Integrator::Integrator(const scene::Scene& scene, const EmbreeScene& embree,
   features_ = scene_features(scene, media_, s);
 }
 
-glm::dvec3 Integrator::camera_dir(double x, double y) const {
-  const double ndc_x = 2.0 * x / s_.width - 1.0;
-  const double ndc_y = 1.0 - 2.0 * y / s_.height;
-  return glm::normalize(ndc_x * tan_x_ * right_ + ndc_y * tan_y_ * up_ + forward_);
-}
-
-double Integrator::intensity(const glm::dvec3& d) const {
+inline double Integrator::intensity(const glm::dvec3& d) const {
   const scene::Emitter& e = emitter_;
   if (e.type == scene::Emitter::Type::Point) return e.intensity;
   const double c = glm::dot(d, emitter_dir_);
@@ -97,7 +85,7 @@ double Integrator::intensity(const glm::dvec3& d) const {
 // line: docs/rendering.md, "NEE through solids", measured bias). `extra_m` receives
 // sum (n - 1) l over the segments inside media (optical path minus geometric). Only called in
 // scenes with delta materials.
-glm::dvec3 Integrator::shadow_transmittance(glm::vec3 origin, glm::dvec3 from, int cur,
+inline glm::dvec3 Integrator::shadow_transmittance(glm::vec3 origin, glm::dvec3 from, int cur,
                                             RayCounts& rays, int& crossings, double& extra_m) const {
   glm::dvec3 T(1.0);
   extra_m = 0;
@@ -188,7 +176,7 @@ Nee Integrator::nee(const Surface& sf, const Frame& frame, const glm::dvec3& wo_
 
 // NEE at a scattering point p inside medium `cur` for a path travelling along `dir`: beta *
 // phase(dir . wi) * I / r^2 * transmittance to the emitter (straight line).
-Nee Integrator::nee_medium(const glm::dvec3& p, const glm::dvec3& dir, int cur,
+inline Nee Integrator::nee_medium(const glm::dvec3& p, const glm::dvec3& dir, int cur,
                            const glm::dvec3& beta, RayCounts& rays) const {
   Nee out;
   const glm::dvec3 d = emitter_.position - p;
@@ -213,7 +201,7 @@ Nee Integrator::nee_medium(const glm::dvec3& p, const glm::dvec3& dir, int cur,
 // The segment from st.pos along st.dir to the hit (at distance seg), inside medium st.cur:
 // free flight (scattering media: a scattering event with NEE, then a phase-function sample),
 // Beer-Lambert absorption, optical length n l. Surface: the path reached the surface.
-Integrator::Step Integrator::medium_step(PathState& st, const Surface& sf, double seg,
+inline Integrator::Step Integrator::medium_step(PathState& st, const Surface& sf, double seg,
                                          const Sampler& sampler, ContributionSink& sink,
                                          RayCounts& rays) const {
   if (st.cur < 0) {
@@ -259,7 +247,7 @@ Integrator::Step Integrator::medium_step(PathState& st, const Surface& sf, doubl
 
 // Next-event estimation on the non-delta part (weight 1 - p_delta) of the oriented surface,
 // and the fluorescent re-emission of the vertex with its delay sampled for the histogram.
-void Integrator::surface_nee(PathState& st, const Surface& sf, const Frame& frame,
+inline void Integrator::surface_nee(PathState& st, const Surface& sf, const Frame& frame,
                              const glm::dvec3& wo_l, const glm::vec3& spawn, double p_delta,
                              const Sampler& sampler, ContributionSink& sink, RayCounts& rays) const {
   const Nee ne = nee(sf, frame, wo_l, spawn, st.cur, st.beta, 1.0 - p_delta, rays);
@@ -279,7 +267,7 @@ void Integrator::surface_nee(PathState& st, const Surface& sf, const Frame& fram
 // Delta event, chosen with probability p_delta, then reflect / transmit (SurfaceBsdf::
 // sample_delta). Continue: the path follows the delta branch (k unchanged); Surface: the delta
 // part was not chosen (or there is none), the vertex scatters.
-Integrator::Step Integrator::delta_step(PathState& st, const Surface& sf, const glm::vec3& spawn,
+inline Integrator::Step Integrator::delta_step(PathState& st, const Surface& sf, const glm::vec3& spawn,
                                         double p_delta, const Sampler& sampler,
                                         RayCounts& rays) const {
   const VertexSampler u(sampler, st.k, st.vertex);
@@ -303,7 +291,7 @@ Integrator::Step Integrator::delta_step(PathState& st, const Surface& sf, const 
 
 // Extends the path by sampling the non-delta part of the BSDF, then Russian roulette. False:
 // the path ends.
-bool Integrator::scatter_step(PathState& st, const Surface& sf, const Frame& frame,
+inline bool Integrator::scatter_step(PathState& st, const Surface& sf, const Frame& frame,
                               const glm::dvec3& wo_l, const glm::vec3& spawn,
                               const Sampler& sampler, RayCounts& rays) const {
   const VertexSampler u(sampler, st.k, st.vertex - 1);
@@ -336,12 +324,9 @@ void Integrator::trace(double x, double y, const Sampler& sampler, ContributionS
   st.pos = cam_pos_;
   st.dir = dir0;
   while (true) {
-    Surface sf;
-    double seg = std::numeric_limits<double>::infinity();
-    if (st.hit.valid()) {
-      sf = surface(st.hit);
-      seg = glm::length(sf.p - st.pos);
-    }
+    Surface sf = st.hit.valid() ? surface(st.hit) : Surface{};
+    const double seg =
+        st.hit.valid() ? glm::length(sf.p - st.pos) : std::numeric_limits<double>::infinity();
     const Step m = medium_step(st, sf, seg, sampler, sink, rays);
     if (m == Step::End) break;
     if (m == Step::Continue) continue;

@@ -25,7 +25,11 @@ inline constexpr float kShadowRayEnd = 1.0f - 1e-4f;
 inline constexpr double kMinSpotConeCosSpan = 1e-3;
 
 // Path class of a contribution with n non-delta scattering events (render.h, Channel).
-Channel path_class(int n, bool delta, bool medium, bool fluor);
+inline Channel path_class(int n, bool delta, bool medium, bool fluor) {
+  if (fluor) return Channel::Fluorescence;
+  if (medium) return Channel::Subsurface;
+  return n >= 2 ? Channel::Indirect : delta ? Channel::Specular : Channel::Direct;
+}
 
 // Rays traced, per tile (RenderStats).
 struct RayCounts {
@@ -54,7 +58,11 @@ class Integrator {
 
   // Unit world direction of the camera ray through film point (col + sx, row + sy) in pixels,
   // row 0 at the top, column 0 at the left (thesis ch. 2 pinhole model).
-  glm::dvec3 camera_dir(double x, double y) const;
+  glm::dvec3 camera_dir(double x, double y) const {
+    const double ndc_x = 2.0 * x / s_.width - 1.0;
+    const double ndc_y = 1.0 - 2.0 * y / s_.height;
+    return glm::normalize(ndc_x * tan_x_ * right_ + ndc_y * tan_y_ * up_ + forward_);
+  }
   Surface surface(const Hit& h) const {
     return resolve_surface(scene_, media_, features_, s_.brdf, h);
   }
