@@ -303,7 +303,6 @@ inline bool Integrator::scatter_step(PathState& st, const Surface& sf, const Fra
     add_fluorescent_event(st.fl, sf.bsdf.fluor.tau, u.vertex(DimBlock::Fluorescence, dims::kDelay));
     ++rays.fluor;
   }
-  if (s.rest_scale != 1.0) st.beta *= s.rest_scale;
   if (st.k >= s_.rr_start && !roulette(st.beta, u.bounce(dims::kRoulette))) return false;
   ++rays.extension;
   st.ndelta = 0;

@@ -27,7 +27,6 @@ struct ScatterSample {
   bool valid = false;        // false: no continuation, the path ends here
   glm::dvec3 wi{0.0};        // world direction
   glm::dvec3 weight{0.0};    // throughput factor, divided by the lobe choice probabilities
-  double rest_scale = 1.0;   // second factor: 1 / (1 - rough_t) when the rough lobe was declined
   bool through = false;      // leaves on the back side of the surface
   int medium_after = -1;     // medium of the continuation
   bool fluorescent = false;  // a fluorescent re-emission (lifetime FluorescentLobe::tau)
@@ -136,11 +135,10 @@ inline ScatterSample SurfaceBsdf::sample(const glm::dvec3& wo, const Frame& fram
                                   bool fluor_room) const {
   ScatterSample s;
   s.medium_after = cur;
-  if (rough_t > 0) {
-    if (rough_t >= 1.0 || u.vertex(DimBlock::Delta, dims::kDeltaChoice) < rough_t)
-      return sample_rough(wo, frame, ng, u, cur, n_cur);
-    s.rest_scale = 1.0 / (1.0 - rough_t);
-  }
+  // The rough lobe with probability rough_t, else the rest: each choice probability equals its
+  // mixture weight and cancels in the sample weight.
+  if (rough_t > 0 && (rough_t >= 1.0 || u.vertex(DimBlock::Delta, dims::kDeltaChoice) < rough_t))
+    return sample_rough(wo, frame, ng, u, cur, n_cur);
   if (fluor.active()) {
     const double pf = fluorescent_probability();
     if (u.vertex(DimBlock::Fluorescence, dims::kFluorChoice) < pf) {

@@ -205,7 +205,7 @@ TEST(Lobes, SheetAndMirrorBranches) {
 }
 
 // The composite as the integrator uses it: BRDF + diffuse transmission + fluorescence
-// (+ a rough sheet). Its samples follow its pdf, and the mean sample weight (times rest_scale)
+// (+ a rough sheet). Its samples follow its pdf, and the mean sample weight
 // estimates the albedo int f_total |cos| of eval + the fluorescent lobe.
 void check_composite(bool rough) {
   {
@@ -249,7 +249,7 @@ void check_composite(bool rough) {
       const ScatterSample s = draw();
       if (!s.valid) continue;
       ++valid;
-      const glm::dvec3 w = s.weight * s.rest_scale;
+      const glm::dvec3 w = s.weight;
       sum += w;
       sum2 += w * w;
     }
@@ -274,6 +274,9 @@ void check_composite(bool rough) {
 }
 
 TEST(SurfaceBsdfTest, SampleWeightsEstimateTheIntegralOfEval) { check_composite(false); }
+// With a rough sheet of weight t = 0.5: (1 - t) f_rest + t f_rough, sampled with the same
+// probabilities, so neither branch's weight carries a 1 / t or 1 / (1 - t).
+TEST(SurfaceBsdfTest, RoughMixtureSampleWeightsEstimateTheIntegralOfEval) { check_composite(true); }
 
 }  // namespace
 }  // namespace tof::render
