@@ -3,6 +3,7 @@ add_executable(render_tests
   bsdf_test.cpp
   embree_scene_test.cpp
   render_test.cpp
+  render_settings_test.cpp
   render_inputs_test.cpp
   settings_json_test.cpp
   bench_test.cpp
