@@ -212,15 +212,14 @@ inline Integrator::Step Integrator::medium_step(PathState& st, const Surface& sf
   const Medium& M = media_.media[st.cur];
   if (features_.scattering && M.scatters()) {
     const std::uint64_t ev = static_cast<std::uint64_t>(st.mevent);
-    const double t = -std::log(1.0 - sampler.get_1d(DimBlock::Medium, ev, dims::kDistance)) / M.sigma_t();
+    const double t = M.sample_distance(sampler.get_1d(DimBlock::Medium, ev, dims::kDistance));
     if (t < seg) {
-      // Scattering event at pos + t dir: weight sigma_s / sigma_t (free-flight pdf
-      // sigma_t exp(-sigma_t t) against transmittance exp(-sigma_t t) times sigma_s).
+      // Scattering event at pos + t dir (Medium::scattering_weight).
       ++st.mevent;
       ++rays.medium;
       st.pos += t * st.dir;
       st.l_cam += M.ior * t;
-      st.beta *= M.rgb_transmittance(t) * (M.sigma_s / M.sigma_t());
+      st.beta *= M.scattering_weight(t);
       st.medium_path = true;
       st.ndelta = 0;
       const Nee ne = nee_medium(st.pos, st.dir, st.cur, st.beta, rays);

@@ -3,6 +3,7 @@
 // vectors; the phase function is normalised over the sphere (1/sr).
 #pragma once
 
+#include <cmath>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -35,6 +36,13 @@ struct Medium {
   glm::dvec3 transmittance(double l) const;
   // The KHR_materials_volume part alone: exp(-sigma_rgb l).
   glm::dvec3 rgb_transmittance(double l) const;
+  // Free-flight distance drawn from the density sigma_t exp(-sigma_t t) by the inverse CDF,
+  // u in [0, 1) (scatters() must hold).
+  double sample_distance(double u) const { return -std::log(1.0 - u) / sigma_t(); }
+  // Throughput factor of a scattering event sampled at distance t: the rgb absorption
+  // exp(-sigma_rgb t) times the single-scattering albedo sigma_s / sigma_t (the free-flight
+  // pdf cancels the scalar transmittance exp(-sigma_t t)).
+  glm::dvec3 scattering_weight(double t) const { return rgb_transmittance(t) * (sigma_s / sigma_t()); }
 };
 
 // Media of a scene, indexed by material: `index[m]` = -1 for a material without a solid
