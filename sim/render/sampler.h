@@ -44,9 +44,10 @@ inline constexpr unsigned kTransmitChoice = 0;
 
 // Where a block's dimensions lie in the stream: slot s, offset o -> base + stride s + o. The
 // bases are those of the renderer's first release (every output depends on them), far apart so
-// that blocks do not meet for any path the renderer traces: `slots` is each block's capacity
+// that blocks do not meet for the paths the renderer traces: `slots` is each block's capacity
 // (the Bounce block holds 262143 bounces, the Delta block 1.5 million vertices ...). A path
-// beyond a capacity reuses another block's dimensions (correlated, not wrong in expectation).
+// beyond a capacity (max_bounces > 262143, which validate() allows) would share dimensions with
+// the next block, correlating its numbers, exactly as the former hand-placed offsets did.
 struct DimBlockLayout {
   std::uint64_t base = 0;
   std::uint64_t stride = 0;
