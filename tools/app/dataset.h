@@ -106,14 +106,3 @@ std::string item_name(int index);
 std::string temp_item_name(int index);
 
 }  // namespace tof::app
-
-namespace CLI {
-class App;
-}
-
-namespace tof::app {
-
-// Registers `tof dataset MANIFEST --out DIR [--shard k/n] [--quality Q] [--threads T] [--index-only]`.
-void add_dataset_command(CLI::App& app);
-
-}  // namespace tof::app
