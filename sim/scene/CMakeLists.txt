@@ -6,6 +6,7 @@ add_library(tof_scene
   scene.cpp
   gltf_prepass.cpp
   gltf_loader.cpp
+  gltf_mesh.cpp
   gltf_materials.cpp
 )
 add_library(tof::scene ALIAS tof_scene)

@@ -1,6 +1,6 @@
 // Internal to the glTF loader: the Loader that turns a parsed tinygltf::Model into a Scene,
-// shared by gltf_loader.cpp (nodes, meshes, cameras, lights) and gltf_materials.cpp
-// (materials, textures). Every error is a SceneError naming the file and the JSON pointer.
+// shared by gltf_loader.cpp (nodes, cameras, lights), gltf_mesh.cpp (mesh primitives) and
+// gltf_materials.cpp (materials, textures). Every error is a SceneError naming the file and the JSON pointer.
 #pragma once
 
 #include <cstdint>
@@ -20,6 +20,12 @@ namespace tof::scene::detail {
 std::string idx(const std::string& base, size_t i);
 // A number as the error messages print it (%.9g).
 std::string num(double v);
+// "(x, y, z)" with num().
+std::string vec_str(const glm::dvec3& v);
+// Inside the coordinate range of scene.h, |x|, |y|, |z| <= kMaxCoordinate (false for NaN too).
+bool in_range(const glm::dvec3& p);
+// How an error says a point is outside that range.
+extern const std::string kRangeText;
 
 // An accessor's elements, count * ncomp values, row-major.
 struct AccessorData {
