@@ -12,13 +12,14 @@ target_link_options(tof_fuzz_main INTERFACE -fsanitize=fuzzer,address,undefined)
 add_executable(gltf_loader_fuzz gltf_loader_fuzz.cpp)
 target_link_libraries(gltf_loader_fuzz PRIVATE tof::scene tof_fuzz_main tof_warnings)
 
-# The measurement reader (tools/app/measurements.h): built from the three reader sources, so it
-# needs neither Embree nor the solvers library.
+# The measurement reader (tools/app/measurements.h): built from the three reader sources and
+# the solvers' SNR (no Eigen), so it needs neither Embree nor the solvers library.
 add_executable(measurement_fuzz
   measurement_fuzz.cpp
   ${PROJECT_SOURCE_DIR}/tools/app/measurements.cpp
   ${PROJECT_SOURCE_DIR}/tools/io/npy.cpp
   ${PROJECT_SOURCE_DIR}/tools/io/atomic_file.cpp
+  ${PROJECT_SOURCE_DIR}/solvers/src/snr.cpp
 )
 target_include_directories(measurement_fuzz PRIVATE ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/solvers/include)
 target_link_libraries(measurement_fuzz PRIVATE tof::json tof::conventions tof_fuzz_main tof_warnings)

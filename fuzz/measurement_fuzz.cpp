@@ -19,6 +19,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "tof/solvers/snr.h"
 #include "tools/app/measurements.h"
 
 namespace {
@@ -68,7 +69,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const tof::app::Measurement m = tof::app::read_measurements(dir);
     // What every caller does next: the kind's fields and the per-pixel SNR.
     (void)tof::app::kind_fields_json(m).dump();
-    (void)tof::app::signal_to_noise(m);
+    (void)tof::solvers::signal_to_noise(m);
   } catch (const std::invalid_argument& e) {
     if (std::string(e.what()).find(dir) == std::string::npos) finding("unlocated invalid_argument", e.what());
   } catch (const std::runtime_error& e) {

@@ -18,6 +18,9 @@ add_library(tof_solvers
   src/transient.cpp
   src/calibrate.cpp
   src/unwrap.cpp
+  src/runners.cpp
+  src/front_door.cpp
+  src/snr.cpp
 )
 add_library(tof::solvers ALIAS tof_solvers)
 target_include_directories(tof_solvers PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -20,7 +20,6 @@ add_library(tof_app
   app/measurements.cpp
   app/rig.cpp
   app/solve_job.cpp
-  app/solve_methods.cpp
   app/units.cpp
   app/video_commands.cpp
   app/version.cpp

@@ -64,4 +64,82 @@ double range_crb_single(std::span<const double> f, double amplitude_abs, double 
   return kSpeedOfLight * sigma / (2.0 * kTwoPi * amplitude_abs * std::sqrt(2.0 * s));
 }
 
+std::optional<CrbModel> crb_model(const tof::Measurement& m, std::string_view method, std::string& why) {
+  if (method == "fli") {
+    why = "crb.h has no bound for the fluorescence model";
+    return std::nullopt;
+  }
+  CrbModel c;
+  switch (m.kind) {
+    case tof::MeasurementKind::Phasor:
+      c.f = m.frequencies_hz;
+      c.description = "phasor model, g_n = 1, bound at the true ranges with the estimated amplitudes";
+      return c;
+    case tof::MeasurementKind::Correlation: {
+      // Thesis sec. 4.4.2 via Parseval: the N real samples over one period are the phasor model
+      // at f = m / T with gains phi-hat_m, amplitude N beta and complex noise std sqrt(2 N) sigma.
+      const double T = m.period_s, Ts = m.sample_period_s;
+      const int N = m.S;
+      if (m.phi_hat.empty()) {
+        why = "no phi_hat";
+        return std::nullopt;
+      }
+      if (std::abs(N * Ts - T) > 1e-6 * T) {
+        why = "samples do not span exactly one period (N Ts != T): the DFT mapping of the bound does not hold";
+        return std::nullopt;
+      }
+      const int omega = static_cast<int>(m.phi_hat.size() / 2);
+      for (int mm = -omega; mm <= omega; ++mm) {
+        if (mm == 0) continue;
+        c.f.push_back(mm / T);
+        c.g.push_back(m.phi_hat[mm + omega]);
+      }
+      c.amp_scale = N;
+      c.sigma_scale = std::sqrt(2.0 * N);
+      c.real_amplitude = true;
+      c.description = "coded: phasor model at m / T, gains phi_hat_m (m != 0), amplitude N beta, noise sqrt(2N) sigma "
+                      "(thesis sec. 4.4.2)";
+      return c;
+    }
+    case tof::MeasurementKind::TimeSeries: {
+      // T point samples of a Gaussian PSF of std s: by Parseval, the phasor model at
+      // f_m = m / (T dt) with the PSF's transform as gains (band-limited to < 1e-4 at Nyquist
+      // when s > 1.3 dt), amplitude a and noise sqrt(2T) sigma.
+      const double t0 = m.t0_s, dt = m.dt_s, s = m.psf_sigma_s;
+      const int T = m.S;
+      for (int mm = -(T / 2); mm < T - T / 2; ++mm) {
+        const double f = mm / (T * dt);
+        const double mag = s * std::sqrt(2 * kPi) / dt * std::exp(-2 * kPi * kPi * s * s * f * f);
+        if (mag < 1e-12 * s * std::sqrt(2 * kPi) / dt) continue;
+        c.f.push_back(f);
+        c.g.push_back(std::polar(mag, 2 * kPi * f * t0));
+      }
+      c.sigma_scale = std::sqrt(2.0 * T);
+      c.real_amplitude = true;
+      c.description = "time-series: Gaussian PSF spectrum as gains, noise sqrt(2T) sigma; spikes only (no tail)";
+      return c;
+    }
+  }
+  why = std::string("no bound for kind ") + tof::kind_name(m.kind);
+  return std::nullopt;
+}
+
+std::vector<double> crb(const CrbModel& model, std::span<const double> true_ranges,
+                        std::span<const cd> estimated_amplitudes, double sigma) {
+  if (true_ranges.size() != estimated_amplitudes.size()) return {};
+  std::vector<cd> aa(estimated_amplitudes.size());
+  for (std::size_t k = 0; k < aa.size(); ++k) {
+    const cd a = estimated_amplitudes[k];
+    aa[k] = (model.real_amplitude ? cd(a.real(), 0) : a) * model.amp_scale;
+  }
+  return range_crb(model.f, true_ranges, aa, sigma * model.sigma_scale, model.g);
+}
+
+std::vector<double> crb(const tof::Measurement& m, std::string_view method, std::span<const double> true_ranges,
+                        std::span<const cd> estimated_amplitudes, double sigma) {
+  std::string why;
+  const std::optional<CrbModel> model = crb_model(m, method, why);
+  return model ? crb(*model, true_ranges, estimated_amplitudes, sigma) : std::vector<double>{};
+}
+
 }  // namespace tof::solvers

@@ -9,7 +9,6 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "tof/conventions.h"
 #include "tof/json_fields.h"
 #include "tof/solvers/crb.h"
 #include "tools/app/measurements.h"
@@ -21,82 +20,39 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// The model behind a bound: frequencies, known gains g_n, the factor from the estimate's
-// amplitude to the bound's amplitude, and from the sample noise std to the bound's complex
-// noise std (crb.h: M_n = g_n sum_k a_k exp(-j 4 pi f_n r_k / c) + CN(0, sigma^2)).
-struct CrbModel {
-  std::vector<double> f;
-  std::vector<std::complex<double>> g;
-  double amp_scale = 1, sigma_scale = 1;
-  bool real_amplitude = false;  // correlation / time-series: beta_k real
-  std::string description;
-};
-
-std::optional<CrbModel> crb_model(const nlohmann::json& meas, const std::string& file, std::string& why) {
-  json::Fields m(meas, file, "/measurement");
+// The forward model fields of solve.json /measurement (what solvers::crb_model needs) as a
+// measurement without arrays; nullopt with `why` for a kind the bound does not know or a
+// correlation measurement without phi_hat. Errors name the file and JSON pointer.
+std::optional<Measurement> model_of(const nlohmann::json& meas, const std::string& file, std::string& why) {
+  json::Fields f(meas, file, "/measurement");
   std::string kind;
-  m.require("kind", kind);
-  CrbModel c;
+  f.require("kind", kind);
+  Measurement m;
   if (kind == "phasor") {
-    m.require("frequencies_hz", c.f);
-    c.description = "phasor model, g_n = 1, bound at the true ranges with the estimated amplitudes";
-    return c;
+    m.kind = MeasurementKind::Phasor;
+    f.require("frequencies_hz", m.frequencies_hz);
+    return m;
   }
   if (kind == "correlation") {
-    // Thesis sec. 4.4.2 via Parseval (docs/solvers.md, "Link to thesis sec. 4.4.2"): the N
-    // real samples over one period are the phasor model at f = m / T (m = -Omega..Omega, m != 0:
-    // the unknown offset D takes m = 0) with gains phi-hat_m, amplitude N beta and complex
-    // noise std sqrt(2 N) sigma.
-    double T = 0, Ts = 0;
-    int N = 0;
-    m.require("period_s", T);
-    m.require("sample_period_s", Ts);
-    m.require("values_per_pixel", N);
-    const nlohmann::json* ph = m.raw("phi_hat");
+    m.kind = MeasurementKind::Correlation;
+    f.require("period_s", m.period_s);
+    f.require("sample_period_s", m.sample_period_s);
+    f.require("values_per_pixel", m.S);
+    const nlohmann::json* ph = f.raw("phi_hat");
     if (!ph || ph->is_null()) {
       why = "no phi_hat";
       return std::nullopt;
     }
-    const auto phi = phi_hat_from_json(*ph, file, "/measurement/phi_hat");
-    if (std::abs(N * Ts - T) > 1e-6 * T) {
-      why = "samples do not span exactly one period (N Ts != T): the DFT mapping of the bound does not hold";
-      return std::nullopt;
-    }
-    const int omega = static_cast<int>(phi.size() / 2);
-    for (int mm = -omega; mm <= omega; ++mm) {
-      if (mm == 0) continue;
-      c.f.push_back(mm / T);
-      c.g.push_back(phi[mm + omega]);
-    }
-    c.amp_scale = N;
-    c.sigma_scale = std::sqrt(2.0 * N);
-    c.real_amplitude = true;
-    c.description = "coded: phasor model at m / T, gains phi_hat_m (m != 0), amplitude N beta, noise sqrt(2N) sigma "
-                    "(thesis sec. 4.4.2)";
-    return c;
+    m.phi_hat = phi_hat_from_json(*ph, file, "/measurement/phi_hat");
+    return m;
   }
   if (kind == "time-series") {
-    // T point samples of a Gaussian PSF of std s: by Parseval, as the phasor model at
-    // f_m = m / (T dt) with gains (s sqrt(2 pi) / dt) exp(-2 pi^2 s^2 f_m^2) exp(+j 2 pi f_m t0)
-    // (the PSF's transform, band-limited to < 1e-4 at Nyquist when s > 1.3 dt), amplitude a and
-    // noise sqrt(2T) sigma. The bound is for the spikes only (no subsurface tail).
-    double t0 = 0, dt = 0, s = 0;
-    int T = 0;
-    m.require("t0_s", t0);
-    m.require("dt_s", dt);
-    m.require("psf_sigma_s", s);
-    m.require("values_per_pixel", T);
-    for (int mm = -(T / 2); mm < T - T / 2; ++mm) {
-      const double f = mm / (T * dt);
-      const double mag = s * std::sqrt(2 * kPi) / dt * std::exp(-2 * kPi * kPi * s * s * f * f);
-      if (mag < 1e-12 * s * std::sqrt(2 * kPi) / dt) continue;
-      c.f.push_back(f);
-      c.g.push_back(std::polar(mag, 2 * kPi * f * t0));
-    }
-    c.sigma_scale = std::sqrt(2.0 * T);
-    c.real_amplitude = true;
-    c.description = "time-series: Gaussian PSF spectrum as gains, noise sqrt(2T) sigma; spikes only (no tail)";
-    return c;
+    m.kind = MeasurementKind::TimeSeries;
+    f.require("t0_s", m.t0_s);
+    f.require("dt_s", m.dt_s);
+    f.require("psf_sigma_s", m.psf_sigma_s);
+    f.require("values_per_pixel", m.S);
+    return m;
   }
   why = "no bound for kind " + kind;
   return std::nullopt;
@@ -177,15 +133,14 @@ SolveEvalReport evaluate_solve(const std::string& est_dir, const std::string& tr
     std::nth_element(tmp.begin(), tmp.begin() + tmp.size() / 2, tmp.end());
     r.sigma = tmp.empty() ? -1 : tmp[tmp.size() / 2];
   }
-  std::optional<CrbModel> model;
+  std::optional<solvers::CrbModel> model;
   const bool fli = r.method == "fli";
-  if (fli) {
-    r.crb_model = "none: crb.h has no bound for the fluorescence model";
-  } else if (!solve.contains("measurement")) {
+  if (!fli && !solve.contains("measurement")) {
     r.crb_model = "none: solve.json has no /measurement (older format)";
   } else {
     std::string why;
-    model = crb_model(solve["measurement"], sj, why);
+    const std::optional<Measurement> meas = fli ? Measurement{} : model_of(solve["measurement"], sj, why);
+    if (meas) model = solvers::crb_model(*meas, r.method, why);
     r.crb_model = model ? model->description : "none: " + why;
   }
 
@@ -220,10 +175,9 @@ SolveEvalReport evaluate_solve(const std::string& est_dir, const std::string& tr
       std::vector<std::complex<double>> aa(n);
       for (std::size_t k = 0; k < n; ++k) {
         rr[k] = gt_r[p * Kgt + k];
-        const std::complex<double> a(amps[p * K + k]);
-        aa[k] = (model->real_amplitude ? std::complex<double>(a.real(), 0) : a) * model->amp_scale;
+        aa[k] = std::complex<double>(amps[p * K + k]);
       }
-      b = solvers::range_crb(model->f, rr, aa, sig[p] * model->sigma_scale, model->g);
+      b = solvers::crb(*model, rr, aa, sig[p]);
     }
     for (std::size_t k = 0; k < n; ++k) {
       const double e = static_cast<double>(ranges[p * K + k]) - (k == 0 ? range_gt[p] : gt_r[p * Kgt + k]);

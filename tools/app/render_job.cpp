@@ -17,6 +17,7 @@
 #include "tools/app/version.h"
 #include "tof/conventions.h"
 #include "tof/solvers/four_bucket.h"
+#include "tof/solvers/snr.h"
 #include "tof/solvers/unwrap.h"
 #include "tools/io/atomic_file.h"
 #include "tools/io/exr.h"
@@ -414,13 +415,13 @@ static RenderJobSummary render_into(const RenderJob& job, const render::Progress
     if (!m.noise_sigma_map.empty())
       arrays["noise_sigma.npy"] = {{"shape", Shape{Hs, Ws}}, {"axes", "H,W"},
                                    {"unit", "std of one measurement value (measurements.json units)"}};
-    const std::vector<float> snr = signal_to_noise(m);
+    const std::vector<float> snr = solvers::signal_to_noise(m);
     if (!snr.empty()) {
       std::vector<std::uint8_t> low(npix);
-      for (std::size_t i = 0; i < npix; ++i) low[i] = snr[i] < kLowSignalSnr ? 1 : 0;
+      for (std::size_t i = 0; i < npix; ++i) low[i] = snr[i] < solvers::kLowSignalSnr ? 1 : 0;
       npy("snr.npy", Shape{Hs, Ws}, snr, "H,W", "matched-filter signal-to-noise ratio (docs/formats.md)");
       npy("low_signal_mask.npy", Shape{Hs, Ws}, low, "H,W", "1 where snr < 3");
-      meta["low_signal"] = {{"threshold_snr", kLowSignalSnr},
+      meta["low_signal"] = {{"threshold_snr", solvers::kLowSignalSnr},
                             {"pixels", std::count(low.begin(), low.end(), 1)},
                             {"definition", m.kind == MeasurementKind::Phasor
                                                ? "snr = min_f |M(f)| / sigma_M, sigma_M^2 = E|e|^2 of the N-bucket phasor"

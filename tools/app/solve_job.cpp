@@ -2,20 +2,17 @@
 
 #include <algorithm>
 #include <chrono>
-#include <cmath>
 #include <filesystem>
-#include <limits>
 #include <map>
-#include <optional>
+#include <new>
 #include <stdexcept>
+#include <variant>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
-#include <tbb/global_control.h>
 
 #include "tools/app/eval.h"
 #include "tools/app/measurements.h"
-#include "tools/app/solve_methods.h"
 #include "tools/app/version.h"
 #include "tools/io/atomic_file.h"
 #include "tools/io/npy.h"
@@ -24,10 +21,6 @@ namespace tof::app {
 namespace fs = std::filesystem;
 
 namespace {
-
-// Largest float32 magnitude; an estimate beyond it cannot be written faithfully.
-constexpr double kFloatMax = 3.4028234663852886e38;
-bool representable(double v) { return std::isfinite(v) && std::abs(v) <= kFloatMax; }
 
 nlohmann::json settings_json(const SolveJob& job) {
   const solvers::SolverSettings& s = job.settings;
@@ -55,50 +48,19 @@ nlohmann::json measurement_json(const Measurement& m) {
   return j;
 }
 
-std::optional<solvers::Method> inner_method(const std::string& name) {
-  const auto m = solvers::parse_method(name);
-  if (!m || *m == solvers::Method::FourBucket || *m == solvers::Method::Omp || *m == solvers::Method::Lasso)
-    return std::nullopt;
-  return m;
-}
-
-Solved dispatch(const Measurement& m, SolveJob job) {
-  const std::string& name = job.method;
-  if (name == "fli") return solve_fli(m, job);
-  if (name == "transient") return solve_transient(m, job);
-  if (name == "unwrap") return solve_unwrap(m, job);
-  if (name == "slo") {
-    if (m.kind != MeasurementKind::Correlation)
-      throw std::invalid_argument("--method slo: needs a correlation measurement (coded rig), " + m.source + " is " +
-                                  kind_name(m.kind));
-    const auto inner = inner_method(job.subspace);
-    if (!inner) throw std::invalid_argument("--subspace: expected prony, mpencil, esprit, cadzow or nls, got '" + job.subspace + "'");
-    job.settings.method = *inner;
-  } else {
-    const auto method = solvers::parse_method(name);
-    if (!method)
-      throw std::invalid_argument("--method: unknown method '" + name + "' (valid: " + solvers::method_names() +
-                                  ", slo, fli, transient)");
-    job.settings.method = *method;
-  }
-  if (const std::string err = solvers::validate(job.settings); !err.empty()) throw settings_error(err, m);
-  if (m.kind == MeasurementKind::Correlation) return solve_coded(m, job.settings);
-  if (m.kind == MeasurementKind::Phasor) {
-    if (name == "slo") throw std::logic_error("unreachable");
-    return solve_phasor(m, job.settings);
-  }
-  throw std::invalid_argument("--method " + name + ": " + m.source +
-                              " is a time-series (impulse rig); use --method transient");
+// solve.json /parameters: the settings the method actually used (null when it reports none).
+nlohmann::json parameters_json(const std::vector<solvers::Parameter>& params) {
+  if (params.empty()) return nullptr;
+  nlohmann::json j;
+  for (const auto& p : params) std::visit([&](const auto& v) { j[p.name] = v; }, p.value);
+  return j;
 }
 
 }  // namespace
 
 SolveSummary run_solve_job(const SolveJob& job) {
   // Option errors first, before any file is read.
-  const bool app_method = job.method == "slo" || job.method == "fli" || job.method == "transient" || job.method == "unwrap";
-  if (!app_method && !solvers::parse_method(job.method))
-    throw std::invalid_argument("--method: unknown method '" + job.method + "' (valid: " + solvers::method_names() +
-                                ", slo, fli, transient, unwrap)");
+  if (const std::string err = solvers::method_error(job.method); !err.empty()) throw std::invalid_argument(err);
   Measurement d = read_measurements(job.input);
   if (!job.code_file.empty()) apply_code_file(d, job.code_file);
   SolveSummary sum;
@@ -109,45 +71,11 @@ SolveSummary run_solve_job(const SolveJob& job) {
   sum.F = d.S;
 
   const auto t0 = std::chrono::steady_clock::now();
-  Solved solved;
-  {
-    std::optional<tbb::global_control> limit;
-    if (job.threads > 0) limit.emplace(tbb::global_control::max_allowed_parallelism, job.threads);
-    solved = dispatch(d, job);
-  }
+  solvers::Solution r = solvers::solve(d, job);
   sum.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  solvers::Result& r = solved.result;
+  if (r.run_status == solvers::RunStatus::OutOfMemory) throw std::bad_alloc();
+  if (!r.ok()) throw std::invalid_argument(r.message);
   const std::size_t npix = static_cast<std::size_t>(d.H) * d.W, K = r.K_max;
-  if (r.reason.size() != npix) r.reason.assign(npix, nullptr);
-  auto zero_pixel = [&](std::size_t p, solvers::Status st, const char* why) {
-    r.status[p] = st;
-    r.reason[p] = why;
-    r.k[p] = 0;
-    for (std::size_t k = 0; k < K; ++k) r.ranges[p * K + k] = 0, r.amplitudes[p * K + k] = 0;
-    r.residual[p] = r.condition[p] = r.lambda[p] = 0;
-    for (auto& e : solved.extras) {
-      const std::size_t per = e.data.size() / npix;
-      for (std::size_t i = 0; i < per; ++i) e.data[p * per + i] = 0;
-    }
-  };
-  // Saturated (unusable) pixels: invalid input, zeros (docs/formats.md).
-  if (d.invalid.size() == npix)
-    for (std::size_t p = 0; p < npix; ++p)
-      if (d.invalid[p])
-        zero_pixel(p, solvers::Status::InvalidInput, "marked unusable by the input (saturated sample / invalid_npy)");
-  // An estimate float32 cannot hold (non-finite, or beyond 3.4e38) is no estimate: zeros and
-  // ill-conditioned, never a clamped FLT_MAX (docs/formats.md, "Solver output").
-  for (std::size_t p = 0; p < npix; ++p) {
-    bool ok = representable(r.residual[p]) && representable(r.condition[p]) && representable(r.lambda[p]);
-    for (std::size_t k = 0; k < K && ok; ++k)
-      ok = representable(r.ranges[p * K + k]) && representable(r.amplitudes[p * K + k].real()) &&
-           representable(r.amplitudes[p * K + k].imag());
-    for (const auto& e : solved.extras) {  // lifetime, rho, subsurface tail: stored as float32
-      const std::size_t per = e.data.size() / npix;
-      for (std::size_t i = 0; i < per && ok; ++i) ok = std::isfinite(e.data[p * per + i]);
-    }
-    if (!ok) zero_pixel(p, solvers::Status::IllConditioned, "estimate not representable in float32 (non-finite or > 3.4e38)");
-  }
 
   sum.K_max = r.K_max;
   std::vector<float> ranges(npix * K), residual(npix), condition(npix), lambda(npix);
@@ -194,7 +122,7 @@ SolveSummary run_solve_job(const SolveJob& job) {
   io::write_npy(path("condition.npy"), {H, W}, condition);
   const bool lasso = job.method == "lasso";
   if (lasso) io::write_npy(path("lambda.npy"), {H, W}, lambda);
-  for (const auto& e : solved.extras) io::write_npy(path(e.name), e.shape, e.data);
+  for (const auto& e : r.extras) io::write_npy(path(e.name), e.shape, e.data);
 
   nlohmann::json meta;
   meta["format"] = "tof-solve";
@@ -208,7 +136,7 @@ SolveSummary run_solve_job(const SolveJob& job) {
   if (d.kind == MeasurementKind::Phasor) meta["frequencies_hz"] = d.frequencies_hz;
   meta["measurement"] = measurement_json(d);
   meta["settings"] = settings_json(job);
-  meta["parameters"] = solved.parameters;
+  meta["parameters"] = parameters_json(r.parameters);
   meta["K_max"] = r.K_max;
   meta["seconds"] = sum.seconds;
   meta["seconds_per_pixel"] = sum.seconds / std::max<std::size_t>(1, npix);
@@ -232,7 +160,7 @@ SolveSummary run_solve_job(const SolveJob& job) {
                     {"residual.npy", "(H,W) float32 ||M - model||_2"},
                     {"condition.npy", "(H,W) float32 condition number of the fitted Vandermonde columns"}};
   if (lasso) meta["arrays"]["lambda.npy"] = "(H,W) float32 LASSO weight used";
-  for (const auto& e : solved.extras) meta["arrays"][e.name] = e.doc;
+  for (const auto& e : r.extras) meta["arrays"][e.name] = e.doc;
   if (sum.has_gt) {
     nlohmann::json g{{"pixels", sum.gt_pixels}, {"surface_pixels", sum.surface_pixels}};
     if (sum.gt_pixels > 0) {

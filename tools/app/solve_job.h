@@ -5,25 +5,16 @@
 #include <string>
 #include <vector>
 
-#include "tof/solvers/types.h"
+#include "tof/solvers/front_door.h"
 
 namespace tof::app {
 
-struct SolveJob {
+// The solver's options (method, K, subspace, fli bounds, unwrap mode, threads ...) are
+// solvers::SolveOptions (front_door.h); the job adds the files.
+struct SolveJob : solvers::SolveOptions {
   std::string input;   // render folder, measurements folder, or measurements .json/.npy
   std::string out_dir;
-  // One of solvers::method_names() (phasor and correlation kinds), or "slo" (correlation:
-  // the subspace method `subspace` on b_m), "fli" (phasor, correlation), "transient"
-  // (time-series), "unwrap" (multi-frequency phasor, solvers/unwrap.h).
-  std::string method = "mpencil";
-  solvers::SolverSettings settings;  // settings.method is set from `method` / `subspace`
-  std::string subspace = "mpencil";  // slo: prony, mpencil, esprit, cadzow or nls on b_m
-  std::string code_file;             // correlation: phi / phi-hat from `tof calibrate`
-  bool fli_rho = false;              // fli: fit rho != 0
-  double fli_tau_min = 1e-10, fli_tau_max = 1e-6;
-  bool transient_subsurface = true;  // transient: allow the exponential tail
-  std::string unwrap = "lattice";    // unwrap: lattice or freenect2
-  int threads = 0;     // 0 = all cores; results do not depend on it
+  std::string code_file;  // correlation: phi / phi-hat from `tof calibrate`
 };
 
 struct SolveSummary {
@@ -42,8 +33,8 @@ struct SolveSummary {
   std::string why_not_scored;      // gt_pixels == 0: why
 };
 
-// Throws std::runtime_error / std::invalid_argument naming what is wrong (settings are
-// validated by solvers::validate and reported with the option name).
+// Throws std::runtime_error / std::invalid_argument naming what is wrong (a refused
+// solvers::solve's message: the option name or the measurement source, and what).
 SolveSummary run_solve_job(const SolveJob& job);
 
 std::string format_summary(const SolveJob& job, const SolveSummary& s);

@@ -13,8 +13,13 @@
 #pragma once
 
 #include <complex>
+#include <optional>
 #include <span>
+#include <string>
+#include <string_view>
 #include <vector>
+
+#include "tof/measurement.h"
 
 namespace tof::solvers {
 
@@ -26,5 +31,36 @@ std::vector<double> range_crb(std::span<const double> frequencies_hz, std::span<
 
 // The K = 1 closed form above (g_n = 1). Returns 0 when fewer than 2 distinct frequencies.
 double range_crb_single(std::span<const double> frequencies_hz, double amplitude_abs, double sigma);
+
+// The bound of a measurement kind as the model above (docs/solvers.md, "Link to thesis sec.
+// 4.4.2"): frequencies f_n, known gains g_n, the factor from an estimate's amplitude to the
+// bound's amplitude, and from the measurement's noise std (one value) to the bound's complex
+// noise std.
+//   phasor       f_n the frequencies, g_n = 1;
+//   correlation  f = m / T, m = -Omega..Omega, m != 0 (the offset takes m = 0), g = phi-hat_m,
+//                amplitude N beta (beta real), noise sqrt(2 N) sigma; needs N Ts = T;
+//   time-series  f_m = m / (T dt), g = the Gaussian PSF's transform (s sqrt(2 pi) / dt)
+//                exp(-2 pi^2 s^2 f^2) exp(+j 2 pi f t0) above 1e-12 of its peak, amplitude real,
+//                noise sqrt(2T) sigma; the spikes only (no subsurface tail).
+struct CrbModel {
+  std::vector<double> f;
+  std::vector<std::complex<double>> g;
+  double amp_scale = 1, sigma_scale = 1;
+  bool real_amplitude = false;  // correlation / time-series: beta_k real
+  std::string description;
+};
+
+// The model for a measurement solved with `method` (a front_door.h name), or nullopt with `why`
+// (fli: no bound for the fluorescence model; no phi_hat; N Ts != T).
+std::optional<CrbModel> crb_model(const tof::Measurement& m, std::string_view method, std::string& why);
+
+// Std bound (metres) per return of one pixel: the true ranges, the estimated amplitudes (in the
+// measurement's units; real part only for real-amplitude kinds) and the noise std of one
+// measurement value. Empty as range_crb.
+std::vector<double> crb(const CrbModel& model, std::span<const double> true_ranges,
+                        std::span<const std::complex<double>> estimated_amplitudes, double sigma);
+// The same with the model built from the measurement (empty when it has none).
+std::vector<double> crb(const tof::Measurement& m, std::string_view method, std::span<const double> true_ranges,
+                        std::span<const std::complex<double>> estimated_amplitudes, double sigma);
 
 }  // namespace tof::solvers
