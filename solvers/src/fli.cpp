@@ -5,12 +5,11 @@
 #include <cstdio>
 #include <vector>
 
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 
+#include "batch.h"
 #include "tof/conventions.h"
 #include "tof/solvers/model.h"
 #include "tof/solvers/sparse.h"
@@ -183,9 +182,9 @@ std::vector<FliResult> fit_fli_batch(const PhasorMeasurement& in, const FliSetti
   const std::size_t np = static_cast<std::size_t>(in.H) * static_cast<std::size_t>(in.W);
   const std::size_t F = static_cast<std::size_t>(in.F);
   out.resize(np);
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, np, 8), [&](const tbb::blocked_range<std::size_t>& br) {
+  detail::for_each_pixel_block(np, 8, [&](std::size_t begin, std::size_t end) {
     std::vector<cd> buf(F);
-    for (std::size_t p = br.begin(); p != br.end(); ++p) {
+    for (std::size_t p = begin; p != end; ++p) {
       const std::complex<float>* src = in.data + p * F;
       for (std::size_t i = 0; i < F; ++i) buf[i] = cd(src[i].real(), src[i].imag());
       out[p] = fit_fli(in.frequencies_hz, buf, settings);

@@ -4,9 +4,8 @@
 #include <cmath>
 
 #include <Eigen/QR>
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
 
+#include "batch.h"
 #include "tof/conventions.h"
 #include "tof/solvers/model.h"
 #include "tof/solvers/real_amplitude_fit.h"
@@ -326,9 +325,9 @@ Result solve_correlation(const float* data, int H, int W, int N, const Correlati
   out.residual.assign(np, 0.0);
   out.condition.assign(np, 0.0);
   out.lambda.assign(np, 0.0);
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, np, 64), [&](const tbb::blocked_range<std::size_t>& br) {
+  detail::for_each_pixel_block(np, 64, [&](std::size_t begin, std::size_t end) {
     std::vector<double> buf(static_cast<std::size_t>(N));
-    for (std::size_t p = br.begin(); p != br.end(); ++p) {
+    for (std::size_t p = begin; p != end; ++p) {
       for (int i = 0; i < N; ++i) buf[static_cast<std::size_t>(i)] = data[p * static_cast<std::size_t>(N) + static_cast<std::size_t>(i)];
       const PixelResult r = solver.solve(buf);
       const int k = std::min(r.K, kmax);

@@ -3,9 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
 
+#include "batch.h"
 #include "tof/conventions.h"
 #include "tof/solvers/four_bucket.h"
 #include "tof/solvers/model.h"
@@ -309,9 +308,9 @@ Result solve(const PhasorMeasurement& in, const SolverSettings& settings) {
   out.lambda.assign(np, 0.0);
   out.reason.assign(np, nullptr);
   const std::size_t F = static_cast<std::size_t>(in.F);
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, np, 64), [&](const tbb::blocked_range<std::size_t>& br) {
+  detail::for_each_pixel_block(np, 64, [&](std::size_t begin, std::size_t end) {
     std::vector<cd> buf(F);
-    for (std::size_t p = br.begin(); p != br.end(); ++p) {
+    for (std::size_t p = begin; p != end; ++p) {
       const std::complex<float>* src = in.data + p * F;
       for (std::size_t i = 0; i < F; ++i) buf[i] = cd(src[i].real(), src[i].imag());
       const PixelResult r = solver.solve(buf);

@@ -7,9 +7,8 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <Eigen/QR>
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
 
+#include "batch.h"
 #include "tof/conventions.h"
 
 namespace tof::solvers {
@@ -318,9 +317,9 @@ std::vector<TransientFit> fit_transient_batch(const float* data, int H, int W, i
   if (!data || H <= 0 || W <= 0 || T <= 0) return out;
   const std::size_t np = static_cast<std::size_t>(H) * static_cast<std::size_t>(W), nt = static_cast<std::size_t>(T);
   out.resize(np);
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, np, 16), [&](const tbb::blocked_range<std::size_t>& br) {
+  detail::for_each_pixel_block(np, 16, [&](std::size_t begin, std::size_t end) {
     std::vector<double> buf(nt);
-    for (std::size_t p = br.begin(); p != br.end(); ++p) {
+    for (std::size_t p = begin; p != end; ++p) {
       for (std::size_t i = 0; i < nt; ++i) buf[i] = data[p * nt + i];
       out[p] = fit_transient(buf, t0, dt, sigma, settings);
     }

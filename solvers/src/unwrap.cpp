@@ -7,10 +7,8 @@
 #include <stdexcept>
 #include <string>
 
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
-#include <tbb/task_arena.h>
 
+#include "batch.h"
 #include "tof/conventions.h"
 
 namespace tof::solvers {
@@ -247,9 +245,9 @@ UnwrapFrame unwrap_frame(std::span<const double> frequencies_hz, std::span<const
   out.range_m.assign(pixels, 0.0f);
   out.confidence.assign(pixels, 0.0f);
   out.status.assign(pixels, Status::Ok);
-  auto body = [&](const tbb::blocked_range<std::size_t>& br) {
+  auto body = [&](std::size_t begin, std::size_t end) {
     std::vector<double> p(F), a(F), w(F), n(F), n_first(F), next(F);
-    for (std::size_t px = br.begin(); px != br.end(); ++px) {
+    for (std::size_t px = begin; px != end; ++px) {
       bool finite = true, any_usable = false;
       for (std::size_t i = 0; i < F; ++i) {
         const double ph = phase[i * pixels + px], am = amplitude[i * pixels + px];
@@ -285,9 +283,7 @@ UnwrapFrame unwrap_frame(std::span<const double> frequencies_hz, std::span<const
       out.confidence[px] = static_cast<float>(r.confidence);
     }
   };
-  const int conc = s.threads > 0 ? s.threads : tbb::task_arena::automatic;
-  tbb::task_arena arena(conc);
-  arena.execute([&] { tbb::parallel_for(tbb::blocked_range<std::size_t>(0, pixels, 256), body); });
+  detail::for_each_pixel_block(pixels, 256, body, s.threads);
   return out;
 }
 

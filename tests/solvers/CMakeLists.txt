@@ -13,6 +13,7 @@ add_executable(test_solvers
   fast_paths_test.cpp
   real_amplitude_fit_test.cpp
   input_checks_test.cpp
+  front_door_test.cpp
 )
 target_link_libraries(test_solvers PRIVATE tof::solvers TBB::tbb GTest::gtest_main tof_warnings)
 gtest_discover_tests(test_solvers)
