@@ -5,11 +5,11 @@
 #include <cstdio>
 #include <vector>
 
-
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 
 #include "batch.h"
+#include "levenberg_marquardt.h"
 #include "tof/conventions.h"
 #include "tof/solvers/model.h"
 #include "tof/solvers/sparse.h"
@@ -60,6 +60,36 @@ Eigen::VectorXd stack(const Eigen::VectorXcd& z) {
   r << z.real(), z.imag();
   return r;
 }
+
+// The projected cost over (d, ln tau) for levenberg_marquardt.h: central-difference Jacobian
+// (steps hd, hs), ln tau clamped to [s_lo, s_hi]; converged on a relative decrease below 1e-14.
+struct LifetimeProblem {
+  const Projection& proj;
+  double d, sl;    // current point
+  double dn, sn;   // candidate
+  double s_lo, s_hi, hd, hs;
+
+  void linearize(Eigen::Matrix2d& A, Eigen::Vector2d& g) const {
+    const Eigen::VectorXd r = stack(proj.residual(d, sl, nullptr, nullptr));
+    Eigen::MatrixXd J(r.size(), 2);
+    J.col(0) = (stack(proj.residual(d + hd, sl, nullptr, nullptr)) - stack(proj.residual(d - hd, sl, nullptr, nullptr))) / (2 * hd);
+    J.col(1) = (stack(proj.residual(d, sl + hs, nullptr, nullptr)) - stack(proj.residual(d, sl - hs, nullptr, nullptr))) / (2 * hs);
+    A = J.transpose() * J;
+    g = -J.transpose() * r;
+  }
+
+  double trial(const Eigen::Vector2d& step) {
+    dn = d + step(0);
+    sn = std::clamp(sl + step(1), s_lo, s_hi);
+    return proj.residual(dn, sn, nullptr, nullptr).squaredNorm();
+  }
+
+  bool accept(const Eigen::Vector2d&, double cost, double cn) {
+    d = dn;
+    sl = sn;
+    return (cost - cn) / std::max(cost, 1e-300) < 1e-14;
+  }
+};
 
 }  // namespace
 
@@ -126,40 +156,13 @@ FliResult fit_fli(std::span<const double> f, std::span<const cd> data, const Fli
     }
 
   // Levenberg-Marquardt on (d, ln tau) with central differences.
-  double d = bd, sl = bs, cost = best, mu_lm = -1, nu = 2;
-  const double hd = 1e-4 * dstep, hs = 1e-5;
-  for (int it = 0; it < s.max_iterations; ++it) {
-    const Eigen::VectorXd r = stack(proj.residual(d, sl, nullptr, nullptr));
-    Eigen::MatrixXd J(r.size(), 2);
-    J.col(0) = (stack(proj.residual(d + hd, sl, nullptr, nullptr)) - stack(proj.residual(d - hd, sl, nullptr, nullptr))) / (2 * hd);
-    J.col(1) = (stack(proj.residual(d, sl + hs, nullptr, nullptr)) - stack(proj.residual(d, sl - hs, nullptr, nullptr))) / (2 * hs);
-    const Eigen::Matrix2d A = J.transpose() * J;
-    const Eigen::Vector2d g = -J.transpose() * r;
-    if (mu_lm < 0) mu_lm = 1e-3 * std::max(A(0, 0), A(1, 1));
-    bool accepted = false;
-    for (int inner = 0; inner < 30 && !accepted; ++inner) {
-      Eigen::Matrix2d Ad = A;
-      Ad.diagonal() += mu_lm * A.diagonal().cwiseMax(1e-300);
-      const Eigen::Vector2d step = Ad.ldlt().solve(g);
-      if (!step.allFinite()) break;
-      const double dn = d + step(0), sn = std::clamp(sl + step(1), s_lo, s_hi);
-      const double cn = proj.residual(dn, sn, nullptr, nullptr).squaredNorm();
-      if (cn < cost) {
-        const double rel = (cost - cn) / std::max(cost, 1e-300);
-        d = dn;
-        sl = sn;
-        cost = cn;
-        mu_lm = std::max(mu_lm / 3.0, 1e-300);
-        nu = 2;
-        accepted = true;
-        if (rel < 1e-14) it = s.max_iterations;  // converged
-      } else {
-        mu_lm *= nu;
-        nu *= 2;
-      }
-    }
-    if (!accepted) break;
-  }
+  LifetimeProblem pb{proj, bd, bs, 0, 0, s_lo, s_hi, 1e-4 * dstep, 1e-5};
+  double cost = best;
+  detail::LmControl control;
+  control.max_iterations = s.max_iterations;
+  control.stop_on_nonfinite_step = true;
+  detail::levenberg_marquardt<Eigen::Matrix2d, Eigen::Vector2d>(pb, cost, control);
+  const double d = pb.d, sl = pb.sl;
   cd mu = 0, mu_rho = 0;
   out.residual = proj.residual(d, sl, &mu, &mu_rho).norm();
   out.range = d;

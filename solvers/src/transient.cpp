@@ -9,6 +9,7 @@
 #include <Eigen/QR>
 
 #include "batch.h"
+#include "levenberg_marquardt.h"
 #include "tof/conventions.h"
 
 namespace tof::solvers {
@@ -82,20 +83,19 @@ void fit_linear(const Problem& pr, Eigen::VectorXd& p) {
   if (pr.tail) p(pr.ias()) = a(pr.spikes);
 }
 
-// Levenberg-Marquardt (Marquardt scaling, Nielsen damping update) with a central-difference
-// Jacobian; returns the final cost ||r||^2.
-double levenberg_marquardt(const Problem& pr, Eigen::VectorXd& p, int max_it, double tol, int& iterations) {
-  const Index P = p.size(), n = static_cast<Index>(pr.y.size());
-  Eigen::VectorXd r = pr.residual(p);
-  double cost = r.squaredNorm(), mu = -1, nu = 2;
-  const double floor = 1e-30 * std::max(Eigen::Map<const Eigen::VectorXd>(pr.y.data(), n).squaredNorm(), 1e-300);
-  double amax = 0;
-  for (int j = 0; j < pr.spikes; ++j) amax = std::max(amax, std::abs(p(2 * j + 1)));
-  Eigen::MatrixXd J(n, P);
-  for (int it = 0; it < max_it && cost > floor; ++it) {
-    iterations = it + 1;
+// The fit of all parameters for levenberg_marquardt.h: central-difference Jacobian (steps 1e-5
+// sigma for times, 1e-6 of the largest starting amplitude, 1e-5 for ln bS); converged when the
+// cost decreases by at most tol of itself.
+struct SeriesProblem {
+  const Problem& pr;
+  Eigen::VectorXd& p;
+  Eigen::VectorXd r, pn, rn;  // residual at p; candidate point and its residual
+  Eigen::MatrixXd J;
+  double amax = 0, tol = 0;
+
+  void linearize(Eigen::MatrixXd& A, Eigen::VectorXd& g) {
+    const Index P = p.size();
     for (Index q = 0; q < P; ++q) {
-      // Steps: 1e-5 sigma for times, 1e-6 of the largest amplitude, 1e-5 for ln bS.
       const bool is_time = (q < 2 * pr.spikes && q % 2 == 0) || (pr.tail && !pr.tie && q == pr.its());
       const bool is_amp = (q < 2 * pr.spikes && q % 2 == 1) || (pr.tail && q == pr.ias());
       const double h = is_time ? 1e-5 * pr.sigma : is_amp ? 1e-6 * std::max(amax, 1e-300) : 1e-5;
@@ -104,32 +104,34 @@ double levenberg_marquardt(const Problem& pr, Eigen::VectorXd& p, int max_it, do
       pm(q) -= h;
       J.col(q) = (pr.residual(pm) - pr.residual(pp)) / (2 * h);  // d model / d p = -d r / d p
     }
-    const Eigen::MatrixXd A = J.transpose() * J;
-    const Eigen::VectorXd g = J.transpose() * r;
-    if (mu < 0) mu = 1e-3 * A.diagonal().maxCoeff();
-    bool accepted = false, done = false;
-    for (int inner = 0; inner < 30 && !accepted; ++inner) {
-      Eigen::MatrixXd Ad = A;
-      Ad.diagonal() += mu * A.diagonal().cwiseMax(1e-300);
-      const Eigen::VectorXd step = Ad.ldlt().solve(g);
-      const Eigen::VectorXd pn = p + step;
-      const Eigen::VectorXd rn = step.allFinite() ? pr.residual(pn) : r;
-      const double cn = step.allFinite() ? rn.squaredNorm() : std::numeric_limits<double>::infinity();
-      if (std::isfinite(cn) && cn < cost) {
-        done = (cost - cn) <= tol * cn;
-        p = pn;
-        r = rn;
-        cost = cn;
-        mu = std::max(mu / 3.0, 1e-300);
-        nu = 2;
-        accepted = true;
-      } else {
-        mu *= nu;
-        nu *= 2;
-      }
-    }
-    if (!accepted || done) break;
+    A = J.transpose() * J;
+    g = J.transpose() * r;
   }
+
+  double trial(const Eigen::VectorXd& step) {
+    pn = p + step;
+    rn = pr.residual(pn);
+    return rn.squaredNorm();
+  }
+
+  bool accept(const Eigen::VectorXd&, double cost, double cn) {
+    p = pn;
+    r = rn;
+    return (cost - cn) <= tol * cn;
+  }
+};
+
+// Levenberg-Marquardt on every parameter (levenberg_marquardt.h); returns the final cost ||r||^2.
+double levenberg_marquardt(const Problem& pr, Eigen::VectorXd& p, int max_it, double tol, int& iterations) {
+  const Index P = p.size(), n = static_cast<Index>(pr.y.size());
+  SeriesProblem sp{pr, p, pr.residual(p), {}, {}, Eigen::MatrixXd(n, P), 0, tol};
+  double cost = sp.r.squaredNorm();
+  for (int j = 0; j < pr.spikes; ++j) sp.amax = std::max(sp.amax, std::abs(p(2 * j + 1)));
+  detail::LmControl control;
+  control.max_iterations = max_it;
+  control.cost_floor = 1e-30 * std::max(Eigen::Map<const Eigen::VectorXd>(pr.y.data(), n).squaredNorm(), 1e-300);
+  const detail::LmOutcome lm = detail::levenberg_marquardt<Eigen::MatrixXd, Eigen::VectorXd>(sp, cost, control);
+  if (lm.iterations > 0) iterations = lm.iterations;
   return cost;
 }
 
