@@ -58,6 +58,145 @@ std::optional<Measurement> model_of(const nlohmann::json& meas, const std::strin
   return std::nullopt;
 }
 
+// Reads `p` and checks it holds `count` elements (the solve.json frame).
+io::NpyArray load(const fs::path& p, std::size_t count, const SolveEvalReport& r) {
+  if (!fs::exists(p)) throw std::runtime_error(p.string() + ": missing");
+  io::NpyArray a = io::read_npy(p.string());
+  if (a.count() != count)
+    throw std::runtime_error(p.string() + ": expected " + std::to_string(count) + " elements (solve.json " +
+                             std::to_string(r.height) + "x" + std::to_string(r.width) + "), got " +
+                             std::to_string(a.count()));
+  return a;
+}
+
+// Truth: discrete returns when the render kept them (returns_gt.npy), else the one-bounce range.
+struct Truth {
+  std::vector<float> range_gt, r, a;  // (H,W); (H,W,K) ranges and amplitudes (a empty: none)
+  std::vector<std::uint8_t> k;
+  std::size_t K = 1;
+};
+
+Truth read_truth(const fs::path& td, std::size_t P, SolveEvalReport& r) {
+  Truth t;
+  t.range_gt = load(td / "range_gt.npy", P, r).as<float>();
+  t.r.assign(P, 0.0f);
+  t.k.assign(P, 0);
+  if (fs::exists(td / "returns_gt.npy") && fs::exists(td / "returns_count.npy")) {
+    const io::NpyArray ra = io::read_npy((td / "returns_gt.npy").string());
+    if (ra.shape.size() != 4 || ra.shape[0] * ra.shape[1] != P || ra.shape[3] != 2)
+      throw std::runtime_error((td / "returns_gt.npy").string() + ": expected (H, W, Kmax, 2) of the estimates' H, W");
+    t.K = ra.shape[2];
+    const auto rv = ra.as<float>();
+    t.k = load(td / "returns_count.npy", P, r).as<std::uint8_t>();
+    t.r.assign(P * t.K, 0.0f);
+    t.a.assign(P * t.K, 0.0f);
+    for (std::size_t i = 0; i < P * t.K; ++i) {
+      t.r[i] = rv[2 * i];
+      t.a[i] = rv[2 * i + 1];
+    }
+    r.truth_source = "returns_gt.npy";
+  } else {
+    for (std::size_t p = 0; p < P; ++p) {
+      t.r[p] = t.range_gt[p];
+      t.k[p] = t.range_gt[p] > 0 ? 1 : 0;
+    }
+    r.truth_source = "range_gt.npy";
+  }
+  return t;
+}
+
+// Noise level per pixel: --sigma, the truth folder's per-pixel map, or the measurement's scalar;
+// r.sigma = the median.
+std::vector<float> noise_sigma(const fs::path& td, const nlohmann::json& solve, std::optional<double> sigma,
+                               std::size_t P, SolveEvalReport& r) {
+  std::vector<float> sig(P, -1.0f);
+  if (sigma) {
+    sig.assign(P, static_cast<float>(*sigma));
+    r.sigma_source = "--sigma";
+  } else if (fs::exists(td / "noise_sigma.npy")) {
+    sig = load(td / "noise_sigma.npy", P, r).as<float>();
+    r.sigma_source = "noise_sigma.npy";
+  } else if (solve.contains("measurement") && solve["measurement"].value("noise_sigma", -1.0) >= 0) {  // 0: noise-free
+    sig.assign(P, static_cast<float>(solve["measurement"]["noise_sigma"].get<double>()));
+    r.sigma_source = "solve.json /measurement/noise_sigma";
+  } else {
+    r.sigma_source = "none";
+  }
+  std::vector<float> tmp(sig);
+  std::nth_element(tmp.begin(), tmp.begin() + tmp.size() / 2, tmp.end());
+  r.sigma = tmp.empty() ? -1 : tmp[tmp.size() / 2];
+  return sig;
+}
+
+// The bound's model (solvers::crb_model) from solve.json, and why there is none.
+std::optional<solvers::CrbModel> bound_model(const nlohmann::json& solve, const std::string& sj, SolveEvalReport& r) {
+  std::optional<solvers::CrbModel> model;
+  const bool fli = r.method == "fli";
+  if (!fli && !solve.contains("measurement")) {
+    r.crb_model = "none: solve.json has no /measurement (older format)";
+  } else {
+    std::string why;
+    const std::optional<Measurement> meas = fli ? Measurement{} : model_of(solve["measurement"], sj, why);
+    if (meas) model = solvers::crb_model(*meas, r.method, why);
+    r.crb_model = model ? model->description : "none: " + why;
+  }
+  if (!model) {
+    r.crb_why = r.crb_model;
+  } else if (!(r.sigma > 0)) {
+    r.crb_why = r.sigma_source == "none" ? "none: the noise sigma is unknown (give --sigma)"
+                                         : "none: the noise sigma is 0 (noise-free data): no finite bound";
+  }
+  return model;
+}
+
+// Per return k: the errors of the scored pixels, which of them have a bound, the bounds, the
+// |e| / bound ratios and the amplitude gains.
+struct ReturnSamples {
+  std::vector<double> err, bound, ratio, gain;
+  std::vector<bool> with_bound;
+};
+
+// The statistics of return k's samples; return 0's range errors are score_first_return's.
+ReturnEval summarize(std::size_t k, const ReturnSamples& s, const std::vector<float>& ranges,
+                     const std::vector<std::uint8_t>& kest, std::size_t K, const std::vector<float>& range_gt,
+                     SolveEvalReport& r) {
+  ReturnEval re;
+  re.index = static_cast<int>(k);
+  if (k == 0) {
+    const FirstReturnScore sc = score_first_return(ranges, kest, K, range_gt);
+    re.range = sc.stats;
+    r.first_why_none = sc.why_none;
+  } else {
+    std::vector<float> e(s.err.begin(), s.err.end()), zero(e.size(), 0.0f);
+    re.range = error_stats(e, zero, std::vector<bool>(e.size(), true), 0);
+  }
+  re.crb_pixels = s.bound.size();
+  if (!s.bound.empty()) {
+    double sb = 0, se = 0;
+    std::size_t j = 0;
+    for (std::size_t i = 0; i < s.err.size(); ++i)
+      if (s.with_bound[i]) {
+        sb += s.bound[j] * s.bound[j];
+        se += s.err[i] * s.err[i];
+        ++j;
+      }
+    re.crb_rms_m = std::sqrt(sb / s.bound.size());
+    re.rmse_over_crb = std::sqrt(se / s.bound.size()) / re.crb_rms_m;
+    auto v = s.ratio;
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    re.median_ratio = v[v.size() / 2];
+  }
+  if (!s.gain.empty()) {
+    double m1 = 0, m2 = 0;
+    for (double g : s.gain) m1 += g;
+    m1 /= s.gain.size();
+    for (double g : s.gain) m2 += (g - m1) * (g - m1);
+    re.amplitude_gain = m1;
+    re.amplitude_rel_spread = m1 > 0 ? std::sqrt(m2 / s.gain.size()) / m1 : 0;
+  }
+  return re;
+}
+
 }  // namespace
 
 SolveEvalReport evaluate_solve(const std::string& est_dir, const std::string& truth_dir, std::optional<double> sigma) {
@@ -74,99 +213,29 @@ SolveEvalReport evaluate_solve(const std::string& est_dir, const std::string& tr
   s.require("kind", r.kind);
   s.require("K_max", r.K_max);
   const std::size_t P = static_cast<std::size_t>(r.width) * r.height, K = r.K_max;
-  auto load = [&](const fs::path& p, std::size_t count) {
-    if (!fs::exists(p)) throw std::runtime_error(p.string() + ": missing");
-    io::NpyArray a = io::read_npy(p.string());
-    if (a.count() != count)
-      throw std::runtime_error(p.string() + ": expected " + std::to_string(count) + " elements (solve.json " +
-                               std::to_string(r.height) + "x" + std::to_string(r.width) + "), got " +
-                               std::to_string(a.count()));
-    return a;
-  };
-  const auto ranges = load(ed / "ranges.npy", P * K).as<float>();
-  const auto amps = load(ed / "amplitudes.npy", P * K).as<std::complex<float>>();
-  const auto kest = load(ed / "k.npy", P).as<std::uint8_t>();
+  const auto ranges = load(ed / "ranges.npy", P * K, r).as<float>();
+  const auto amps = load(ed / "amplitudes.npy", P * K, r).as<std::complex<float>>();
+  const auto kest = load(ed / "k.npy", P, r).as<std::uint8_t>();
+  const Truth gt = read_truth(td, P, r);
+  const std::vector<float> sig = noise_sigma(td, solve, sigma, P, r);
+  const std::optional<solvers::CrbModel> model = bound_model(solve, sj, r);
 
-  // Truth: discrete returns when the render kept them, else the one-bounce range.
-  const auto range_gt = load(td / "range_gt.npy", P).as<float>();
-  std::vector<float> gt_r(P), gt_a;
-  std::vector<std::uint8_t> gt_k(P, 0);
-  std::size_t Kgt = 1;
-  if (fs::exists(td / "returns_gt.npy") && fs::exists(td / "returns_count.npy")) {
-    const io::NpyArray ra = io::read_npy((td / "returns_gt.npy").string());
-    if (ra.shape.size() != 4 || ra.shape[0] * ra.shape[1] != P || ra.shape[3] != 2)
-      throw std::runtime_error((td / "returns_gt.npy").string() + ": expected (H, W, Kmax, 2) of the estimates' H, W");
-    Kgt = ra.shape[2];
-    const auto rv = ra.as<float>();
-    gt_k = load(td / "returns_count.npy", P).as<std::uint8_t>();
-    gt_r.assign(P * Kgt, 0.0f);
-    gt_a.assign(P * Kgt, 0.0f);
-    for (std::size_t i = 0; i < P * Kgt; ++i) {
-      gt_r[i] = rv[2 * i];
-      gt_a[i] = rv[2 * i + 1];
-    }
-    r.truth_source = "returns_gt.npy";
-  } else {
-    for (std::size_t p = 0; p < P; ++p) {
-      gt_r[p] = range_gt[p];
-      gt_k[p] = range_gt[p] > 0 ? 1 : 0;
-    }
-    r.truth_source = "range_gt.npy";
-  }
-
-  // Noise level: --sigma, the truth folder's per-pixel map, or the measurement's scalar.
-  std::vector<float> sig(P, -1.0f);
-  if (sigma) {
-    sig.assign(P, static_cast<float>(*sigma));
-    r.sigma_source = "--sigma";
-  } else if (fs::exists(td / "noise_sigma.npy")) {
-    sig = load(td / "noise_sigma.npy", P).as<float>();
-    r.sigma_source = "noise_sigma.npy";
-  } else if (solve.contains("measurement") && solve["measurement"].value("noise_sigma", -1.0) >= 0) {  // 0: noise-free
-    sig.assign(P, static_cast<float>(solve["measurement"]["noise_sigma"].get<double>()));
-    r.sigma_source = "solve.json /measurement/noise_sigma";
-  } else {
-    r.sigma_source = "none";
-  }
-  {
-    std::vector<float> tmp(sig);
-    std::nth_element(tmp.begin(), tmp.begin() + tmp.size() / 2, tmp.end());
-    r.sigma = tmp.empty() ? -1 : tmp[tmp.size() / 2];
-  }
-  std::optional<solvers::CrbModel> model;
-  const bool fli = r.method == "fli";
-  if (!fli && !solve.contains("measurement")) {
-    r.crb_model = "none: solve.json has no /measurement (older format)";
-  } else {
-    std::string why;
-    const std::optional<Measurement> meas = fli ? Measurement{} : model_of(solve["measurement"], sj, why);
-    if (meas) model = solvers::crb_model(*meas, r.method, why);
-    r.crb_model = model ? model->description : "none: " + why;
-  }
-
-  if (!model) {
-    r.crb_why = r.crb_model;
-  } else if (!(r.sigma > 0)) {
-    r.crb_why = r.sigma_source == "none" ? "none: the noise sigma is unknown (give --sigma)"
-                                         : "none: the noise sigma is 0 (noise-free data): no finite bound";
-  }
   r.crb_map.assign(P * K, 0.0f);
-  const std::size_t KK = std::min<std::size_t>(K, Kgt);
-  std::vector<std::vector<double>> err(KK), bound(KK), ratio(KK), gain(KK);
-  std::vector<std::vector<bool>> with_bound(KK);
+  const std::size_t Kgt = gt.K, KK = std::min<std::size_t>(K, Kgt);
+  std::vector<ReturnSamples> rs(KK);
   for (std::size_t p = 0; p < P; ++p) {
-    if (!(range_gt[p] > 0)) continue;
+    if (!(gt.range_gt[p] > 0)) continue;
     ++r.gt_pixels;
-    const std::size_t kt = std::min<std::size_t>(gt_k[p], Kgt), ke = std::min<std::size_t>(kest[p], K);
+    const std::size_t kt = std::min<std::size_t>(gt.k[p], Kgt), ke = std::min<std::size_t>(kest[p], K);
     if (ke == kt) ++r.k_match;
     else if (ke > kt) ++r.k_over;
     else ++r.k_under;
     // Return 0 is scored against range_gt over score_first_return's pixels (the one scoring
     // shared with `tof solve`); further returns against the truth's discrete returns.
     const std::size_t n = std::min({kt, ke, KK});
-    if (KK > 0 && first_return_scored(range_gt[p], kest[p]) && n == 0) {
-      err[0].push_back(static_cast<double>(ranges[p * K]) - range_gt[p]);
-      with_bound[0].push_back(false);
+    if (KK > 0 && first_return_scored(gt.range_gt[p], kest[p]) && n == 0) {
+      rs[0].err.push_back(static_cast<double>(ranges[p * K]) - gt.range_gt[p]);
+      rs[0].with_bound.push_back(false);
     }
     if (n == 0) continue;
     std::vector<double> b;
@@ -174,61 +243,25 @@ SolveEvalReport evaluate_solve(const std::string& est_dir, const std::string& tr
       std::vector<double> rr(n);
       std::vector<std::complex<double>> aa(n);
       for (std::size_t k = 0; k < n; ++k) {
-        rr[k] = gt_r[p * Kgt + k];
+        rr[k] = gt.r[p * Kgt + k];
         aa[k] = std::complex<double>(amps[p * K + k]);
       }
       b = solvers::crb(*model, rr, aa, sig[p]);
     }
     for (std::size_t k = 0; k < n; ++k) {
-      const double e = static_cast<double>(ranges[p * K + k]) - (k == 0 ? range_gt[p] : gt_r[p * Kgt + k]);
-      err[k].push_back(e);
+      const double e = static_cast<double>(ranges[p * K + k]) - (k == 0 ? gt.range_gt[p] : gt.r[p * Kgt + k]);
+      rs[k].err.push_back(e);
       const bool hb = b.size() == n && b[k] > 0 && std::isfinite(b[k]);
-      with_bound[k].push_back(hb);
+      rs[k].with_bound.push_back(hb);
       if (hb) {
-        bound[k].push_back(b[k]);
-        ratio[k].push_back(std::abs(e) / b[k]);
+        rs[k].bound.push_back(b[k]);
+        rs[k].ratio.push_back(std::abs(e) / b[k]);
         r.crb_map[p * K + k] = static_cast<float>(b[k]);
       }
-      if (!gt_a.empty() && gt_a[p * Kgt + k] > 0) gain[k].push_back(std::abs(amps[p * K + k]) / gt_a[p * Kgt + k]);
+      if (!gt.a.empty() && gt.a[p * Kgt + k] > 0) rs[k].gain.push_back(std::abs(amps[p * K + k]) / gt.a[p * Kgt + k]);
     }
   }
-  for (std::size_t k = 0; k < KK; ++k) {
-    ReturnEval re;
-    re.index = static_cast<int>(k);
-    if (k == 0) {
-      const FirstReturnScore sc = score_first_return(ranges, kest, K, range_gt);
-      re.range = sc.stats;
-      r.first_why_none = sc.why_none;
-    } else {
-      std::vector<float> e(err[k].begin(), err[k].end()), zero(e.size(), 0.0f);
-      re.range = error_stats(e, zero, std::vector<bool>(e.size(), true), 0);
-    }
-    re.crb_pixels = bound[k].size();
-    if (!bound[k].empty()) {
-      double sb = 0, se = 0;
-      std::size_t j = 0;
-      for (std::size_t i = 0; i < err[k].size(); ++i)
-        if (with_bound[k][i]) {
-          sb += bound[k][j] * bound[k][j];
-          se += err[k][i] * err[k][i];
-          ++j;
-        }
-      re.crb_rms_m = std::sqrt(sb / bound[k].size());
-      re.rmse_over_crb = std::sqrt(se / bound[k].size()) / re.crb_rms_m;
-      auto v = ratio[k];
-      std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-      re.median_ratio = v[v.size() / 2];
-    }
-    if (!gain[k].empty()) {
-      double m1 = 0, m2 = 0;
-      for (double g : gain[k]) m1 += g;
-      m1 /= gain[k].size();
-      for (double g : gain[k]) m2 += (g - m1) * (g - m1);
-      re.amplitude_gain = m1;
-      re.amplitude_rel_spread = m1 > 0 ? std::sqrt(m2 / gain[k].size()) / m1 : 0;
-    }
-    r.returns.push_back(re);
-  }
+  for (std::size_t k = 0; k < KK; ++k) r.returns.push_back(summarize(k, rs[k], ranges, kest, K, gt.range_gt, r));
   return r;
 }
 
