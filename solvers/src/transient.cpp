@@ -174,37 +174,21 @@ TransientFit fit_transient(std::span<const double> y, double t0, double dt, doub
 }
 
 namespace {
-TransientFit fit_scaled(std::span<const double> y, double t0, double dt, double sigma, const TransientSettings& s) {
-  TransientFit out;
-  const int spikes = s.K + 1;
+// Noise level: given (> 0), or the MAD of first differences (diff of white noise has std
+// sqrt 2 s).
+double noise_level(std::span<const double> y, double given) {
+  if (given > 0) return given;
+  std::vector<double> d;
+  for (std::size_t i = 1; i < y.size(); ++i) d.push_back(std::abs(y[i] - y[i - 1]));
+  std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2), d.end());
+  return 1.4826 * d[d.size() / 2] / std::sqrt(2.0);
+}
+
+// Peak picking: local maxima above the threshold, parabolic vertex, strongest first with a
+// separation of at least 2 sigma (closer spikes are not resolved by the PSF); at most `spikes`
+// times, sorted.
+std::vector<double> peak_times(std::span<const double> y, double t0, double dt, double sigma, double thr, int spikes) {
   const std::size_t n = y.size();
-  if (!(dt > 0) || !(sigma > 0) || !std::isfinite(t0) || s.K < 0 || n < static_cast<std::size_t>(2 * spikes + 4)) {
-    out.status = Status::InvalidInput;
-    return out;
-  }
-  double ymax = 0;
-  for (double v : y) {
-    if (!std::isfinite(v)) {
-      out.status = Status::InvalidInput;
-      return out;
-    }
-    ymax = std::max(ymax, v);
-  }
-  // Noise level: given, or the MAD of first differences (diff of white noise has std sqrt 2 s).
-  double noise = s.noise_sigma;
-  if (!(noise > 0)) {
-    std::vector<double> d;
-    for (std::size_t i = 1; i < n; ++i) d.push_back(std::abs(y[i] - y[i - 1]));
-    std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2), d.end());
-    noise = 1.4826 * d[d.size() / 2] / std::sqrt(2.0);
-  }
-  const double thr = std::max(4.0 * noise, 1e-9 * ymax);
-  if (!(ymax > thr)) {
-    out.status = Status::BelowNoiseFloor;
-    return out;
-  }
-  // Peak picking: local maxima above the threshold, parabolic vertex, strongest first with a
-  // separation of at least 2 sigma (closer spikes are not resolved by the PSF).
   struct Peak { double t, h; };
   std::vector<Peak> peaks;
   for (std::size_t i = 0; i < n; ++i) {
@@ -227,6 +211,31 @@ TransientFit fit_scaled(std::span<const double> y, double t0, double dt, double 
     if (static_cast<int>(times.size()) == spikes) break;
   }
   std::sort(times.begin(), times.end());
+  return times;
+}
+
+TransientFit fit_scaled(std::span<const double> y, double t0, double dt, double sigma, const TransientSettings& s) {
+  TransientFit out;
+  const int spikes = s.K + 1;
+  const std::size_t n = y.size();
+  if (!(dt > 0) || !(sigma > 0) || !std::isfinite(t0) || s.K < 0 || n < static_cast<std::size_t>(2 * spikes + 4)) {
+    out.status = Status::InvalidInput;
+    return out;
+  }
+  double ymax = 0;
+  for (double v : y) {
+    if (!std::isfinite(v)) {
+      out.status = Status::InvalidInput;
+      return out;
+    }
+    ymax = std::max(ymax, v);
+  }
+  const double thr = std::max(4.0 * noise_level(y, s.noise_sigma), 1e-9 * ymax);
+  if (!(ymax > thr)) {
+    out.status = Status::BelowNoiseFloor;
+    return out;
+  }
+  const std::vector<double> times = peak_times(y, t0, dt, sigma, thr, spikes);
   const int found = static_cast<int>(times.size());
 
   // Model without the tail.

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <complex>
 #include <limits>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -105,6 +106,7 @@ struct Case {
   std::string method;
   MeasurementKind kind;
 };
+void PrintTo(const Case& c, std::ostream* os) { *os << c.method << " on " << tof::kind_name(c.kind); }
 
 std::vector<Case> every_registered_case() {
   std::vector<Case> c;

@@ -353,11 +353,13 @@ void add_commands(CLI::App& app) {
   solve->add_option("input", so->input, "A tof render folder, or measurements.json + measurements.npy (docs/formats.md)")
       ->required();
   solve->add_option("--out", so->out, "Output folder")->required();
-  solve->add_option("--method", so->method,
-                    "One of " + solvers::method_names() +
-                        " (phasor; all but four-bucket also correlation), slo (correlation), fli (phasor, correlation), transient (time-series), "
-                        "unwrap (phasor, >= 2 frequencies)")
-      ->capture_default_str();
+  std::string method_help;  // from the solvers' registry: name (measurement kinds it takes)
+  for (const solvers::MethodInfo& mi : solvers::methods()) {
+    method_help += (method_help.empty() ? "One of " : ", ") + std::string(mi.name) + " (";
+    for (std::size_t i = 0; i < mi.kinds.size(); ++i) method_help += (i ? ", " : "") + std::string(kind_name(mi.kinds[i]));
+    method_help += ")";
+  }
+  solve->add_option("--method", so->method, method_help)->capture_default_str();
   solve->add_option("--subspace", so->subspace, "slo: method on the Fourier coefficients (mpencil, cadzow, esprit, prony, nls)")
       ->capture_default_str();
   solve->add_option("--code", so->code, "Correlation code file from `tof calibrate` (replaces the input's phi-hat)")

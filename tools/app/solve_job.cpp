@@ -56,6 +56,62 @@ nlohmann::json parameters_json(const std::vector<solvers::Parameter>& params) {
   return j;
 }
 
+// solve.json (docs/formats.md, "Solver output").
+nlohmann::json solve_json(const SolveJob& job, const Measurement& d, const solvers::Solution& r,
+                          const SolveSummary& sum) {
+  const bool lasso = job.method == "lasso";
+  nlohmann::json meta;
+  meta["format"] = "tof-solve";
+  meta["format_version"] = 2;
+  meta["commit"] = version_string();
+  meta["input"] = d.source;
+  meta["width"] = d.W;
+  meta["height"] = d.H;
+  meta["kind"] = kind_name(d.kind);
+  meta["method"] = job.method;
+  if (d.kind == MeasurementKind::Phasor) meta["frequencies_hz"] = d.frequencies_hz;
+  meta["measurement"] = measurement_json(d);
+  meta["settings"] = settings_json(job);
+  meta["parameters"] = parameters_json(r.parameters);
+  meta["K_max"] = r.K_max;
+  meta["seconds"] = sum.seconds;
+  meta["seconds_per_pixel"] = sum.seconds / std::max<std::size_t>(1, static_cast<std::size_t>(d.H) * d.W);
+  nlohmann::json codes, counts;
+  for (int s = 0; s < 5; ++s) {
+    const std::string name(solvers::status_name(static_cast<solvers::Status>(s)));
+    codes[std::to_string(s)] = name;
+    counts[name] = sum.status_counts[s];
+  }
+  meta["status_codes"] = codes;
+  meta["status_counts"] = counts;
+  nlohmann::json reasons = nlohmann::json::object();
+  for (int si = 1; si < 5; ++si)
+    if (sum.status_counts[si] > 0)
+      reasons[std::string(solvers::status_name(static_cast<solvers::Status>(si)))] = sum.status_reasons[si];
+  meta["status_reasons"] = reasons;
+  meta["arrays"] = {{"ranges.npy", "(H,W,K_max) float32 metres, sorted, zero beyond k"},
+                    {"amplitudes.npy", "(H,W,K_max) complex64 a_k of M(f) = sum a_k exp(-j 4 pi f r_k / c)"},
+                    {"k.npy", "(H,W) uint8 returns found"},
+                    {"status.npy", "(H,W) uint8 status code (status_codes)"},
+                    {"residual.npy", "(H,W) float32 ||M - model||_2"},
+                    {"condition.npy", "(H,W) float32 condition number of the fitted Vandermonde columns"}};
+  if (lasso) meta["arrays"]["lambda.npy"] = "(H,W) float32 LASSO weight used";
+  for (const auto& e : r.extras) meta["arrays"][e.name] = e.doc;
+  if (sum.has_gt) {
+    nlohmann::json g{{"pixels", sum.gt_pixels}, {"surface_pixels", sum.surface_pixels}};
+    if (sum.gt_pixels > 0) {
+      g["rmse_m"] = sum.first_return_rmse;
+      g["median_abs_m"] = sum.first_return_median;
+    } else {
+      g["rmse_m"] = nullptr;
+      g["median_abs_m"] = nullptr;
+      g["why"] = "no pixel scored: " + sum.why_not_scored;
+    }
+    meta["first_return_vs_range_gt"] = g;
+  }
+  return meta;
+}
+
 }  // namespace
 
 SolveSummary run_solve_job(const SolveJob& job) {
@@ -124,56 +180,7 @@ SolveSummary run_solve_job(const SolveJob& job) {
   if (lasso) io::write_npy(path("lambda.npy"), {H, W}, lambda);
   for (const auto& e : r.extras) io::write_npy(path(e.name), e.shape, e.data);
 
-  nlohmann::json meta;
-  meta["format"] = "tof-solve";
-  meta["format_version"] = 2;
-  meta["commit"] = version_string();
-  meta["input"] = d.source;
-  meta["width"] = d.W;
-  meta["height"] = d.H;
-  meta["kind"] = kind_name(d.kind);
-  meta["method"] = job.method;
-  if (d.kind == MeasurementKind::Phasor) meta["frequencies_hz"] = d.frequencies_hz;
-  meta["measurement"] = measurement_json(d);
-  meta["settings"] = settings_json(job);
-  meta["parameters"] = parameters_json(r.parameters);
-  meta["K_max"] = r.K_max;
-  meta["seconds"] = sum.seconds;
-  meta["seconds_per_pixel"] = sum.seconds / std::max<std::size_t>(1, npix);
-  nlohmann::json codes, counts;
-  for (int s = 0; s < 5; ++s) {
-    const std::string name(solvers::status_name(static_cast<solvers::Status>(s)));
-    codes[std::to_string(s)] = name;
-    counts[name] = sum.status_counts[s];
-  }
-  meta["status_codes"] = codes;
-  meta["status_counts"] = counts;
-  nlohmann::json reasons = nlohmann::json::object();
-  for (int si = 1; si < 5; ++si)
-    if (sum.status_counts[si] > 0)
-      reasons[std::string(solvers::status_name(static_cast<solvers::Status>(si)))] = sum.status_reasons[si];
-  meta["status_reasons"] = reasons;
-  meta["arrays"] = {{"ranges.npy", "(H,W,K_max) float32 metres, sorted, zero beyond k"},
-                    {"amplitudes.npy", "(H,W,K_max) complex64 a_k of M(f) = sum a_k exp(-j 4 pi f r_k / c)"},
-                    {"k.npy", "(H,W) uint8 returns found"},
-                    {"status.npy", "(H,W) uint8 status code (status_codes)"},
-                    {"residual.npy", "(H,W) float32 ||M - model||_2"},
-                    {"condition.npy", "(H,W) float32 condition number of the fitted Vandermonde columns"}};
-  if (lasso) meta["arrays"]["lambda.npy"] = "(H,W) float32 LASSO weight used";
-  for (const auto& e : r.extras) meta["arrays"][e.name] = e.doc;
-  if (sum.has_gt) {
-    nlohmann::json g{{"pixels", sum.gt_pixels}, {"surface_pixels", sum.surface_pixels}};
-    if (sum.gt_pixels > 0) {
-      g["rmse_m"] = sum.first_return_rmse;
-      g["median_abs_m"] = sum.first_return_median;
-    } else {
-      g["rmse_m"] = nullptr;
-      g["median_abs_m"] = nullptr;
-      g["why"] = "no pixel scored: " + sum.why_not_scored;
-    }
-    meta["first_return_vs_range_gt"] = g;
-  }
-  io::write_file_atomic(path("solve.json"), meta.dump(2) + "\n");
+  io::write_file_atomic(path("solve.json"), solve_json(job, d, r, sum).dump(2) + "\n");
   return sum;
 }
 
