@@ -1,5 +1,6 @@
 #include "camera/capture.h"
 
+#include "tof/check.h"
 #include <algorithm>
 #include <cmath>
 #include <complex>
@@ -191,6 +192,11 @@ Capture capture(const scene::Scene& scene, const Rig& rig, const CaptureOptions&
   ra.range_gt = &res.gt.range;
   if (c.frames.has_sensor) ra.saturation_mask = &c.saturation.mask;
   c.measurement = measurement_from_render(description(rig, res, c.frames), o.measurement_source, ra);
+  // The measurement covers the rendered frame (the builder's contract with the solvers).
+  TOF_CHECK_EQ(c.measurement.H, c.settings.height);
+  TOF_CHECK_EQ(c.measurement.W, c.settings.width);
+  TOF_CHECK_EQ(c.measurement.kind == MeasurementKind::Phasor ? c.measurement.phasors.size() : c.measurement.samples.size(),
+               npix * static_cast<std::size_t>(c.measurement.S));
 
   if (has_estimates && rig.frequencies_hz.size() >= 2) c.unwrapped = unwrap(rig, c.estimates, npix, o.threads);
   return c;

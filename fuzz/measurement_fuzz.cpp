@@ -19,7 +19,8 @@
 #include <stdexcept>
 #include <string>
 
-#include "tools/app/measurements.h"
+#include "tof/solvers/snr.h"
+#include "tools/io/measurement_io.h"
 
 namespace {
 
@@ -65,10 +66,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   write(dir + "/measurements.json", data, n);
   write(dir + "/measurements.npy", data + n, size - n);
   try {
-    const tof::app::Measurement m = tof::app::read_measurements(dir);
+    const tof::Measurement m = tof::io::read_measurements(dir);
     // What every caller does next: the kind's fields and the per-pixel SNR.
-    (void)tof::app::kind_fields_json(m).dump();
-    (void)tof::app::signal_to_noise(m);
+    (void)tof::io::kind_fields_json(m).dump();
+    (void)tof::solvers::signal_to_noise(m);
   } catch (const std::invalid_argument& e) {
     if (std::string(e.what()).find(dir) == std::string::npos) finding("unlocated invalid_argument", e.what());
   } catch (const std::runtime_error& e) {

@@ -21,10 +21,8 @@ add_library(tof_app
   app/progress.cpp
   app/render_command.cpp
   app/render_job.cpp
-  app/measurements.cpp
   app/solve_command.cpp
   app/solve_job.cpp
-  app/solve_methods.cpp
   app/units.cpp
   app/video_commands.cpp
   app/version.cpp

@@ -1,5 +1,6 @@
 #include "sim/sensor/measure.h"
 
+#include "tof/check.h"
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -46,8 +47,8 @@ std::vector<float> lockin_from_phasors(const std::complex<float>* phasors, const
                                        const std::vector<std::complex<double>>& ph0,
                                        const std::vector<std::complex<double>>& ph1) {
   const std::size_t F = offsets.size();
-  if (ph0.size() != F || ph1.size() != F)
-    throw std::invalid_argument("lockin_from_phasors: one phi_hat_0 and phi_hat_1 per frequency");
+  TOF_CHECK_EQ(ph0.size(), F) << "lockin_from_phasors: one phi_hat_0 per frequency";
+  TOF_CHECK_EQ(ph1.size(), F) << "lockin_from_phasors: one phi_hat_1 per frequency";
   std::size_t total = 0;
   for (const auto& o : offsets) total += o.size();
   std::vector<float> out(total * npix);

@@ -148,18 +148,16 @@ void time_frame(Row& r, int reps, int threads, std::ostream& log, Solve&& solve_
   r.frame_threads = threads;
 }
 
-}  // namespace
+// What both kinds share: trial counts, the frame size and the threads of the frame timing.
+struct Setup {
+  bool quick = true;
+  int trials = 0, timing_n = 0, H = 480, W = 640, threads = 1;
+};
 
-bool run_speed_accuracy(const Ctx& ctx) {
-  const bool quick = ctx.opt.quick;
-  const int trials = quick ? 300 : 4000;
-  const int timing_n = quick ? 200 : 1000;
-  const int H = 480, W = 640;
-  const int threads = std::min<int>(tbb::this_task_arena::max_concurrency(),
-      static_cast<int>(tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism)));
-  std::vector<Row> rows;
-
-  // ---- phasor kind -------------------------------------------------------------------------
+// Phasor kind: eta = 1..5 (N = 2 eta K + 1 uniform frequencies), every phasor method.
+void run_phasor_kind(const Ctx& ctx, const Setup& su, std::vector<Row>& rows) {
+  const bool quick = su.quick;
+  const int trials = su.trials, timing_n = su.timing_n, H = su.H, W = su.W, threads = su.threads;
   const double sigma = 0.01;
   for (int eta = 1; eta <= 5; ++eta) {
     const int N = 2 * eta * K + 1;
@@ -213,8 +211,12 @@ bool run_speed_accuracy(const Ctx& ctx) {
       ctx.log << buf << std::flush;
     }
   }
+}
 
-  // ---- coded kind (slo) ----------------------------------------------------------------------
+// Coded kind (slo): the thesis' M-sequence at two noise levels, every coded method.
+void run_coded_kind(const Ctx& ctx, const Setup& su, std::vector<Row>& rows) {
+  const bool quick = su.quick;
+  const int trials = su.trials, timing_n = su.timing_n, H = su.H, W = su.W, threads = su.threads;
   for (const double sigma_y : {2.5e-3, 2.5e-4}) {
     const int N = kCodedN;
     const double D = 0.5;
@@ -281,8 +283,10 @@ bool run_speed_accuracy(const Ctx& ctx) {
       ctx.log << buf << std::flush;
     }
   }
+}
 
-  // ---- CSV and summary -------------------------------------------------------------------------
+// speed_accuracy.csv and the summary table against the omp baseline of the same data and run.
+bool write_speed_accuracy(const Ctx& ctx, const std::vector<Row>& rows) {
   Csv csv(ctx.opt.out_dir, "speed_accuracy.csv",
           {"kind", "eta", "N", "K", "method", "setting", "sigma", "snr_db", "trials", "answered_rate", "ok_rate",
            "rmse_m", "mse_m2", "rmse_norm", "median_abs_err_m", "crb_rmse_m", "rmse_over_crb", "crb_real_amp_rmse_m", "mse_ratio_vs_omp",
@@ -326,6 +330,21 @@ bool run_speed_accuracy(const Ctx& ctx) {
         ctx.log << buf;
       }
   return csv.commit(ctx.log);
+}
+
+}  // namespace
+
+bool run_speed_accuracy(const Ctx& ctx) {
+  Setup su;
+  su.quick = ctx.opt.quick;
+  su.trials = su.quick ? 300 : 4000;
+  su.timing_n = su.quick ? 200 : 1000;
+  su.threads = std::min<int>(tbb::this_task_arena::max_concurrency(),
+      static_cast<int>(tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism)));
+  std::vector<Row> rows;
+  run_phasor_kind(ctx, su, rows);
+  run_coded_kind(ctx, su, rows);
+  return write_speed_accuracy(ctx, rows);
 }
 
 }  // namespace tof::bench::detail

@@ -4,9 +4,8 @@
 #include <cmath>
 
 #include <Eigen/QR>
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
 
+#include "batch.h"
 #include "tof/conventions.h"
 #include "tof/solvers/model.h"
 #include "tof/solvers/real_amplitude_fit.h"
@@ -65,57 +64,8 @@ SloSolver::SloSolver(CorrelationCode code, int N, SolverSettings settings)
     return;
   }
   if (m != Method::Omp && m != Method::Lasso) {
-    // Rows m = 1..M' of D_{1/phi} V^+ (eq. 4.12), folded (pole_coefficients): b_m for the pole
-    // methods costs M' N real multiply-adds per pixel (the samples are real).
-    // With real amplitudes the refinement weighs b_m by w_m = |phi-hat_m|^2 (its inverse noise
-    // variance); a return's range information is proportional to sum_m w_m m^2 (d b_m / d r ~ m),
-    // so the refinement stops at the smallest M'' >= M' holding all but 1e-3 of it (the bound
-    // grows by at most 0.05 %; for the 31-chip M-sequence M'' = 26 of Omega = 29).
-    int rows = used_;
-    if (code_.real_amplitudes) {
-      std::vector<double> info(static_cast<std::size_t>(omega_) + 1, 0.0);  // cumulative sum_m w_m m^2
-      for (int k = 1; k <= omega_; ++k)
-        info[static_cast<std::size_t>(k)] =
-            info[static_cast<std::size_t>(k - 1)] + std::norm(code_.phi_hat[static_cast<std::size_t>(omega_ + k)]) * k * k;
-      rows = omega_;
-      while (rows > used_ && info[static_cast<std::size_t>(rows - 1)] >= (1 - 1e-3) * info[static_cast<std::size_t>(omega_)]) --rows;
-    }
-    double wmax = 0;
-    for (int k = 0; k < rows; ++k) {
-      weight_.push_back(std::norm(code_.phi_hat[static_cast<std::size_t>(omega_ + 1 + k)]));
-      wmax = std::max(wmax, weight_.back());
-    }
-    for (double& w : weight_) w /= wmax;
-    // Fold each row w_m = D_{1/phi} V^+ (row m) about the middle sample (pole_coefficients):
-    // V(N-1-n, m) = e^{j m w0 (N-1) Ts} conj(V(n, m)), i.e. J V = conj(V) D, so
-    // V^+ J = conj(D) conj(V^+) and w_m(N-1-n) = c_m conj(w_m(n)), |c_m| = 1. c_m is taken from
-    // the rows themselves (least squares), which also absorbs phi-hat_m's phase.
-    const int half = (N_ + 1) / 2;
-    fold_re_.resize(rows, half);
-    fold_im_.resize(rows, half);
-    for (int k = 0; k < rows; ++k) {
-      const std::complex<double> p = code_.phi_hat[static_cast<std::size_t>(omega_ + 1 + k)];
-      const auto w = [&](int n) { return pinv_(omega_ + 1 + k, n) / p; };
-      std::complex<double> num = 0;
-      double wmax_row = 0;
-      for (int n = 0; n < N_; ++n) {
-        num += w(N_ - 1 - n) * w(n);  // c conj(w) w = c |w|^2
-        wmax_row = std::max(wmax_row, std::abs(w(n)));
-      }
-      const std::complex<double> c = num / std::abs(num), d = std::sqrt(c);
-      for (int n = 0; n < N_; ++n)
-        if (!(std::abs(w(N_ - 1 - n) - c * std::conj(w(n))) <= 1e-9 * wmax_row)) {
-          error_ = "samples: the least-squares DFT of the N samples is not conjugate-symmetric (degenerate "
-                   "period / sample period)";
-          return;
-        }
-      fold_phase_.push_back(d);
-      for (int n = 0; n < half; ++n) {
-        const std::complex<double> u = w(n) / d;
-        fold_re_(k, n) = u.real();
-        fold_im_(k, n) = u.imag();
-      }
-    }
+    error_ = prepare_pole_rows();
+    if (!error_.empty()) return;
     SolverSettings inner = settings_;
     inner.noise_sigma = -1;  // b's noise is coloured by 1 / phi-hat_m: no white-noise sigma
     inner_.emplace(freqs_, inner);
@@ -124,43 +74,106 @@ SloSolver::SloSolver(CorrelationCode code, int N, SolverSettings settings)
   }
 
   if (m == Method::Omp || m == Method::Lasso) {
-    // Toeplitz dictionary [phi(n Ts - t_g)] on t_g = g Ts / oversampling over one period.
-    const double dt = ts / settings_.oversampling;
-    const double tmax = settings_.range_max >= 0 ? std::min(T, 2.0 * settings_.range_max / kSpeedOfLight) : T;
-    const double tmin = 2.0 * settings_.range_min / kSpeedOfLight;
-    for (double t = tmin; t < tmax && dict_.ranges.size() < 200000; t += dt) dict_.ranges.push_back(0.5 * kSpeedOfLight * t);
-    dict_.step = 0.5 * kSpeedOfLight * dt;
-    if (dict_.ranges.empty()) {
-      error_ = "range grid: empty for range_min/range_max";
-      return;
-    }
-    const Index G = static_cast<Index>(dict_.ranges.size());
-    dict_.psi.resize(N_, G);
-    for (Index g = 0; g < G; ++g) {
-      const double tg = 2.0 * dict_.ranges[static_cast<std::size_t>(g)] / kSpeedOfLight;
-      for (int n = 0; n < N_; ++n) {
-        std::complex<double> s = 0;
-        for (int mm = -omega_; mm <= omega_; ++mm)
-          s += code_.phi_hat[static_cast<std::size_t>(mm + omega_)] * std::polar(1.0, w0 * mm * (n * ts - tg));
-        dict_.psi(n, g) = s;  // eq. 4.9
-      }
-      if (code_.offset) dict_.psi.col(g).array() -= dict_.psi.col(g).mean();
-      const double nrm = dict_.psi.col(g).norm();
-      if (nrm > 0) dict_.psi.col(g) /= nrm;
-    }
-    Eigen::VectorXcd x = Eigen::VectorXcd::Ones(G).normalized();
-    double lam = 0;
-    for (int it = 0; it < 200; ++it) {
-      Eigen::VectorXcd w = dict_.psi.adjoint() * (dict_.psi * x);
-      const double nw = w.norm();
-      if (!(nw > 0)) break;
-      x = w / nw;
-      const bool done = std::abs(nw - lam) <= 1e-12 * nw;
-      lam = nw;
-      if (done) break;
-    }
-    dict_.lipschitz = 1.01 * lam;
+    error_ = prepare_dictionary(w0);
   }
+}
+
+// Pole methods: the refinement weights and the folded rows m = 1..M'' of D_{1/phi} V^+; an error
+// when the rows are not conjugate-symmetric.
+std::string SloSolver::prepare_pole_rows() {
+  // Rows m = 1..M' of D_{1/phi} V^+ (eq. 4.12), folded (pole_coefficients): b_m for the pole
+  // methods costs M' N real multiply-adds per pixel (the samples are real).
+  // With real amplitudes the refinement weighs b_m by w_m = |phi-hat_m|^2 (its inverse noise
+  // variance); a return's range information is proportional to sum_m w_m m^2 (d b_m / d r ~ m),
+  // so the refinement stops at the smallest M'' >= M' holding all but 1e-3 of it (the bound
+  // grows by at most 0.05 %; for the 31-chip M-sequence M'' = 26 of Omega = 29).
+  int rows = used_;
+  if (code_.real_amplitudes) {
+    std::vector<double> info(static_cast<std::size_t>(omega_) + 1, 0.0);  // cumulative sum_m w_m m^2
+    for (int k = 1; k <= omega_; ++k)
+      info[static_cast<std::size_t>(k)] =
+          info[static_cast<std::size_t>(k - 1)] + std::norm(code_.phi_hat[static_cast<std::size_t>(omega_ + k)]) * k * k;
+    rows = omega_;
+    while (rows > used_ && info[static_cast<std::size_t>(rows - 1)] >= (1 - 1e-3) * info[static_cast<std::size_t>(omega_)]) --rows;
+  }
+  double wmax = 0;
+  for (int k = 0; k < rows; ++k) {
+    weight_.push_back(std::norm(code_.phi_hat[static_cast<std::size_t>(omega_ + 1 + k)]));
+    wmax = std::max(wmax, weight_.back());
+  }
+  for (double& w : weight_) w /= wmax;
+  // Fold each row w_m = D_{1/phi} V^+ (row m) about the middle sample (pole_coefficients):
+  // V(N-1-n, m) = e^{j m w0 (N-1) Ts} conj(V(n, m)), i.e. J V = conj(V) D, so
+  // V^+ J = conj(D) conj(V^+) and w_m(N-1-n) = c_m conj(w_m(n)), |c_m| = 1. c_m is taken from
+  // the rows themselves (least squares), which also absorbs phi-hat_m's phase.
+  const int half = (N_ + 1) / 2;
+  fold_re_.resize(rows, half);
+  fold_im_.resize(rows, half);
+  for (int k = 0; k < rows; ++k) {
+    const std::complex<double> p = code_.phi_hat[static_cast<std::size_t>(omega_ + 1 + k)];
+    const auto w = [&](int n) { return pinv_(omega_ + 1 + k, n) / p; };
+    std::complex<double> num = 0;
+    double wmax_row = 0;
+    for (int n = 0; n < N_; ++n) {
+      num += w(N_ - 1 - n) * w(n);  // c conj(w) w = c |w|^2
+      wmax_row = std::max(wmax_row, std::abs(w(n)));
+    }
+    const std::complex<double> c = num / std::abs(num), d = std::sqrt(c);
+    for (int n = 0; n < N_; ++n)
+      if (!(std::abs(w(N_ - 1 - n) - c * std::conj(w(n))) <= 1e-9 * wmax_row)) {
+        return "samples: the least-squares DFT of the N samples is not conjugate-symmetric (degenerate "
+               "period / sample period)";
+      }
+    fold_phase_.push_back(d);
+    for (int n = 0; n < half; ++n) {
+      const std::complex<double> u = w(n) / d;
+      fold_re_(k, n) = u.real();
+      fold_im_(k, n) = u.imag();
+    }
+  }
+  return {};
+}
+
+// omp / lasso: the Toeplitz dictionary over one period and its Lipschitz constant; an error when
+// the range window leaves no grid point.
+std::string SloSolver::prepare_dictionary(double w0) {
+  const double T = code_.period_s, ts = code_.sample_period_s;
+  // Toeplitz dictionary [phi(n Ts - t_g)] on t_g = g Ts / oversampling over one period.
+  const double dt = ts / settings_.oversampling;
+  const double tmax = settings_.range_max >= 0 ? std::min(T, 2.0 * settings_.range_max / kSpeedOfLight) : T;
+  const double tmin = 2.0 * settings_.range_min / kSpeedOfLight;
+  for (double t = tmin; t < tmax && dict_.ranges.size() < 200000; t += dt) dict_.ranges.push_back(0.5 * kSpeedOfLight * t);
+  dict_.step = 0.5 * kSpeedOfLight * dt;
+  if (dict_.ranges.empty()) {
+    return "range grid: empty for range_min/range_max";
+  }
+  const Index G = static_cast<Index>(dict_.ranges.size());
+  dict_.psi.resize(N_, G);
+  for (Index g = 0; g < G; ++g) {
+    const double tg = 2.0 * dict_.ranges[static_cast<std::size_t>(g)] / kSpeedOfLight;
+    for (int n = 0; n < N_; ++n) {
+      std::complex<double> s = 0;
+      for (int mm = -omega_; mm <= omega_; ++mm)
+        s += code_.phi_hat[static_cast<std::size_t>(mm + omega_)] * std::polar(1.0, w0 * mm * (n * ts - tg));
+      dict_.psi(n, g) = s;  // eq. 4.9
+    }
+    if (code_.offset) dict_.psi.col(g).array() -= dict_.psi.col(g).mean();
+    const double nrm = dict_.psi.col(g).norm();
+    if (nrm > 0) dict_.psi.col(g) /= nrm;
+  }
+  Eigen::VectorXcd x = Eigen::VectorXcd::Ones(G).normalized();
+  double lam = 0;
+  for (int it = 0; it < 200; ++it) {
+    Eigen::VectorXcd w = dict_.psi.adjoint() * (dict_.psi * x);
+    const double nw = w.norm();
+    if (!(nw > 0)) break;
+    x = w / nw;
+    const bool done = std::abs(nw - lam) <= 1e-12 * nw;
+    lam = nw;
+    if (done) break;
+  }
+  dict_.lipschitz = 1.01 * lam;
+  return {};
 }
 
 Eigen::VectorXcd SloSolver::coefficients(std::span<const double> y) const {
@@ -326,9 +339,9 @@ Result solve_correlation(const float* data, int H, int W, int N, const Correlati
   out.residual.assign(np, 0.0);
   out.condition.assign(np, 0.0);
   out.lambda.assign(np, 0.0);
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, np, 64), [&](const tbb::blocked_range<std::size_t>& br) {
+  detail::for_each_pixel_block(np, 64, [&](std::size_t begin, std::size_t end) {
     std::vector<double> buf(static_cast<std::size_t>(N));
-    for (std::size_t p = br.begin(); p != br.end(); ++p) {
+    for (std::size_t p = begin; p != end; ++p) {
       for (int i = 0; i < N; ++i) buf[static_cast<std::size_t>(i)] = data[p * static_cast<std::size_t>(N) + static_cast<std::size_t>(i)];
       const PixelResult r = solver.solve(buf);
       const int k = std::min(r.K, kmax);

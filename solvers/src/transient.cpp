@@ -7,9 +7,9 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <Eigen/QR>
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
 
+#include "batch.h"
+#include "levenberg_marquardt.h"
 #include "tof/conventions.h"
 
 namespace tof::solvers {
@@ -83,20 +83,19 @@ void fit_linear(const Problem& pr, Eigen::VectorXd& p) {
   if (pr.tail) p(pr.ias()) = a(pr.spikes);
 }
 
-// Levenberg-Marquardt (Marquardt scaling, Nielsen damping update) with a central-difference
-// Jacobian; returns the final cost ||r||^2.
-double levenberg_marquardt(const Problem& pr, Eigen::VectorXd& p, int max_it, double tol, int& iterations) {
-  const Index P = p.size(), n = static_cast<Index>(pr.y.size());
-  Eigen::VectorXd r = pr.residual(p);
-  double cost = r.squaredNorm(), mu = -1, nu = 2;
-  const double floor = 1e-30 * std::max(Eigen::Map<const Eigen::VectorXd>(pr.y.data(), n).squaredNorm(), 1e-300);
-  double amax = 0;
-  for (int j = 0; j < pr.spikes; ++j) amax = std::max(amax, std::abs(p(2 * j + 1)));
-  Eigen::MatrixXd J(n, P);
-  for (int it = 0; it < max_it && cost > floor; ++it) {
-    iterations = it + 1;
+// The fit of all parameters for levenberg_marquardt.h: central-difference Jacobian (steps 1e-5
+// sigma for times, 1e-6 of the largest starting amplitude, 1e-5 for ln bS); converged when the
+// cost decreases by at most tol of itself.
+struct SeriesProblem {
+  const Problem& pr;
+  Eigen::VectorXd& p;
+  Eigen::VectorXd r, pn, rn;  // residual at p; candidate point and its residual
+  Eigen::MatrixXd J;
+  double amax = 0, tol = 0;
+
+  void linearize(Eigen::MatrixXd& A, Eigen::VectorXd& g) {
+    const Index P = p.size();
     for (Index q = 0; q < P; ++q) {
-      // Steps: 1e-5 sigma for times, 1e-6 of the largest amplitude, 1e-5 for ln bS.
       const bool is_time = (q < 2 * pr.spikes && q % 2 == 0) || (pr.tail && !pr.tie && q == pr.its());
       const bool is_amp = (q < 2 * pr.spikes && q % 2 == 1) || (pr.tail && q == pr.ias());
       const double h = is_time ? 1e-5 * pr.sigma : is_amp ? 1e-6 * std::max(amax, 1e-300) : 1e-5;
@@ -105,32 +104,34 @@ double levenberg_marquardt(const Problem& pr, Eigen::VectorXd& p, int max_it, do
       pm(q) -= h;
       J.col(q) = (pr.residual(pm) - pr.residual(pp)) / (2 * h);  // d model / d p = -d r / d p
     }
-    const Eigen::MatrixXd A = J.transpose() * J;
-    const Eigen::VectorXd g = J.transpose() * r;
-    if (mu < 0) mu = 1e-3 * A.diagonal().maxCoeff();
-    bool accepted = false, done = false;
-    for (int inner = 0; inner < 30 && !accepted; ++inner) {
-      Eigen::MatrixXd Ad = A;
-      Ad.diagonal() += mu * A.diagonal().cwiseMax(1e-300);
-      const Eigen::VectorXd step = Ad.ldlt().solve(g);
-      const Eigen::VectorXd pn = p + step;
-      const Eigen::VectorXd rn = step.allFinite() ? pr.residual(pn) : r;
-      const double cn = step.allFinite() ? rn.squaredNorm() : std::numeric_limits<double>::infinity();
-      if (std::isfinite(cn) && cn < cost) {
-        done = (cost - cn) <= tol * cn;
-        p = pn;
-        r = rn;
-        cost = cn;
-        mu = std::max(mu / 3.0, 1e-300);
-        nu = 2;
-        accepted = true;
-      } else {
-        mu *= nu;
-        nu *= 2;
-      }
-    }
-    if (!accepted || done) break;
+    A = J.transpose() * J;
+    g = J.transpose() * r;
   }
+
+  double trial(const Eigen::VectorXd& step) {
+    pn = p + step;
+    rn = pr.residual(pn);
+    return rn.squaredNorm();
+  }
+
+  bool accept(const Eigen::VectorXd&, double cost, double cn) {
+    p = pn;
+    r = rn;
+    return (cost - cn) <= tol * cn;
+  }
+};
+
+// Levenberg-Marquardt on every parameter (levenberg_marquardt.h); returns the final cost ||r||^2.
+double levenberg_marquardt(const Problem& pr, Eigen::VectorXd& p, int max_it, double tol, int& iterations) {
+  const Index P = p.size(), n = static_cast<Index>(pr.y.size());
+  SeriesProblem sp{pr, p, pr.residual(p), {}, {}, Eigen::MatrixXd(n, P), 0, tol};
+  double cost = sp.r.squaredNorm();
+  for (int j = 0; j < pr.spikes; ++j) sp.amax = std::max(sp.amax, std::abs(p(2 * j + 1)));
+  detail::LmControl control;
+  control.max_iterations = max_it;
+  control.cost_floor = 1e-30 * std::max(Eigen::Map<const Eigen::VectorXd>(pr.y.data(), n).squaredNorm(), 1e-300);
+  const detail::LmOutcome lm = detail::levenberg_marquardt<Eigen::MatrixXd, Eigen::VectorXd>(sp, cost, control);
+  if (lm.iterations > 0) iterations = lm.iterations;
   return cost;
 }
 
@@ -173,37 +174,21 @@ TransientFit fit_transient(std::span<const double> y, double t0, double dt, doub
 }
 
 namespace {
-TransientFit fit_scaled(std::span<const double> y, double t0, double dt, double sigma, const TransientSettings& s) {
-  TransientFit out;
-  const int spikes = s.K + 1;
+// Noise level: given (> 0), or the MAD of first differences (diff of white noise has std
+// sqrt 2 s).
+double noise_level(std::span<const double> y, double given) {
+  if (given > 0) return given;
+  std::vector<double> d;
+  for (std::size_t i = 1; i < y.size(); ++i) d.push_back(std::abs(y[i] - y[i - 1]));
+  std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2), d.end());
+  return 1.4826 * d[d.size() / 2] / std::sqrt(2.0);
+}
+
+// Peak picking: local maxima above the threshold, parabolic vertex, strongest first with a
+// separation of at least 2 sigma (closer spikes are not resolved by the PSF); at most `spikes`
+// times, sorted.
+std::vector<double> peak_times(std::span<const double> y, double t0, double dt, double sigma, double thr, int spikes) {
   const std::size_t n = y.size();
-  if (!(dt > 0) || !(sigma > 0) || !std::isfinite(t0) || s.K < 0 || n < static_cast<std::size_t>(2 * spikes + 4)) {
-    out.status = Status::InvalidInput;
-    return out;
-  }
-  double ymax = 0;
-  for (double v : y) {
-    if (!std::isfinite(v)) {
-      out.status = Status::InvalidInput;
-      return out;
-    }
-    ymax = std::max(ymax, v);
-  }
-  // Noise level: given, or the MAD of first differences (diff of white noise has std sqrt 2 s).
-  double noise = s.noise_sigma;
-  if (!(noise > 0)) {
-    std::vector<double> d;
-    for (std::size_t i = 1; i < n; ++i) d.push_back(std::abs(y[i] - y[i - 1]));
-    std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2), d.end());
-    noise = 1.4826 * d[d.size() / 2] / std::sqrt(2.0);
-  }
-  const double thr = std::max(4.0 * noise, 1e-9 * ymax);
-  if (!(ymax > thr)) {
-    out.status = Status::BelowNoiseFloor;
-    return out;
-  }
-  // Peak picking: local maxima above the threshold, parabolic vertex, strongest first with a
-  // separation of at least 2 sigma (closer spikes are not resolved by the PSF).
   struct Peak { double t, h; };
   std::vector<Peak> peaks;
   for (std::size_t i = 0; i < n; ++i) {
@@ -226,6 +211,31 @@ TransientFit fit_scaled(std::span<const double> y, double t0, double dt, double 
     if (static_cast<int>(times.size()) == spikes) break;
   }
   std::sort(times.begin(), times.end());
+  return times;
+}
+
+TransientFit fit_scaled(std::span<const double> y, double t0, double dt, double sigma, const TransientSettings& s) {
+  TransientFit out;
+  const int spikes = s.K + 1;
+  const std::size_t n = y.size();
+  if (!(dt > 0) || !(sigma > 0) || !std::isfinite(t0) || s.K < 0 || n < static_cast<std::size_t>(2 * spikes + 4)) {
+    out.status = Status::InvalidInput;
+    return out;
+  }
+  double ymax = 0;
+  for (double v : y) {
+    if (!std::isfinite(v)) {
+      out.status = Status::InvalidInput;
+      return out;
+    }
+    ymax = std::max(ymax, v);
+  }
+  const double thr = std::max(4.0 * noise_level(y, s.noise_sigma), 1e-9 * ymax);
+  if (!(ymax > thr)) {
+    out.status = Status::BelowNoiseFloor;
+    return out;
+  }
+  const std::vector<double> times = peak_times(y, t0, dt, sigma, thr, spikes);
   const int found = static_cast<int>(times.size());
 
   // Model without the tail.
@@ -318,9 +328,9 @@ std::vector<TransientFit> fit_transient_batch(const float* data, int H, int W, i
   if (!data || H <= 0 || W <= 0 || T <= 0) return out;
   const std::size_t np = static_cast<std::size_t>(H) * static_cast<std::size_t>(W), nt = static_cast<std::size_t>(T);
   out.resize(np);
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, np, 16), [&](const tbb::blocked_range<std::size_t>& br) {
+  detail::for_each_pixel_block(np, 16, [&](std::size_t begin, std::size_t end) {
     std::vector<double> buf(nt);
-    for (std::size_t p = br.begin(); p != br.end(); ++p) {
+    for (std::size_t p = begin; p != end; ++p) {
       for (std::size_t i = 0; i < nt; ++i) buf[i] = data[p * nt + i];
       out[p] = fit_transient(buf, t0, dt, sigma, settings);
     }

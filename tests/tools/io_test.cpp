@@ -14,6 +14,8 @@
 #include <unistd.h>
 
 #include <gtest/gtest.h>
+
+#include "tof/check.h"
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -96,8 +98,8 @@ TEST(Npy, MalformedFilesNameTheFile) {
   tof::io::write_npy(p, {100}, std::vector<float>(100, 1.0f));
   fs::resize_file(p, fs::file_size(p) - 8);
   EXPECT_THROW(tof::io::read_npy(p), std::runtime_error);
-  // Shape and data size must agree when writing.
-  EXPECT_THROW(tof::io::write_npy((d / "x.npy").string(), {3}, std::vector<float>(2)), std::runtime_error);
+  // Shape and data size must agree when writing: a caller's bug, a failed invariant check.
+  EXPECT_THROW(tof::io::write_npy((d / "x.npy").string(), {3}, std::vector<float>(2)), tof::CheckError);
   EXPECT_FALSE(fs::exists(d / "x.npy"));
   fs::remove_all(d);
 }

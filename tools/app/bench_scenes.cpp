@@ -18,7 +18,7 @@
 #include "tof/json_fields.h"
 #include "tof/solvers/types.h"
 #include "tools/app/eval_solve.h"
-#include "tools/app/measurements.h"
+#include "tools/io/measurement_io.h"
 #include "tools/app/render_job.h"
 #include "tools/app/solve_job.h"
 #include "tools/app/version.h"
@@ -165,7 +165,7 @@ class Bench {
     const nlohmann::json meta = json::read_file((fs::path(r.dir) / "meta.json").string());
     if (meta.contains("sensor") && meta["sensor"].is_object())
       r.exposure_s = meta["sensor"].value("exposure_s", nan());
-    r.meas = read_measurements(r.dir);
+    r.meas = io::read_measurements(r.dir);
     r.kind = kind_name(r.meas.kind);
     r.values = r.meas.S;
     r.frequencies = r.meas.frequencies_hz;
@@ -214,7 +214,7 @@ class Bench {
     m.invalid = pick(r.meas.invalid, 1);
     const std::string dir = (fs::path(work_) / "subset" / r.rig_name / ("n" + std::to_string(n))).string();
     fs::remove_all(dir);
-    write_measurements(dir, m);
+    io::write_measurements(dir, m);
     const fs::path d(dir);
     io::write_npy((d / "range_gt.npy").string(), {1, n}, pick(r.range_gt, 1));
     if (r.Kgt > 0) {
@@ -275,7 +275,7 @@ class Bench {
       // unwrap: search up to the uniform sweep's unambiguous range c / (2 df) (the lattice of
       // 20 frequencies 52-72 MHz has a 0.13 Hz common divisor: its default range is too long).
       if (spec.method == "unwrap" && r.uniform && r.values > 3)
-        job.settings.range_max = kSpeedOfLight / (2 * (r.frequencies[1] - r.frequencies[0]));
+        job.settings.range_max = unambiguous_range(r.frequencies[1] - r.frequencies[0]);
       job.threads = o_.threads;
       fs::remove_all(job.out_dir);
       const SolveSummary sum = run_solve_job(job);

@@ -6,7 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "tof/solvers/calibrate.h"
-#include "tools/app/measurements.h"
+#include "tools/io/measurement_io.h"
 #include "tools/app/version.h"
 #include "tools/io/atomic_file.h"
 
@@ -15,7 +15,7 @@ namespace tof::app {
 CalibrateSummary run_calibrate_job(const CalibrateJob& job) {
   if (!(job.range_m > 0) || !std::isfinite(job.range_m))
     throw std::invalid_argument("--range-m: expected the target's range in metres (> 0)");
-  const Measurement m = read_measurements(job.input);
+  const Measurement m = io::read_measurements(job.input);
   if (m.kind != MeasurementKind::Correlation)
     throw std::invalid_argument(m.source + ": calibration needs a correlation measurement (coded rig), got kind " +
                                 kind_name(m.kind));
@@ -55,7 +55,7 @@ CalibrateSummary run_calibrate_job(const CalibrateJob& job) {
   j["sample_period_s"] = m.sample_period_s;
   j["samples"] = N;
   j["harmonics"] = omega;
-  j["phi_hat"] = phi_hat_json(cal.phi_hat);
+  j["phi_hat"] = io::phi_hat_json(cal.phi_hat);
   j["phi"] = cal.phi;
   j["gain"] = cal.gain;
   j["residual"] = cal.residual;

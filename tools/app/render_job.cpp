@@ -10,10 +10,11 @@
 
 #include "sim/render/settings_json.h"
 #include "sim/scene/gltf_loader.h"
-#include "tools/app/measurements.h"
+#include "tools/io/measurement_io.h"
 #include "tools/app/version.h"
 #include "tof/conventions.h"
 #include "tof/json_fields.h"
+#include "tof/solvers/snr.h"
 #include "tools/io/atomic_file.h"
 #include "tools/io/exr.h"
 #include "tools/io/npy.h"
@@ -268,7 +269,7 @@ nlohmann::json capture_meta(const camera::Capture& c, const RenderJob& job, cons
 void write_measurement_outputs(const camera::Capture& c, const std::string& dir, NpyWriter& npy, nlohmann::json& meta) {
   const Measurement& m = c.measurement;
   const std::size_t Hs = m.H, Ws = m.W, npix = Hs * Ws;
-  write_measurements(dir, m);
+  io::write_measurements(dir, m);
   npy.arrays["measurements.npy"] = {{"shape", {Hs, Ws, static_cast<std::size_t>(m.S)}},
                                     {"axes", "H,W,S"},
                                     {"unit", m.units},
@@ -276,13 +277,13 @@ void write_measurement_outputs(const camera::Capture& c, const std::string& dir,
   if (!m.noise_sigma_map.empty())
     npy.arrays["noise_sigma.npy"] = {{"shape", Shape{Hs, Ws}}, {"axes", "H,W"},
                                      {"unit", "std of one measurement value (measurements.json units)"}};
-  const std::vector<float> snr = signal_to_noise(m);
+  const std::vector<float> snr = solvers::signal_to_noise(m);
   if (!snr.empty()) {
     std::vector<std::uint8_t> low(npix);
-    for (std::size_t i = 0; i < npix; ++i) low[i] = snr[i] < kLowSignalSnr ? 1 : 0;
+    for (std::size_t i = 0; i < npix; ++i) low[i] = snr[i] < solvers::kLowSignalSnr ? 1 : 0;
     npy("snr.npy", Shape{Hs, Ws}, snr, "H,W", "matched-filter signal-to-noise ratio (docs/formats.md)");
     npy("low_signal_mask.npy", Shape{Hs, Ws}, low, "H,W", "1 where snr < 3");
-    meta["low_signal"] = {{"threshold_snr", kLowSignalSnr},
+    meta["low_signal"] = {{"threshold_snr", solvers::kLowSignalSnr},
                           {"pixels", std::count(low.begin(), low.end(), 1)},
                           {"definition", m.kind == MeasurementKind::Phasor
                                              ? "snr = min_f |M(f)| / sigma_M, sigma_M^2 = E|e|^2 of the N-bucket phasor"

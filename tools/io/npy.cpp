@@ -1,5 +1,6 @@
 #include "tools/io/npy.h"
 
+#include "tof/check.h"
 #include <cerrno>
 #include <charconv>
 #include <cstring>
@@ -47,9 +48,7 @@ template <class T>
 void write_npy(const std::string& path, const std::vector<std::size_t>& shape, const std::vector<T>& data) {
   std::size_t count = 1;
   for (std::size_t s : shape) count *= s;
-  if (count != data.size())
-    throw std::runtime_error(path + ": internal error: array of " + std::to_string(data.size()) +
-                             " elements does not match its shape (" + std::to_string(count) + ")");
+  TOF_CHECK_EQ(data.size(), count) << path << ": the array does not match its shape";
   write_file_atomic(path, encode_npy(NpyDtype<T>::descr, shape, data.data(), sizeof(T)));
 }
 

@@ -75,6 +75,8 @@ class SloSolver {
   std::span<const double> refinement_weights() const { return weight_; }
 
  private:
+  std::string prepare_pole_rows();          // the constructor's steps; each returns an error or ""
+  std::string prepare_dictionary(double w0);
   CorrelationCode code_;
   int N_ = 0, omega_ = 0, used_ = 0;  // used_: M', coefficients m = 1..M' for pole methods
   SolverSettings settings_;

@@ -1,12 +1,12 @@
-#include "tools/app/measurements.h"
+#include "tof/solvers/snr.h"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
-namespace tof::app {
+namespace tof::solvers {
 
-std::vector<float> signal_to_noise(const Measurement& m) {
+std::vector<float> signal_to_noise(const tof::Measurement& m) {
   const std::size_t P = static_cast<std::size_t>(m.H) * m.W, S = m.S;
   if (m.noise_sigma_map.size() != P) return {};
   std::vector<float> snr(P, 0.0f);
@@ -14,7 +14,7 @@ std::vector<float> signal_to_noise(const Measurement& m) {
     const double sigma = m.noise_sigma_map[p];
     if (!(sigma > 0)) return {};
     double v = 0;
-    if (m.kind == MeasurementKind::Phasor) {
+    if (m.kind == tof::MeasurementKind::Phasor) {
       v = std::numeric_limits<double>::max();
       for (std::size_t f = 0; f < S; ++f) v = std::min<double>(v, std::abs(m.phasors[p * S + f]));
       v /= sigma;
@@ -30,4 +30,4 @@ std::vector<float> signal_to_noise(const Measurement& m) {
   return snr;
 }
 
-}  // namespace tof::app
+}  // namespace tof::solvers
