@@ -8,7 +8,9 @@
 #   tof::camera       rig, capture (render -> frames -> N-bucket, unwrapped range) and the
 #                     Measurement it makes; above sim and solvers, which never include each other
 #   tof::io           npy / json / exr writers with atomic renames
-#   tof (executable)  thin CLI in tools/tof
+#   tof::jobs         what a command does (render, solve, eval, calibrate, dataset): tools/app
+#   tof::solvers_bench, tof::scenes_bench   the benchmarks, all in bench/
+#   tof::app, tof     the command wiring (one file per sub-command) and the thin main
 cmake_minimum_required(VERSION 3.20)
 project(tof LANGUAGES CXX VERSION 0.1.0)
 
@@ -59,6 +61,7 @@ if(NOT TOF_SOLVERS_ONLY)
   add_subdirectory(camera)
   add_subdirectory(tools)
 endif()
+add_subdirectory(bench)
 
 if(TOF_FUZZ)
   add_subdirectory(fuzz)

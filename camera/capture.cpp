@@ -1,12 +1,12 @@
 #include "camera/capture.h"
 
-#include "tof/check.h"
 #include <algorithm>
 #include <cmath>
 #include <complex>
 #include <cstdio>
 #include <stdexcept>
 #include <type_traits>
+#include "tof/check.h"
 
 #include <nlohmann/json.hpp>
 
@@ -24,10 +24,13 @@ template <class T>
 void require_finite(const std::vector<T>& v, const char* name) {
   for (std::size_t i = 0; i < v.size(); ++i) {
     bool ok;
-    if constexpr (std::is_same_v<T, std::complex<float>>) ok = std::isfinite(v[i].real()) && std::isfinite(v[i].imag());
-    else ok = std::isfinite(v[i]);
+    if constexpr (std::is_same_v<T, std::complex<float>>)
+      ok = std::isfinite(v[i].real()) && std::isfinite(v[i].imag());
+    else
+      ok = std::isfinite(v[i]);
     if (!ok)
-      throw std::runtime_error(std::string(name) + ": element " + std::to_string(i) + " of " + std::to_string(v.size()) +
+      throw std::runtime_error(std::string(name) + ": element " + std::to_string(i) + " of " +
+                               std::to_string(v.size()) +
                                " is not finite (a value in the scene or rig is too large to compute with); "
                                "nothing was written");
   }
@@ -56,7 +59,8 @@ Saturation saturation_of(const CameraFrames& frames, std::size_t npix, std::vect
   s.mask.assign(npix, 0);
   for (std::size_t i = 0; i < frames.flags.size(); ++i)
     if (frames.flags[i]) ++s.samples, s.mask[i % npix] |= frames.flags[i];
-  s.pixels = static_cast<std::size_t>(std::count_if(s.mask.begin(), s.mask.end(), [](std::uint8_t v) { return v != 0; }));
+  s.pixels =
+      static_cast<std::size_t>(std::count_if(s.mask.begin(), s.mask.end(), [](std::uint8_t v) { return v != 0; }));
   s.pixel_fraction = npix ? static_cast<double>(s.pixels) / npix : 0.0;
   s.sample_fraction = frames.flags.empty() ? 0.0 : static_cast<double>(s.samples) / frames.flags.size();
   if (s.pixel_fraction > kSaturationWarnFraction) {
@@ -160,7 +164,8 @@ Estimates n_bucket_estimates(const CameraFrames& fr, const std::vector<double>& 
   return e;
 }
 
-Capture capture(const scene::Scene& scene, const Rig& rig, const CaptureOptions& o, const render::ProgressFn& progress) {
+Capture capture(const scene::Scene& scene, const Rig& rig, const CaptureOptions& o,
+                const render::ProgressFn& progress) {
   Capture c;
   c.settings = capture_settings(rig, o);
   c.view = resolve_viewpoint(scene, rig, o.camera_override, o.camera_override_origin, o.camera_override_pointer);
@@ -195,8 +200,9 @@ Capture capture(const scene::Scene& scene, const Rig& rig, const CaptureOptions&
   // The measurement covers the rendered frame (the builder's contract with the solvers).
   TOF_CHECK_EQ(c.measurement.H, c.settings.height);
   TOF_CHECK_EQ(c.measurement.W, c.settings.width);
-  TOF_CHECK_EQ(c.measurement.kind == MeasurementKind::Phasor ? c.measurement.phasors.size() : c.measurement.samples.size(),
-               npix * static_cast<std::size_t>(c.measurement.S));
+  TOF_CHECK_EQ(
+      c.measurement.kind == MeasurementKind::Phasor ? c.measurement.phasors.size() : c.measurement.samples.size(),
+      npix * static_cast<std::size_t>(c.measurement.S));
 
   if (has_estimates && rig.frequencies_hz.size() >= 2) c.unwrapped = unwrap(rig, c.estimates, npix, o.threads);
   return c;

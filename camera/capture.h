@@ -30,9 +30,9 @@ Viewpoint resolve_viewpoint(const scene::Scene& scene, const Rig& rig, const std
                             const std::string& override_pointer = "/camera");
 
 struct CaptureOptions {
-  std::uint64_t seed = 1;  // the render's; the noise uses noise_seed(seed)
-  int threads = 0;         // 0 = all cores; no result depends on it
-  render::TransientSettings transient;  // replaces rig.render.transient (a sensor that needs one still gets it)
+  std::uint64_t seed = 1;                     // the render's; the noise uses noise_seed(seed)
+  int threads = 0;                            // 0 = all cores; no result depends on it
+  render::TransientSettings transient;        // replaces rig.render.transient (a sensor that needs one still gets it)
   std::optional<CameraSpec> camera_override;  // beats the scene's camera
   // Where camera_override came from (errors, camera_source): file and JSON pointer.
   std::string camera_override_origin = "command line", camera_override_pointer = "/camera";
@@ -73,16 +73,17 @@ struct Capture {
   render::RenderSettings settings;  // capture_settings
   render::RenderResult render;
   CameraFrames frames;
-  Estimates estimates;                  // empty for coded and impulse rigs
-  std::optional<Unwrapped> unwrapped;   // lock-in rigs with >= 2 frequencies
+  Estimates estimates;                 // empty for coded and impulse rigs
+  std::optional<Unwrapped> unwrapped;  // lock-in rigs with >= 2 frequencies
   Saturation saturation;
-  std::vector<std::string> warnings;    // the render's, light beyond the histogram axis, saturation
+  std::vector<std::string> warnings;  // the render's, light beyond the histogram axis, saturation
   Measurement measurement;
 };
 
 // Throws std::invalid_argument / std::runtime_error naming the rig, scene or measurement_source
 // at fault, and std::runtime_error naming the array when the render or the sensor produced a
 // non-finite value (a value in the scene or rig too large to compute with).
-Capture capture(const scene::Scene& scene, const Rig& rig, const CaptureOptions& o, const render::ProgressFn& progress = {});
+Capture capture(const scene::Scene& scene, const Rig& rig, const CaptureOptions& o,
+                const render::ProgressFn& progress = {});
 
 }  // namespace tof::camera

@@ -66,16 +66,15 @@ CameraFrames make_camera_frames(const Rig& rig, const render::RenderResult& res,
       out.offsets.clear();
       break;
   }
-  out.meta = sensor::sensor_meta(sr, rig.frequencies_hz, out.offsets, res.axis.start_m, res.axis.bin_width_m,
-                                 res.axis.bins);
+  out.meta =
+      sensor::sensor_meta(sr, rig.frequencies_hz, out.offsets, res.axis.start_m, res.axis.bin_width_m, res.axis.bins);
   out.meta["frames_channel"] = "total";
   out.meta["exposure_s"] = sr.pixel.exposure_s;
-  out.meta["exposure"] = sr.pixel.auto_exposure
-                             ? nlohmann::json{{"mode", "auto"},
-                                              {"max_exposure_s", max_exposure},
-                                              {"fill", sr.pixel.auto_exposure_fill},
-                                              {"percentile", 100 * sensor::kAutoExposureQuantile}}
-                             : nlohmann::json{{"mode", "fixed"}};
+  out.meta["exposure"] = sr.pixel.auto_exposure ? nlohmann::json{{"mode", "auto"},
+                                                                 {"max_exposure_s", max_exposure},
+                                                                 {"fill", sr.pixel.auto_exposure_fill},
+                                                                 {"percentile", 100 * sensor::kAutoExposureQuantile}}
+                                                : nlohmann::json{{"mode", "fixed"}};
   return out;
 }
 

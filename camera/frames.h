@@ -17,7 +17,7 @@ namespace tof::camera {
 struct CameraFrames {
   std::vector<std::size_t> shape;  // of frames.npy: (F,Q,H,W) lock-in, (N,H,W) coded, (T,H,W) impulse
   std::string axes, unit;
-  std::vector<float> frames;       // frames.npy: DN with a sensor, radiance units without
+  std::vector<float> frames;  // frames.npy: DN with a sensor, radiance units without
   bool has_sensor = false;
   std::vector<float> clean_e, noisy_e;  // electrons (sensor only), same shape
   std::vector<std::uint8_t> flags;      // bit 1 saturated, bit 2 clipped (sensor only)

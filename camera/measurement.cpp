@@ -62,7 +62,6 @@ void check_time(json::Fields& f, const char* key, double v, const char* what) {
     f.fail(key, std::string("expected ") + what + " in [1e-18 s, 1 s], got " + num(v));
 }
 
-
 std::vector<std::complex<double>> phi_hat_from_json(const nlohmann::json& j, const std::string& file,
                                                     const std::string& pointer) {
   json::Fields f(j, file, pointer);
@@ -83,7 +82,8 @@ std::vector<std::complex<double>> phi_hat_from_json(const nlohmann::json& j, con
 namespace {
 
 // Minimal noise-free lock-in: the exact phasors of channel 0 (total) at every frequency.
-void from_phasors(json::Fields& top, const std::string& meta_path, const RenderArrays& a, std::size_t P, Measurement& m) {
+void from_phasors(json::Fields& top, const std::string& meta_path, const RenderArrays& a, std::size_t P,
+                  Measurement& m) {
   top.require("frequencies_hz", m.frequencies_hz);
   check_frequencies(m.frequencies_hz, meta_path, "/frequencies_hz");
   const std::size_t F = m.frequencies_hz.size();
@@ -99,8 +99,8 @@ void from_phasors(json::Fields& top, const std::string& meta_path, const RenderA
 }
 
 // Lock-in sensor: the N-bucket phasor per rig frequency and its noise (docs/sensor.md).
-void from_lockin(json::Fields& top, const std::string& meta_path, const RenderArrays& a, std::size_t P,
-                 std::size_t S, double read_e, Measurement& m) {
+void from_lockin(json::Fields& top, const std::string& meta_path, const RenderArrays& a, std::size_t P, std::size_t S,
+                 double read_e, Measurement& m) {
   auto check_size = [&](const std::vector<float>* v, std::size_t n, const char* name) {
     if (!v || v->size() != n)
       throw std::runtime_error(meta_path + ": " + name + " missing or not of the " + std::to_string(n) +
@@ -117,7 +117,8 @@ void from_lockin(json::Fields& top, const std::string& meta_path, const RenderAr
     if (offsets[f].empty()) top.fail("phase_offsets_rad", f, "expected at least one phase step");
     total += offsets[f].size();
   }
-  if (total != S) top.fail("phase_offsets_rad", "expected as many phase steps in all as /sensor/sample_delays_s has entries");
+  if (total != S)
+    top.fail("phase_offsets_rad", "expected as many phase steps in all as /sensor/sample_delays_s has entries");
   check_size(a.amplitude_est, F * P, "amplitude_est.npy");
   check_size(a.phase_est, F * P, "phase_est.npy");
   m.kind = MeasurementKind::Phasor;
@@ -170,7 +171,8 @@ void from_impulse(json::Fields& s, const std::vector<double>& delays, Measuremen
   m.dt_s = delays[1] - delays[0];
   check_time(s, "sample_delays_s", m.dt_s, "a bin width");
   if (!(std::abs(delays[0]) <= 1.0)) s.fail("sample_delays_s", 0, "expected |t0| <= 1 s, got " + num(delays[0]));
-  if (!(total_sigma >= 0 && total_sigma <= 1.0)) s.fail("total_sigma_s", "expected a PSF std in [0, 1 s], got " + num(total_sigma));
+  if (!(total_sigma >= 0 && total_sigma <= 1.0))
+    s.fail("total_sigma_s", "expected a PSF std in [0, 1 s], got " + num(total_sigma));
   // Bin j integrates the Gaussian over [t_j, t_j + dt): a point sample at the bin centre of
   // the Gaussian convolved with a dt box, whose variance is sigma^2 + dt^2 / 12 (matched
   // second moment; the transient model needs a Gaussian PSF). Amplitudes come out as
@@ -212,10 +214,14 @@ Measurement measurement_from_render(const nlohmann::json& meta, const std::strin
     throw std::runtime_error(meta_path + ": frames_electrons.npy missing or not of the " + std::to_string(S * P) +
                              " elements meta.json implies");
   m.units = "electrons";
-  if (mode == "lockin") from_lockin(top, meta_path, a, P, S, read_e, m);
-  else if (mode == "coded") from_coded(s, meta_path, delays, m);
-  else if (mode == "impulse") from_impulse(s, delays, m);
-  else s.fail("mode", "expected lockin, coded or impulse, got \"" + mode + "\"");
+  if (mode == "lockin")
+    from_lockin(top, meta_path, a, P, S, read_e, m);
+  else if (mode == "coded")
+    from_coded(s, meta_path, delays, m);
+  else if (mode == "impulse")
+    from_impulse(s, delays, m);
+  else
+    s.fail("mode", "expected lockin, coded or impulse, got \"" + mode + "\"");
   if (m.kind != MeasurementKind::Phasor) {
     m.S = static_cast<int>(S);
     m.samples = to_pixel_major(*a.electrons, S, P);

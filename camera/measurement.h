@@ -24,12 +24,12 @@ namespace tof::camera {
 // The arrays of a render a measurement is built from (layouts of docs/formats.md); null when
 // absent.
 struct RenderArrays {
-  const std::vector<std::complex<float>>* phasors = nullptr;  // (C,F,H,W)
-  const std::vector<float>* electrons = nullptr;              // frames_electrons (S,H,W), sensor rigs
-  const std::vector<float>* amplitude_est = nullptr;          // (F,H,W), lock-in
-  const std::vector<float>* phase_est = nullptr;              // (F,H,W), lock-in
-  const std::vector<float>* range_gt = nullptr;               // (H,W)
-  const std::vector<std::uint8_t>* saturation_mask = nullptr; // (H,W), sensor rigs
+  const std::vector<std::complex<float>>* phasors = nullptr;   // (C,F,H,W)
+  const std::vector<float>* electrons = nullptr;               // frames_electrons (S,H,W), sensor rigs
+  const std::vector<float>* amplitude_est = nullptr;           // (F,H,W), lock-in
+  const std::vector<float>* phase_est = nullptr;               // (F,H,W), lock-in
+  const std::vector<float>* range_gt = nullptr;                // (H,W)
+  const std::vector<std::uint8_t>* saturation_mask = nullptr;  // (H,W), sensor rigs
 };
 
 // The measurement a render holds, from its meta.json fields (width, height, frequencies_hz,

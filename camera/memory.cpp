@@ -11,8 +11,10 @@ namespace {
 
 std::string bytes_text(double b) {
   char buf[64];
-  if (b < 1024.0 * 1024 * 1024) std::snprintf(buf, sizeof buf, "%.1f MiB", b / (1024.0 * 1024));
-  else std::snprintf(buf, sizeof buf, "%.3g GiB", b / (1024.0 * 1024 * 1024));
+  if (b < 1024.0 * 1024 * 1024)
+    std::snprintf(buf, sizeof buf, "%.1f MiB", b / (1024.0 * 1024));
+  else
+    std::snprintf(buf, sizeof buf, "%.3g GiB", b / (1024.0 * 1024 * 1024));
   return buf;
 }
 
@@ -20,14 +22,15 @@ std::string bytes_text(double b) {
 
 double memory_limit_bytes() {
   const long pages = ::sysconf(_SC_PHYS_PAGES), page = ::sysconf(_SC_PAGE_SIZE);
-  const double phys = pages > 0 && page > 0 ? static_cast<double>(pages) * static_cast<double>(page) : 4.0 * (1ull << 30);
+  const double phys =
+      pages > 0 && page > 0 ? static_cast<double>(pages) * static_cast<double>(page) : 4.0 * (1ull << 30);
   return 0.5 * phys;
 }
 
 std::string MemoryEstimate::summary() const {
   return "memory: about " + bytes_text(total()) + " (render " + bytes_text(render_bytes) + ", sensor " +
-         bytes_text(sensor_bytes) + ", output buffers " + bytes_text(output_bytes) + "), limit " + bytes_text(limit_bytes) +
-         " (half of physical memory)";
+         bytes_text(sensor_bytes) + ", output buffers " + bytes_text(output_bytes) + "), limit " +
+         bytes_text(limit_bytes) + " (half of physical memory)";
 }
 
 MemoryEstimate estimate_memory(const Rig& rig, const render::RenderSettings& rs) {
@@ -58,9 +61,9 @@ void check_memory(const Rig& rig, const render::RenderSettings& rs) {
   const MemoryEstimate m = estimate_memory(rig, rs);
   if (m.total() <= m.limit_bytes) return;
   throw std::invalid_argument(
-      (rig.file.empty() ? std::string("rig") : rig.file) + ": /: this render would need about " + bytes_text(m.total()) +
-      " (render " + bytes_text(m.render_bytes) + ", sensor " + bytes_text(m.sensor_bytes) + ", output buffers " +
-      bytes_text(m.output_bytes) + "), more than the limit " + bytes_text(m.limit_bytes) +
+      (rig.file.empty() ? std::string("rig") : rig.file) + ": /: this render would need about " +
+      bytes_text(m.total()) + " (render " + bytes_text(m.render_bytes) + ", sensor " + bytes_text(m.sensor_bytes) +
+      ", output buffers " + bytes_text(m.output_bytes) + "), more than the limit " + bytes_text(m.limit_bytes) +
       " (half of physical memory); reduce --width/--height, --bins (transient: " + std::to_string(rs.width) + "x" +
       std::to_string(rs.height) + " px x " + std::to_string(render::channel_names(rs).size()) + " channels x " +
       std::to_string(rs.transient.enabled ? std::max(rs.transient.bins, 0) : 0) +

@@ -15,7 +15,7 @@ namespace tof::camera {
 struct MemoryEstimate {
   double render_bytes = 0, sensor_bytes = 0, output_bytes = 0;
   double total() const { return render_bytes + sensor_bytes + output_bytes; }
-  double limit_bytes = 0;  // memory_limit_bytes()
+  double limit_bytes = 0;       // memory_limit_bytes()
   std::string summary() const;  // one line: "memory: about 12.3 MiB (render ..., limit ...)"
 };
 MemoryEstimate estimate_memory(const Rig& rig, const render::RenderSettings& rs);

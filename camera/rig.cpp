@@ -75,8 +75,8 @@ void validate(const Rig& rig) {
     bad("/frequencies_hz", "expected at least one modulation frequency for a lock-in rig, got an empty list");
   for (std::size_t i = 0; i < rig.frequencies_hz.size(); ++i)
     if (!(rig.frequencies_hz[i] > 0) || !(rig.frequencies_hz[i] <= render::kMaxFrequencyHz))
-      bad("/frequencies_hz/" + std::to_string(i), "expected a frequency in (0, 1e13] Hz, got " +
-                                                      nlohmann::json(rig.frequencies_hz[i]).dump());
+      bad("/frequencies_hz/" + std::to_string(i),
+          "expected a frequency in (0, 1e13] Hz, got " + nlohmann::json(rig.frequencies_hz[i]).dump());
   try {
     sensor::validate(rig.lockin, rig.frequencies_hz.size());
   } catch (const std::invalid_argument& e) {
@@ -90,7 +90,8 @@ void validate(const Rig& rig) {
   const auto& e = rig.emitter;
   if (!(e.intensity_w_sr >= 0 && e.intensity_w_sr <= render::kMaxEmitterIntensityWsr))
     bad("/emitter/intensity_w_sr", "expected a number in [0, 1e12] W/sr");
-  if (!(e.cone_half_angle > 0) || e.cone_half_angle > kPi) bad("/emitter/cone_half_angle", "expected an angle in (0, pi] radians");
+  if (!(e.cone_half_angle > 0) || e.cone_half_angle > kPi)
+    bad("/emitter/cone_half_angle", "expected an angle in (0, pi] radians");
   for (int i = 0; i < 3; ++i)
     if (!(std::abs(e.baseline_m[i]) <= render::kMaxBaselineM))
       bad("/emitter/baseline_m/" + std::to_string(i),
@@ -120,7 +121,8 @@ Rig rig_from_json(const nlohmann::json& j, const std::string& file) {
     rig.render = rig_render(render::settings_from_json(*r, file, "/render"));
   }
   if (const nlohmann::json* sj = f.raw("sensor")) rig.sensor = sensor::sensor_rig_from_json(*sj, file, "/sensor");
-  if (const nlohmann::json* e = f.raw("emitter")) rig.emitter = render::emitter_settings_from_json(*e, file, "/emitter");
+  if (const nlohmann::json* e = f.raw("emitter"))
+    rig.emitter = render::emitter_settings_from_json(*e, file, "/emitter");
   if (auto c = f.object("camera")) {
     CameraSpec spec;
     spec.position = vec3_field(*c, "position", spec.position);
@@ -135,9 +137,7 @@ Rig rig_from_json(const nlohmann::json& j, const std::string& file) {
   return rig;
 }
 
-Rig load_rig(const std::string& path) {
-  return rig_from_json(json::read_file(path), path);
-}
+Rig load_rig(const std::string& path) { return rig_from_json(json::read_file(path), path); }
 
 nlohmann::json rig_to_json(const Rig& rig) {
   nlohmann::json j;

@@ -30,5 +30,3 @@ target_link_libraries(tof_solvers PUBLIC tof::conventions Eigen3::Eigen PRIVATE 
 # quotients keep their range reduction.
 target_compile_options(tof_solvers PRIVATE -fcx-fortran-rules)
 
-# The `tof bench solvers` experiments (docs/results.md).
-add_subdirectory(bench)

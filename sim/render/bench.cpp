@@ -15,8 +15,8 @@
 
 namespace tof::render {
 
-BenchResult bench_render(const scene::Scene& scene, const scene::Camera& camera,
-                         const scene::Emitter& emitter, const RenderSettings& settings) {
+BenchResult bench_render(const scene::Scene& scene, const scene::Camera& camera, const scene::Emitter& emitter,
+                         const RenderSettings& settings) {
   validate(settings);
   const EmbreeScene embree(scene);
   BenchResult b;

@@ -15,7 +15,7 @@ struct BenchResult {
   std::uint64_t embree_rays = 0;      // rays of the pure loop (= the render's ray count)
   double embree_seconds = 0;
   double embree_rays_per_second = 0;
-  double ratio = 0;                   // render_rays_per_second / embree_rays_per_second
+  double ratio = 0;  // render_rays_per_second / embree_rays_per_second
 };
 
 // Renders once (settings as given, threads included), then casts the same number of rays
@@ -23,7 +23,7 @@ struct BenchResult {
 // for the render's camera + extension rays and occlusion queries for its shadow rays, origins
 // uniform in the scene bounds and directions uniform on the sphere (deterministic from
 // settings.seed). Wall times from std::chrono::steady_clock. Throws like render().
-BenchResult bench_render(const scene::Scene& scene, const scene::Camera& camera,
-                         const scene::Emitter& emitter, const RenderSettings& settings);
+BenchResult bench_render(const scene::Scene& scene, const scene::Camera& camera, const scene::Emitter& emitter,
+                         const RenderSettings& settings);
 
 }  // namespace tof::render

@@ -17,9 +17,7 @@ constexpr double kMinCos2 = 1e-300;
 // Floor of the sampled visible normal's z: keeps it strictly above the surface plane.
 constexpr double kMinNormalZ = 1e-12;
 
-double alpha_of(const BsdfParams& p) {
-  return std::max(p.roughness * p.roughness, kMinAlpha);
-}
+double alpha_of(const BsdfParams& p) { return std::max(p.roughness * p.roughness, kMinAlpha); }
 
 double schlick_weight(double cos_vh) {
   const double m = std::clamp(1.0 - cos_vh, 0.0, 1.0);
@@ -82,8 +80,7 @@ glm::dvec3 bsdf_eval(const BsdfParams& p, const glm::dvec3& wo, const glm::dvec3
   const double sw = schlick_weight(vh);
   const double spec = ggx_v(wo.z, wi.z, alpha) * ggx_d(h.z, alpha);
   const double fd = kDielectricF0 + kDielectricF0Rest * sw;
-  const glm::dvec3 dielectric =
-      (1.0 - fd) * p.diffuse_scale * p.base_color / kPi + glm::dvec3(fd * spec);
+  const glm::dvec3 dielectric = (1.0 - fd) * p.diffuse_scale * p.base_color / kPi + glm::dvec3(fd * spec);
   const glm::dvec3 metal = spec * (p.base_color + (1.0 - p.base_color) * sw);
   return glm::mix(dielectric, metal, p.metallic);
 }
@@ -100,8 +97,7 @@ glm::dvec3 sample_ggx_vndf(const glm::dvec3& wo, double alpha, double u1, double
   // Heitz 2018, listing 1: stretch, sample the projected hemisphere, unstretch.
   const glm::dvec3 vh = glm::normalize(glm::dvec3(alpha * wo.x, alpha * wo.y, wo.z));
   const double lensq = vh.x * vh.x + vh.y * vh.y;
-  const glm::dvec3 t1 =
-      lensq > 0.0 ? glm::dvec3(-vh.y, vh.x, 0.0) / std::sqrt(lensq) : glm::dvec3(1.0, 0.0, 0.0);
+  const glm::dvec3 t1 = lensq > 0.0 ? glm::dvec3(-vh.y, vh.x, 0.0) / std::sqrt(lensq) : glm::dvec3(1.0, 0.0, 0.0);
   const glm::dvec3 t2 = glm::cross(vh, t1);
   const double r = std::sqrt(u1);
   const double phi = kTwoPi * u2;
@@ -129,8 +125,7 @@ double bsdf_pdf(const BsdfParams& p, const glm::dvec3& wo, const glm::dvec3& wi)
   return pdf;
 }
 
-BsdfSample bsdf_sample(const BsdfParams& p, const glm::dvec3& wo, double u_lobe, double u1,
-                       double u2) {
+BsdfSample bsdf_sample(const BsdfParams& p, const glm::dvec3& wo, double u_lobe, double u1, double u2) {
   BsdfSample s;
   if (wo.z <= 0.0) return s;
   const double ps = spec_probability(p, wo);

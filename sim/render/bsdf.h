@@ -11,8 +11,8 @@ namespace tof::render {
 struct BsdfParams {
   glm::dvec3 base_color{1.0};
   double metallic = 1.0;
-  double roughness = 1.0;    // perceptual; GGX alpha = max(roughness^2, kMinAlpha)
-  bool lambertian = false;   // f = base_color / pi, no specular lobe
+  double roughness = 1.0;   // perceptual; GGX alpha = max(roughness^2, kMinAlpha)
+  bool lambertian = false;  // f = base_color / pi, no specular lobe
   // Scale of the diffuse (base colour) term: 1 - diffuseTransmissionFactor of
   // KHR_materials_diffuse_transmission (the transmitted share is a separate lobe, lobes.h DiffuseTransmissionLobe).
   double diffuse_scale = 1.0;
@@ -51,8 +51,7 @@ struct BsdfSample {
 // diffuse lobe (cosine hemisphere) with a probability from the Fresnel-weighted lobe
 // albedos, and returns the one-sample estimator weight with the combined pdf of both lobes.
 // u_lobe, u1, u2 uniform in [0, 1).
-BsdfSample bsdf_sample(const BsdfParams& p, const glm::dvec3& wo, double u_lobe, double u1,
-                       double u2);
+BsdfSample bsdf_sample(const BsdfParams& p, const glm::dvec3& wo, double u_lobe, double u1, double u2);
 
 // Fresnel reflectance of a smooth dielectric interface for light arriving from the medium of
 // index 1 onto index eta (>= 1) with cosine cos_i in [0, 1] to the normal (Born & Wolf sec. 1.5.2):

@@ -52,8 +52,8 @@ struct EmbreeScene::Impl {
   RTCScene scene = nullptr;
   // Our own copies of the geometry, shared with Embree (rtcSetSharedGeometryBuffer); the
   // vertex arrays carry one padding element because Embree may read 16 bytes per vertex.
-  std::vector<std::vector<float>> vertices;            // per mesh, 3 floats per vertex (+pad)
-  std::vector<std::vector<std::uint32_t>> indices;     // per mesh, 3 per triangle
+  std::vector<std::vector<float>> vertices;         // per mesh, 3 floats per vertex (+pad)
+  std::vector<std::vector<std::uint32_t>> indices;  // per mesh, 3 per triangle
   // First error reported by the device error callback, checked after every build call.
   std::mutex mutex;
   std::string error;
@@ -61,8 +61,7 @@ struct EmbreeScene::Impl {
   static void on_error(void* user, RTCError code, const char* str) {
     auto* self = static_cast<Impl*>(user);
     std::lock_guard<std::mutex> lock(self->mutex);
-    if (self->error.empty())
-      self->error = std::string("embree: ") + error_name(code) + ": " + (str ? str : "");
+    if (self->error.empty()) self->error = std::string("embree: ") + error_name(code) + ": " + (str ? str : "");
   }
   // Throws the recorded error, if any. Called on the building thread only.
   void check(const char* what) {
@@ -79,8 +78,7 @@ EmbreeScene::EmbreeScene(const scene::Scene& s) : impl_(std::make_unique<Impl>()
   Impl& m = *impl_;
   m.device = rtcNewDevice(nullptr);
   if (!m.device)
-    throw std::runtime_error(std::string("embree: cannot create device: ") +
-                             error_name(rtcGetDeviceError(nullptr)));
+    throw std::runtime_error(std::string("embree: cannot create device: ") + error_name(rtcGetDeviceError(nullptr)));
   // Registered first thing, so that every later error is caught.
   rtcSetDeviceErrorFunction(m.device, &Impl::on_error, &m);
 
@@ -100,9 +98,8 @@ EmbreeScene::EmbreeScene(const scene::Scene& s) : impl_(std::make_unique<Impl>()
       const glm::vec3& p = mesh.positions[k];
       if (!(std::abs(p.x) <= scene::kMaxCoordinate && std::abs(p.y) <= scene::kMaxCoordinate &&
             std::abs(p.z) <= scene::kMaxCoordinate))
-        throw std::runtime_error("embree: mesh " + std::to_string(i) + " (" + mesh.loc.str() +
-                                 ") has vertex " + std::to_string(k) +
-                                 " non-finite or outside |coordinate| <= 1e7 m (docs/scenes.md)");
+        throw std::runtime_error("embree: mesh " + std::to_string(i) + " (" + mesh.loc.str() + ") has vertex " +
+                                 std::to_string(k) + " non-finite or outside |coordinate| <= 1e7 m (docs/scenes.md)");
       vb[3 * k] = p.x;
       vb[3 * k + 1] = p.y;
       vb[3 * k + 2] = p.z;
@@ -111,8 +108,7 @@ EmbreeScene::EmbreeScene(const scene::Scene& s) : impl_(std::make_unique<Impl>()
     ib.resize(mesh.triangles.size() * 3);
     for (std::size_t k = 0; k < mesh.triangles.size(); ++k) {
       const glm::uvec3& t = mesh.triangles[k];
-      if (t.x >= mesh.positions.size() || t.y >= mesh.positions.size() ||
-          t.z >= mesh.positions.size())
+      if (t.x >= mesh.positions.size() || t.y >= mesh.positions.size() || t.z >= mesh.positions.size())
         throw std::runtime_error("embree: mesh " + std::to_string(i) + " (" + mesh.loc.str() +
                                  ") has a vertex index out of range");
       ib[3 * k] = t.x;
@@ -121,8 +117,8 @@ EmbreeScene::EmbreeScene(const scene::Scene& s) : impl_(std::make_unique<Impl>()
     }
     RTCGeometry geom = rtcNewGeometry(m.device, RTC_GEOMETRY_TYPE_TRIANGLE);
     m.check("rtcNewGeometry");
-    rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, vb.data(), 0,
-                               3 * sizeof(float), mesh.positions.size());
+    rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, vb.data(), 0, 3 * sizeof(float),
+                               mesh.positions.size());
     rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, ib.data(), 0,
                                3 * sizeof(std::uint32_t), mesh.triangles.size());
     rtcCommitGeometry(geom);
@@ -136,8 +132,7 @@ EmbreeScene::EmbreeScene(const scene::Scene& s) : impl_(std::make_unique<Impl>()
 
 EmbreeScene::~EmbreeScene() = default;
 
-Hit EmbreeScene::intersect(const glm::vec3& origin, const glm::vec3& dir, float tnear,
-                           float tfar) const {
+Hit EmbreeScene::intersect(const glm::vec3& origin, const glm::vec3& dir, float tnear, float tfar) const {
   tfar = std::min(tfar, kMaxRayLength);
   check_ray(origin, dir, tnear, tfar);
   RTCIntersectContext ctx;

@@ -48,8 +48,7 @@ class EmbreeScene {
 
   // Closest hit along origin + t dir, t in [tnear, tfar]. dir need not be unit; t is in units
   // of |dir|, tfar clamped to kMaxRayLength. Returns an invalid Hit (mesh = -1) on a miss.
-  Hit intersect(const glm::vec3& origin, const glm::vec3& dir, float tnear = 0.0f,
-                float tfar = kMaxRayLength) const;
+  Hit intersect(const glm::vec3& origin, const glm::vec3& dir, float tnear = 0.0f, float tfar = kMaxRayLength) const;
 
   // True when anything lies on origin + t dir for t in [0, tmax].
   bool occluded(const glm::vec3& origin, const glm::vec3& dir, float tmax) const;

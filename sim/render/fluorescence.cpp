@@ -28,8 +28,8 @@ FluorescentLobe fluorescent_lobe(const scene::Material& m, const glm::dvec3& bas
 
 void check_fluorescence(const scene::Scene& scene) {
   for (const scene::Material& m : scene.materials)
-    if (m.fluorescence && !(m.fluorescence->lifetime_s >= scene::kMinLifetime &&
-                            m.fluorescence->lifetime_s <= scene::kMaxLifetime))
+    if (m.fluorescence &&
+        !(m.fluorescence->lifetime_s >= scene::kMinLifetime && m.fluorescence->lifetime_s <= scene::kMaxLifetime))
       throw std::invalid_argument(m.loc.str() + ": fluorescence lifetime must be in [1e-15, 1] s, got " +
                                   str(m.fluorescence->lifetime_s));
 }

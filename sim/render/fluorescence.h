@@ -25,9 +25,7 @@ struct FluorTrace {
 
 // Path length of an exponential delay of mean lifetime tau (s) drawn by the inverse CDF from
 // u in [0, 1): c tau (-ln(1 - u)).
-inline double fluorescence_delay_m(double tau, double u) {
-  return kSpeedOfLight * tau * -std::log(1.0 - u);
-}
+inline double fluorescence_delay_m(double tau, double u) { return kSpeedOfLight * tau * -std::log(1.0 - u); }
 
 // Appends a fluorescent event of lifetime tau with its delay drawn from u (not full()).
 inline void add_fluorescent_event(FluorTrace& fl, double tau, double u) {
@@ -41,16 +39,12 @@ struct FluorescentLobe {
   double albedo = 0;  // quantum_yield (1 - mean(base)), clamped to [0, 1]
   double tau = 0;     // lifetime, s
   bool active() const { return albedo > 0; }
-  double eval(const glm::dvec3& wo, const glm::dvec3& wi) const {
-    return wo.z > 0 && wi.z > 0 ? albedo / kPi : 0.0;
-  }
+  double eval(const glm::dvec3& wo, const glm::dvec3& wi) const { return wo.z > 0 && wi.z > 0 ? albedo / kPi : 0.0; }
   // s f, with the scale applied before the division by pi (the order of the renderer's NEE).
   double eval_scaled(const glm::dvec3& wo, const glm::dvec3& wi, double s) const {
     return wo.z > 0 && wi.z > 0 ? s * albedo / kPi : 0.0;
   }
-  double pdf(const glm::dvec3& wo, const glm::dvec3& wi) const {
-    return wo.z > 0 ? pdf_cosine_hemisphere(wi) : 0.0;
-  }
+  double pdf(const glm::dvec3& wo, const glm::dvec3& wi) const { return wo.z > 0 ? pdf_cosine_hemisphere(wi) : 0.0; }
   // Cosine-weighted re-emission: weight f cos / pdf = albedo; invalid for wo.z <= 0.
   BsdfSample sample(const glm::dvec3& wo, double u1, double u2) const;
 };

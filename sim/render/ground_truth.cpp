@@ -4,9 +4,8 @@
 
 namespace tof::render {
 
-void returns_tree(const Integrator& integ, const glm::vec3& origin, const glm::dvec3& prev_p,
-                  const glm::dvec3& dir, double l_cam, glm::dvec3 beta, int depth, int cur,
-                  std::vector<Return>& out, RayCounts& rays) {
+void returns_tree(const Integrator& integ, const glm::vec3& origin, const glm::dvec3& prev_p, const glm::dvec3& dir,
+                  double l_cam, glm::dvec3 beta, int depth, int cur, std::vector<Return>& out, RayCounts& rays) {
   ++rays.extension;
   const Hit hit = integ.embree().intersect(origin, glm::vec3(dir));
   if (!hit.valid()) return;
@@ -33,8 +32,7 @@ void returns_tree(const Integrator& integ, const glm::vec3& origin, const glm::d
   if (!(p_delta > 0 && depth > 0)) return;
   for (int refl = 1; refl >= 0; --refl) {
     if (sf.bsdf.specular.reflects_only() && !refl) continue;
-    const DeltaBranch b =
-        sf.bsdf.delta_branch(wo, sf.ns, sf.ng, refl == 1, cur, integ.medium_ior(cur));
+    const DeltaBranch b = sf.bsdf.delta_branch(wo, sf.ns, sf.ng, refl == 1, cur, integ.medium_ior(cur));
     const glm::dvec3 w = beta * p_delta * b.weight;
     if (!(w.x + w.y + w.z > 0)) continue;
     const glm::vec3 org = b.through ? offset_ray_origin(glm::vec3(sf.p), glm::vec3(-sf.ng)) : spawn;
@@ -43,13 +41,11 @@ void returns_tree(const Integrator& integ, const glm::vec3& origin, const glm::d
 }
 
 void keep_strongest_returns(std::vector<Return>& ret, int K) {
-  std::sort(ret.begin(), ret.end(), [](const Return& a, const Return& b) {
-    return a.amp != b.amp ? a.amp > b.amp : a.range < b.range;
-  });
+  std::sort(ret.begin(), ret.end(),
+            [](const Return& a, const Return& b) { return a.amp != b.amp ? a.amp > b.amp : a.range < b.range; });
   if (static_cast<int>(ret.size()) > K) ret.resize(K);
-  std::sort(ret.begin(), ret.end(), [](const Return& a, const Return& b) {
-    return a.range != b.range ? a.range < b.range : a.amp > b.amp;
-  });
+  std::sort(ret.begin(), ret.end(),
+            [](const Return& a, const Return& b) { return a.range != b.range ? a.range < b.range : a.amp > b.amp; });
 }
 
 void init_ground_truth(GroundTruth& gt, std::size_t npix, int K) {
@@ -65,8 +61,8 @@ void init_ground_truth(GroundTruth& gt, std::size_t npix, int K) {
   gt.returns_count.assign(npix, 0);
 }
 
-void pixel_ground_truth(const Integrator& integ, int x, int y, std::size_t pix, int return_depth,
-                        GroundTruth& gt, RayCounts& rays) {
+void pixel_ground_truth(const Integrator& integ, int x, int y, std::size_t pix, int return_depth, GroundTruth& gt,
+                        RayCounts& rays) {
   const glm::dvec3 cam = integ.camera_position();
   const glm::dvec3 dir = integ.camera_dir(x + 0.5, y + 0.5);
   ++rays.camera;

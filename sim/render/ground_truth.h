@@ -21,9 +21,8 @@ struct Return {
 // and refraction at solids) up to `depth` delta events. Segments inside a medium count n l and
 // attenuate by the ballistic (unscattered) transmittance; branches below kMinReturnThroughput
 // are dropped.
-void returns_tree(const Integrator& integ, const glm::vec3& origin, const glm::dvec3& prev_p,
-                  const glm::dvec3& dir, double l_cam, glm::dvec3 beta, int depth, int cur,
-                  std::vector<Return>& out, RayCounts& rays);
+void returns_tree(const Integrator& integ, const glm::vec3& origin, const glm::dvec3& prev_p, const glm::dvec3& dir,
+                  double l_cam, glm::dvec3 beta, int depth, int cur, std::vector<Return>& out, RayCounts& rays);
 
 // Keeps the K largest amplitudes (ties: shorter range first), then sorts them by range.
 void keep_strongest_returns(std::vector<Return>& ret, int K);
@@ -33,7 +32,7 @@ void init_ground_truth(GroundTruth& gt, std::size_t npix, int K);
 
 // Fills pixel `pix` (column x, row y) of gt from the ray through the pixel centre; the camera
 // ray is counted in rays.camera, the returns' rays are not counted.
-void pixel_ground_truth(const Integrator& integ, int x, int y, std::size_t pix, int return_depth,
-                        GroundTruth& gt, RayCounts& rays);
+void pixel_ground_truth(const Integrator& integ, int x, int y, std::size_t pix, int return_depth, GroundTruth& gt,
+                        RayCounts& rays);
 
 }  // namespace tof::render

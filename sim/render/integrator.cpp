@@ -23,10 +23,10 @@ bool roulette(glm::dvec3& beta, double u) {
 
 // The state of one camera path between the steps of trace().
 struct Integrator::PathState {
-  Hit hit;                       // the hit ending the current segment
+  Hit hit;                        // the hit ending the current segment
   glm::dvec3 pos{0.0}, dir{0.0};  // start of the current segment, its direction
-  int cur = -1;                  // medium of the current segment (-1 = air)
-  double l_cam = 0;              // optical length |x_k -> ... -> camera|
+  int cur = -1;                   // medium of the current segment (-1 = air)
+  double l_cam = 0;               // optical length |x_k -> ... -> camera|
   glm::dvec3 beta{1.0};
   bool delta_path = false;   // a delta event on the camera path so far
   bool medium_path = false;  // a medium scattering event so far
@@ -39,9 +39,8 @@ struct Integrator::PathState {
   const FluorTrace* fluor() const { return fl.count ? &fl : nullptr; }
 };
 
-Integrator::Integrator(const scene::Scene& scene, const EmbreeScene& embree,
-                       const scene::Camera& camera, const scene::Emitter& emitter,
-                       const RenderSettings& s)
+Integrator::Integrator(const scene::Scene& scene, const EmbreeScene& embree, const scene::Camera& camera,
+                       const scene::Emitter& emitter, const RenderSettings& s)
     : scene_(scene), emitter_(emitter), s_(s), embree_(embree) {
   cam_pos_ = glm::dvec3(camera.camera_to_world * glm::dvec4(0, 0, 0, 1));
   const glm::dmat3 r(camera.camera_to_world);
@@ -72,8 +71,7 @@ inline double Integrator::intensity(const glm::dvec3& d) const {
       const double t = std::clamp((c - cos_outer) * scale, 0.0, 1.0);
       return e.intensity * t * t;
     }
-    case scene::Emitter::Profile::CosinePower:
-      return c > 0 ? e.intensity * std::pow(c, e.exponent) : 0.0;
+    case scene::Emitter::Profile::CosinePower: return c > 0 ? e.intensity * std::pow(c, e.exponent) : 0.0;
   }
   return 0.0;
 }
@@ -85,8 +83,8 @@ inline double Integrator::intensity(const glm::dvec3& d) const {
 // line: docs/rendering.md, "NEE through solids", measured bias). `extra_m` receives
 // sum (n - 1) l over the segments inside media (optical path minus geometric). Only called in
 // scenes with delta materials.
-inline glm::dvec3 Integrator::shadow_transmittance(glm::vec3 origin, glm::dvec3 from, int cur,
-                                            RayCounts& rays, int& crossings, double& extra_m) const {
+inline glm::dvec3 Integrator::shadow_transmittance(glm::vec3 origin, glm::dvec3 from, int cur, RayCounts& rays,
+                                                   int& crossings, double& extra_m) const {
   glm::dvec3 T(1.0);
   extra_m = 0;
   for (int i = 0; i < kMaxShadowSheets; ++i) {
@@ -123,9 +121,8 @@ inline glm::dvec3 Integrator::shadow_transmittance(glm::vec3 origin, glm::dvec3 
   return glm::dvec3(0.0);
 }
 
-Nee Integrator::nee(const Surface& sf, const Frame& frame, const glm::dvec3& wo_l,
-                    const glm::vec3& spawn, int cur, const glm::dvec3& beta, double scale,
-                    RayCounts& rays) const {
+Nee Integrator::nee(const Surface& sf, const Frame& frame, const glm::dvec3& wo_l, const glm::vec3& spawn, int cur,
+                    const glm::dvec3& beta, double scale, RayCounts& rays) const {
   // L = I(theta) f cos(theta_i) / r^2 (a point source is a delta in position and can only be
   // reached this way).
   Nee out;
@@ -144,8 +141,7 @@ Nee Integrator::nee(const Surface& sf, const Frame& frame, const glm::dvec3& wo_
   const glm::dvec3 wi_l = frame.to_local(wi);
   const double geo = intens * (through ? std::max(-wi_l.z, 0.0) : std::max(wi_l.z, 0.0)) / r2;
   int cur_shadow = cur;  // medium the shadow ray starts in
-  glm::dvec3 c = beta * sf.bsdf.eval(wo_l, wi_l, through, cur, medium_ior(cur), cur_shadow) *
-                 emitter_mean_color_ * geo;
+  glm::dvec3 c = beta * sf.bsdf.eval(wo_l, wi_l, through, cur, medium_ior(cur), cur_shadow) * emitter_mean_color_ * geo;
   const glm::vec3 org = through ? offset_ray_origin(glm::vec3(sf.p), glm::vec3(-sf.ng)) : spawn;
   if (features_.specular) c *= scale;
   double w = mean3(c);  // ToF is monochrome: mean of rgb
@@ -176,8 +172,8 @@ Nee Integrator::nee(const Surface& sf, const Frame& frame, const glm::dvec3& wo_
 
 // NEE at a scattering point p inside medium `cur` for a path travelling along `dir`: beta *
 // phase(dir . wi) * I / r^2 * transmittance to the emitter (straight line).
-inline Nee Integrator::nee_medium(const glm::dvec3& p, const glm::dvec3& dir, int cur,
-                           const glm::dvec3& beta, RayCounts& rays) const {
+inline Nee Integrator::nee_medium(const glm::dvec3& p, const glm::dvec3& dir, int cur, const glm::dvec3& beta,
+                                  RayCounts& rays) const {
   Nee out;
   const glm::dvec3 d = emitter_.position - p;
   const double r2 = glm::dot(d, d);
@@ -186,8 +182,7 @@ inline Nee Integrator::nee_medium(const glm::dvec3& p, const glm::dvec3& dir, in
   const glm::dvec3 wi = d / r;
   const double intens = intensity(-wi);
   if (!(intens > 0)) return out;
-  const glm::dvec3 c = beta * emitter_mean_color_ *
-                       (intens * hg_phase(glm::dot(dir, wi), media_.media[cur].g) / r2);
+  const glm::dvec3 c = beta * emitter_mean_color_ * (intens * hg_phase(glm::dot(dir, wi), media_.media[cur].g) / r2);
   if (!(mean3(c) > 0)) return out;
   ++rays.shadow;
   double extra = 0;
@@ -201,9 +196,8 @@ inline Nee Integrator::nee_medium(const glm::dvec3& p, const glm::dvec3& dir, in
 // The segment from st.pos along st.dir to the hit (at distance seg), inside medium st.cur:
 // free flight (scattering media: a scattering event with NEE, then a phase-function sample),
 // Beer-Lambert absorption, optical length n l. Surface: the path reached the surface.
-inline Integrator::Step Integrator::medium_step(PathState& st, const Surface& sf, double seg,
-                                         const Sampler& sampler, ContributionSink& sink,
-                                         RayCounts& rays) const {
+inline Integrator::Step Integrator::medium_step(PathState& st, const Surface& sf, double seg, const Sampler& sampler,
+                                                ContributionSink& sink, RayCounts& rays) const {
   if (st.cur < 0) {
     if (!st.hit.valid()) return Step::End;
     st.l_cam += seg;
@@ -225,8 +219,7 @@ inline Integrator::Step Integrator::medium_step(PathState& st, const Surface& sf
       const Nee ne = nee_medium(st.pos, st.dir, st.cur, st.beta, rays);
       if (ne.w > 0) sink.add(st.classify(st.k, true), st.k, ne.w, st.l_cam + ne.r, st.fluor());
       if (st.k == s_.max_bounces) return Step::End;
-      if (st.k >= s_.rr_start &&
-          !roulette(st.beta, sampler.get_1d(DimBlock::Medium, ev, dims::kMediumRoulette)))
+      if (st.k >= s_.rr_start && !roulette(st.beta, sampler.get_1d(DimBlock::Medium, ev, dims::kMediumRoulette)))
         return Step::End;
       const glm::dvec2 u = sampler.get_2d(DimBlock::Medium, ev, dims::kPhase1);
       st.dir = hg_sample(st.dir, M.g, u.x, u.y);
@@ -246,18 +239,15 @@ inline Integrator::Step Integrator::medium_step(PathState& st, const Surface& sf
 
 // Next-event estimation on the non-delta part (weight 1 - p_delta) of the oriented surface,
 // and the fluorescent re-emission of the vertex with its delay sampled for the histogram.
-inline void Integrator::surface_nee(PathState& st, const Surface& sf, const Frame& frame,
-                             const glm::dvec3& wo_l, const glm::vec3& spawn, double p_delta,
-                             const Sampler& sampler, ContributionSink& sink, RayCounts& rays) const {
+inline void Integrator::surface_nee(PathState& st, const Surface& sf, const Frame& frame, const glm::dvec3& wo_l,
+                                    const glm::vec3& spawn, double p_delta, const Sampler& sampler,
+                                    ContributionSink& sink, RayCounts& rays) const {
   const Nee ne = nee(sf, frame, wo_l, spawn, st.cur, st.beta, 1.0 - p_delta, rays);
-  if (ne.w > 0)
-    sink.add(st.classify(st.k, st.delta_path || ne.crossings > 0), st.k, ne.w, st.l_cam + ne.r,
-             st.fluor());
+  if (ne.w > 0) sink.add(st.classify(st.k, st.delta_path || ne.crossings > 0), st.k, ne.w, st.l_cam + ne.r, st.fluor());
   if (ne.w_fl > 0 && !st.fl.full()) {
     FluorTrace f2 = st.fl;
     add_fluorescent_event(f2, sf.bsdf.fluor.tau,
-                          sampler.get_1d(DimBlock::Fluorescence, static_cast<std::uint64_t>(st.vertex),
-                                         dims::kDelay));
+                          sampler.get_1d(DimBlock::Fluorescence, static_cast<std::uint64_t>(st.vertex), dims::kDelay));
     ++rays.fluor;
     sink.add(Channel::Fluorescence, st.k, ne.w_fl, st.l_cam + ne.r, &f2);
   }
@@ -266,14 +256,12 @@ inline void Integrator::surface_nee(PathState& st, const Surface& sf, const Fram
 // Delta event, chosen with probability p_delta, then reflect / transmit (SurfaceBsdf::
 // sample_delta). Continue: the path follows the delta branch (k unchanged); Surface: the delta
 // part was not chosen (or there is none), the vertex scatters.
-inline Integrator::Step Integrator::delta_step(PathState& st, const Surface& sf, const glm::vec3& spawn,
-                                        double p_delta, const Sampler& sampler,
-                                        RayCounts& rays) const {
+inline Integrator::Step Integrator::delta_step(PathState& st, const Surface& sf, const glm::vec3& spawn, double p_delta,
+                                               const Sampler& sampler, RayCounts& rays) const {
   const VertexSampler u(sampler, st.k, st.vertex);
   ++st.vertex;
   if (!(p_delta > 0)) return Step::Surface;
-  if (!(p_delta >= 1.0 || u.vertex(DimBlock::Delta, dims::kDeltaChoice) < p_delta))
-    return Step::Surface;
+  if (!(p_delta >= 1.0 || u.vertex(DimBlock::Delta, dims::kDeltaChoice) < p_delta)) return Step::Surface;
   if (++st.ndelta > kMaxDeltaEvents) return Step::End;
   const DeltaBranch b = sf.bsdf.sample_delta(-st.dir, sf.ns, sf.ng, u, st.cur, medium_ior(st.cur));
   if (!(b.weight.x + b.weight.y + b.weight.z > 0)) return Step::End;
@@ -290,12 +278,10 @@ inline Integrator::Step Integrator::delta_step(PathState& st, const Surface& sf,
 
 // Extends the path by sampling the non-delta part of the BSDF, then Russian roulette. False:
 // the path ends.
-inline bool Integrator::scatter_step(PathState& st, const Surface& sf, const Frame& frame,
-                              const glm::dvec3& wo_l, const glm::vec3& spawn,
-                              const Sampler& sampler, RayCounts& rays) const {
+inline bool Integrator::scatter_step(PathState& st, const Surface& sf, const Frame& frame, const glm::dvec3& wo_l,
+                                     const glm::vec3& spawn, const Sampler& sampler, RayCounts& rays) const {
   const VertexSampler u(sampler, st.k, st.vertex - 1);
-  const ScatterSample s =
-      sf.bsdf.sample(wo_l, frame, sf.ng, u, st.cur, medium_ior(st.cur), !st.fl.full());
+  const ScatterSample s = sf.bsdf.sample(wo_l, frame, sf.ng, u, st.cur, medium_ior(st.cur), !st.fl.full());
   if (!s.valid) return false;
   st.beta *= s.weight;
   if (s.fluorescent) {
@@ -313,8 +299,7 @@ inline bool Integrator::scatter_step(PathState& st, const Surface& sf, const Fra
   return true;
 }
 
-void Integrator::trace(double x, double y, const Sampler& sampler, ContributionSink& sink,
-                       RayCounts& rays) const {
+void Integrator::trace(double x, double y, const Sampler& sampler, ContributionSink& sink, RayCounts& rays) const {
   PathState st;
   const glm::dvec3 dir0 = camera_dir(x, y);
   ++rays.camera;
@@ -323,8 +308,7 @@ void Integrator::trace(double x, double y, const Sampler& sampler, ContributionS
   st.dir = dir0;
   while (true) {
     Surface sf = st.hit.valid() ? surface(st.hit) : Surface{};
-    const double seg =
-        st.hit.valid() ? glm::length(sf.p - st.pos) : std::numeric_limits<double>::infinity();
+    const double seg = st.hit.valid() ? glm::length(sf.p - st.pos) : std::numeric_limits<double>::infinity();
     const Step m = medium_step(st, sf, seg, sampler, sink, rays);
     if (m == Step::End) break;
     if (m == Step::Continue) continue;

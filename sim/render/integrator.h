@@ -33,8 +33,7 @@ inline Channel path_class(int n, bool delta, bool medium, bool fluor) {
 
 // Rays traced, per tile (RenderStats).
 struct RayCounts {
-  std::uint64_t camera = 0, shadow = 0, extension = 0, delta = 0, sheet_shadow = 0, medium = 0,
-                fluor = 0;
+  std::uint64_t camera = 0, shadow = 0, extension = 0, delta = 0, sheet_shadow = 0, medium = 0, fluor = 0;
 };
 
 // NEE at a surface or medium point: the monochrome weights of beta * scale * f * I cos / r^2
@@ -63,38 +62,33 @@ class Integrator {
     const double ndc_y = 1.0 - 2.0 * y / s_.height;
     return glm::normalize(ndc_x * tan_x_ * right_ + ndc_y * tan_y_ * up_ + forward_);
   }
-  Surface surface(const Hit& h) const {
-    return resolve_surface(scene_, media_, features_, s_.brdf, h);
-  }
+  Surface surface(const Hit& h) const { return resolve_surface(scene_, media_, features_, s_.brdf, h); }
   const Medium& medium(int cur) const { return media_.media[cur]; }
   double medium_ior(int cur) const { return cur >= 0 ? media_.media[cur].ior : 1.0; }
 
   // NEE at an oriented surface point in medium `cur` (frame = shading frame, wo_l = local wo,
   // spawn = offset origin on the side of wo), scaled by `scale` (the non-delta share).
-  Nee nee(const Surface& sf, const Frame& frame, const glm::dvec3& wo_l, const glm::vec3& spawn,
-          int cur, const glm::dvec3& beta, double scale, RayCounts& rays) const;
+  Nee nee(const Surface& sf, const Frame& frame, const glm::dvec3& wo_l, const glm::vec3& spawn, int cur,
+          const glm::dvec3& beta, double scale, RayCounts& rays) const;
 
   // One camera sample through film point (x, y), uniforms from `sampler` (its current sample).
-  void trace(double x, double y, const Sampler& sampler, ContributionSink& sink,
-             RayCounts& rays) const;
+  void trace(double x, double y, const Sampler& sampler, ContributionSink& sink, RayCounts& rays) const;
 
  private:
   struct PathState;
   enum class Step { Continue, End, Surface };
   // Radiant intensity of the emitter towards unit direction d (from the emitter), W/sr.
   double intensity(const glm::dvec3& d) const;
-  glm::dvec3 shadow_transmittance(glm::vec3 origin, glm::dvec3 from, int cur, RayCounts& rays,
-                                  int& crossings, double& extra_m) const;
-  Nee nee_medium(const glm::dvec3& p, const glm::dvec3& dir, int cur, const glm::dvec3& beta,
-                 RayCounts& rays) const;
+  glm::dvec3 shadow_transmittance(glm::vec3 origin, glm::dvec3 from, int cur, RayCounts& rays, int& crossings,
+                                  double& extra_m) const;
+  Nee nee_medium(const glm::dvec3& p, const glm::dvec3& dir, int cur, const glm::dvec3& beta, RayCounts& rays) const;
   // The steps of trace().
-  Step medium_step(PathState& st, const Surface& sf, double seg, const Sampler& sampler,
-                   ContributionSink& sink, RayCounts& rays) const;
-  void surface_nee(PathState& st, const Surface& sf, const Frame& frame, const glm::dvec3& wo_l,
-                   const glm::vec3& spawn, double p_delta, const Sampler& sampler,
-                   ContributionSink& sink, RayCounts& rays) const;
-  Step delta_step(PathState& st, const Surface& sf, const glm::vec3& spawn, double p_delta,
-                  const Sampler& sampler, RayCounts& rays) const;
+  Step medium_step(PathState& st, const Surface& sf, double seg, const Sampler& sampler, ContributionSink& sink,
+                   RayCounts& rays) const;
+  void surface_nee(PathState& st, const Surface& sf, const Frame& frame, const glm::dvec3& wo_l, const glm::vec3& spawn,
+                   double p_delta, const Sampler& sampler, ContributionSink& sink, RayCounts& rays) const;
+  Step delta_step(PathState& st, const Surface& sf, const glm::vec3& spawn, double p_delta, const Sampler& sampler,
+                  RayCounts& rays) const;
   bool scatter_step(PathState& st, const Surface& sf, const Frame& frame, const glm::dvec3& wo_l,
                     const glm::vec3& spawn, const Sampler& sampler, RayCounts& rays) const;
 

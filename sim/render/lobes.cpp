@@ -28,8 +28,8 @@ double SpecularLobe::reflectance(double cos_o, int cur, double n_cur) const {
   return thin_slab_reflectance(cos_o, ior);
 }
 
-DeltaBranch SpecularLobe::branch(const glm::dvec3& wo, const glm::dvec3& ns, const glm::dvec3& ng,
-                                 bool reflect, int cur, double n_cur) const {
+DeltaBranch SpecularLobe::branch(const glm::dvec3& wo, const glm::dvec3& ns, const glm::dvec3& ng, bool reflect,
+                                 int cur, double n_cur) const {
   DeltaBranch b;
   b.medium_after = cur;
   const double cos_o = glm::dot(wo, ns);

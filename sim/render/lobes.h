@@ -56,9 +56,7 @@ struct MetallicRoughnessLobe {
 struct DiffuseTransmissionLobe {
   glm::dvec3 rgb{0.0};  // dt (1 - metallic) colour
   bool active() const { return mean3(rgb) > 0; }
-  glm::dvec3 eval(const glm::dvec3& wo, const glm::dvec3& wi) const {
-    return wi.z < 0 ? rgb / kPi : glm::dvec3(0.0);
-  }
+  glm::dvec3 eval(const glm::dvec3& wo, const glm::dvec3& wi) const { return wi.z < 0 ? rgb / kPi : glm::dvec3(0.0); }
   double pdf(const glm::dvec3& wo, const glm::dvec3& wi) const { return wi.z < 0 ? -wi.z / kPi : 0.0; }
   // Cosine-weighted on the back hemisphere: weight f |cos| / pdf = rgb.
   BsdfSample sample(const glm::dvec3& wo, double u1, double u2) const;
@@ -86,10 +84,10 @@ struct DeltaBranch {
 struct SpecularLobe {
   enum class Kind { None, Mirror, ThinSheet, Interface };
   Kind kind = Kind::None;
-  double weight = 0;        // probability of the delta part (mirror 1, else transmission factor)
-  double ior = 1.5;         // sheet index, or the solid's interior index
-  int medium = -1;          // Interface: index of the interior medium
-  glm::dvec3 base{1.0};     // mirror F0, sheet tint
+  double weight = 0;     // probability of the delta part (mirror 1, else transmission factor)
+  double ior = 1.5;      // sheet index, or the solid's interior index
+  int medium = -1;       // Interface: index of the interior medium
+  glm::dvec3 base{1.0};  // mirror F0, sheet tint
 
   bool reflects_only() const { return kind == Kind::Mirror; }
   // Share a shadow ray passes through (sheet or interface; a mirror blocks it).
@@ -100,8 +98,8 @@ struct SpecularLobe {
   // medium `cur` on the side of wo.
   double reflectance(double cos_o, int cur, double n_cur) const;
   // The reflected (reflect = true) or transmitted branch for wo (world), oriented normals.
-  DeltaBranch branch(const glm::dvec3& wo, const glm::dvec3& ns, const glm::dvec3& ng,
-                     bool reflect, int cur, double n_cur) const;
+  DeltaBranch branch(const glm::dvec3& wo, const glm::dvec3& ns, const glm::dvec3& ng, bool reflect, int cur,
+                     double n_cur) const;
   // Transmittance of a straight shadow ray crossing with cosine cos_i (refraction ignored,
   // docs/rendering.md "NEE through solids"); an Interface updates `cur` to the far side.
   glm::dvec3 straight_transmittance(double cos_i, int& cur, double n_cur) const;

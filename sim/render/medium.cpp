@@ -47,7 +47,8 @@ MediaTable build_media(const scene::Scene& scene) {
       if (std::isfinite(d))
         for (int c = 0; c < 3; ++c) {
           // Beer-Lambert: attenuationColor is the transmittance after attenuationDistance.
-          const double col = std::clamp(static_cast<double>(m.transmission->attenuation_color[c]), kMinAttenuationColor, 1.0);
+          const double col =
+              std::clamp(static_cast<double>(m.transmission->attenuation_color[c]), kMinAttenuationColor, 1.0);
           md.sigma_rgb[c] = -std::log(col) / d;
         }
     }

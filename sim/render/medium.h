@@ -26,10 +26,10 @@ inline constexpr double kHgIsotropicG = 1e-3;
 // KHR_materials_volume (applied deterministically), docs/materials.md.
 struct Medium {
   double ior = 1.5;
-  double sigma_s = 0;             // 1/m
-  double sigma_a = 0;             // 1/m (scalar, part of the free-flight sigma_t)
-  glm::dvec3 sigma_rgb{0.0};      // 1/m, -ln(attenuationColor) / attenuationDistance
-  double g = 0;                   // HG asymmetry
+  double sigma_s = 0;         // 1/m
+  double sigma_a = 0;         // 1/m (scalar, part of the free-flight sigma_t)
+  glm::dvec3 sigma_rgb{0.0};  // 1/m, -ln(attenuationColor) / attenuationDistance
+  double g = 0;               // HG asymmetry
   double sigma_t() const { return sigma_s + sigma_a; }
   bool scatters() const { return sigma_s + sigma_a > 0; }
   // Transmittance (rgb) of a straight segment of length l inside: exp(-(sigma_t + sigma_rgb) l).

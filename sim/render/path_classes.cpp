@@ -32,9 +32,12 @@ std::vector<std::string> channel_names(const RenderSettings& s) {
     names.push_back(channel_name(c));
   const std::vector<int>& b = s.bounce_classes;
   for (std::size_t i = 0; i < b.size(); ++i) {
-    if (i + 1 == b.size()) names.push_back("bounce_" + std::to_string(b[i]) + "plus");
-    else if (b[i + 1] == b[i] + 1) names.push_back("bounce_" + std::to_string(b[i]));
-    else names.push_back("bounce_" + std::to_string(b[i]) + "to" + std::to_string(b[i + 1] - 1));
+    if (i + 1 == b.size())
+      names.push_back("bounce_" + std::to_string(b[i]) + "plus");
+    else if (b[i + 1] == b[i] + 1)
+      names.push_back("bounce_" + std::to_string(b[i]));
+    else
+      names.push_back("bounce_" + std::to_string(b[i]) + "to" + std::to_string(b[i + 1] - 1));
   }
   names.push_back(channel_name(Channel::Subsurface));
   names.push_back(channel_name(Channel::Fluorescence));
@@ -78,8 +81,11 @@ void PixelAccum::reset() {
 }
 
 void PixelAccum::add(Channel ch, int n, double w, double L, const FluorTrace* fl) {
-  const int c = ch == Channel::Direct ? kD : ch == Channel::Indirect ? kI : ch == Channel::Specular ? kS
-                : ch == Channel::Subsurface ? 3 + nb : 4 + nb;
+  const int c = ch == Channel::Direct       ? kD
+                : ch == Channel::Indirect   ? kI
+                : ch == Channel::Specular   ? kS
+                : ch == Channel::Subsurface ? 3 + nb
+                                            : 4 + nb;
   // Bounce slot (inter-reflection only): the last class i with bounce[i] <= n.
   int cb = -1;
   if (ch == Channel::Indirect)
@@ -112,16 +118,14 @@ void PixelAccum::add(Channel ch, int n, double w, double L, const FluorTrace* fl
   }
 }
 
-void PixelAccum::store(RenderResult& res, std::size_t pix, std::size_t npix, double inv_spp,
-                       bool classes) const {
+void PixelAccum::store(RenderResult& res, std::size_t pix, std::size_t npix, double inv_spp, bool classes) const {
   const int F = nf, T = nt, kSlots = nslots, kSS = 3 + nb, kFl = 4 + nb;
   if (!res.steady.empty()) {
-    const double d = acc[kD] * inv_spp, i = acc[kI] * inv_spp, sp = acc[kS] * inv_spp,
-                 ss = acc[kSS] * inv_spp, fl = acc[kFl] * inv_spp;
+    const double d = acc[kD] * inv_spp, i = acc[kI] * inv_spp, sp = acc[kS] * inv_spp, ss = acc[kSS] * inv_spp,
+                 fl = acc[kFl] * inv_spp;
     res.steady[0 * npix + pix] = static_cast<float>(d + i + sp + ss + fl);
     if (classes) {
-      for (int c = 0; c < kSlots; ++c)
-        res.steady[(c + 1) * npix + pix] = static_cast<float>(acc[c] * inv_spp);
+      for (int c = 0; c < kSlots; ++c) res.steady[(c + 1) * npix + pix] = static_cast<float>(acc[c] * inv_spp);
     } else {
       res.steady[1 * npix + pix] = static_cast<float>(d + sp);
       res.steady[2 * npix + pix] = static_cast<float>(i + ss + fl);
@@ -129,11 +133,9 @@ void PixelAccum::store(RenderResult& res, std::size_t pix, std::size_t npix, dou
   }
   for (int f = 0; f < F; ++f) {
     auto v = [&](int slot) { return ph[slot * F + f] * inv_spp; };
-    res.phasors[(0 * F + f) * npix + pix] =
-        std::complex<float>(v(kD) + v(kI) + v(kS) + v(kSS) + v(kFl));
+    res.phasors[(0 * F + f) * npix + pix] = std::complex<float>(v(kD) + v(kI) + v(kS) + v(kSS) + v(kFl));
     if (classes) {
-      for (int c = 0; c < kSlots; ++c)
-        res.phasors[((c + 1) * F + f) * npix + pix] = std::complex<float>(v(c));
+      for (int c = 0; c < kSlots; ++c) res.phasors[((c + 1) * F + f) * npix + pix] = std::complex<float>(v(c));
     } else {
       res.phasors[(1 * F + f) * npix + pix] = std::complex<float>(v(kD) + v(kS));
       res.phasors[(2 * F + f) * npix + pix] = std::complex<float>(v(kI) + v(kSS) + v(kFl));
@@ -143,8 +145,7 @@ void PixelAccum::store(RenderResult& res, std::size_t pix, std::size_t npix, dou
     auto v = [&](int slot) { return hist[static_cast<std::size_t>(slot) * T + b] * inv_spp; };
     res.transient[(0 * npix + pix) * T + b] = static_cast<float>(v(kD) + v(kI) + v(kS) + v(kSS) + v(kFl));
     if (classes) {
-      for (int c = 0; c < kSlots; ++c)
-        res.transient[((c + 1) * npix + pix) * T + b] = static_cast<float>(v(c));
+      for (int c = 0; c < kSlots; ++c) res.transient[((c + 1) * npix + pix) * T + b] = static_cast<float>(v(c));
     } else {
       res.transient[(1 * npix + pix) * T + b] = static_cast<float>(v(kD) + v(kS));
       res.transient[(2 * npix + pix) * T + b] = static_cast<float>(v(kI) + v(kSS) + v(kFl));

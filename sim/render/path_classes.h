@@ -3,8 +3,8 @@
 #pragma once
 
 #include <complex>
-#include <functional>
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "sim/render/fluorescence.h"
@@ -61,8 +61,7 @@ struct PixelAccum final : ContributionSink {
   // by spp: total = (((direct + inter_reflection) + specular) + subsurface) + fluorescence in
   // double; legacy layout: direct = direct + specular, inter_reflection = inter_reflection +
   // subsurface + fluorescence.
-  void store(RenderResult& res, std::size_t pix, std::size_t npix, double inv_spp,
-             bool classes) const;
+  void store(RenderResult& res, std::size_t pix, std::size_t npix, double inv_spp, bool classes) const;
 };
 
 }  // namespace tof::render

@@ -24,9 +24,8 @@
 
 namespace tof::render {
 
-RenderResult render(const scene::Scene& scene, const scene::Camera& camera,
-                    const scene::Emitter& emitter, const RenderSettings& s,
-                    const ProgressFn& progress) {
+RenderResult render(const scene::Scene& scene, const scene::Camera& camera, const scene::Emitter& emitter,
+                    const RenderSettings& s, const ProgressFn& progress) {
   validate(s);
   const EmbreeScene embree(scene);
   return render_with(scene, embree, camera, emitter, s, progress);
@@ -78,8 +77,7 @@ namespace {
 
 // The checks of render_with beyond validate(settings): viewpoint, fluorescence lifetimes, a
 // spot emitter's direction, finite camera and emitter.
-void check_render_inputs(const scene::Scene& scene, const scene::Camera& camera,
-                         const scene::Emitter& emitter) {
+void check_render_inputs(const scene::Scene& scene, const scene::Camera& camera, const scene::Emitter& emitter) {
   check_viewpoint(camera, emitter);
   check_fluorescence(scene);
   if (emitter.type == scene::Emitter::Type::Spot && !(glm::length(emitter.direction) > 0))
@@ -120,8 +118,8 @@ void init_result(RenderResult& res, const scene::Camera& camera, const scene::Em
 
 // The histogram axis of settings.transient (render.h, transient_axis), with all defaults
 // tightened to where a pilot finds the light.
-TransientAxis render_axis(const scene::Scene& scene, const Integrator& integ,
-                          const scene::Emitter& emitter, const RenderSettings& s) {
+TransientAxis render_axis(const scene::Scene& scene, const Integrator& integ, const scene::Emitter& emitter,
+                          const RenderSettings& s) {
   // Bounds recomputed from the meshes, so that a hand-built scene needs no compute_bounds.
   scene::Bounds bounds{glm::dvec3(std::numeric_limits<double>::infinity()),
                        glm::dvec3(-std::numeric_limits<double>::infinity())};
@@ -152,8 +150,8 @@ struct TileStats {
 
 // The pixels of one tile: s.spp camera samples each into the accumulator, stored into res,
 // then the pixel's ground truth.
-void render_tile(const Integrator& integ, const RenderSettings& s, const std::vector<double>& kf,
-                 int x0, int y0, int x1, int y1, RenderResult& res, TileStats& st) {
+void render_tile(const Integrator& integ, const RenderSettings& s, const std::vector<double>& kf, int x0, int y0,
+                 int x1, int y1, RenderResult& res, TileStats& st) {
   const int W = s.width, F = static_cast<int>(kf.size());
   const std::size_t npix = static_cast<std::size_t>(W) * s.height;
   const double inv_spp = 1.0 / s.spp;
@@ -194,9 +192,8 @@ void reduce_stats(const std::vector<TileStats>& tile_stats, RenderStats& stats) 
 
 }  // namespace
 
-RenderResult render_with(const scene::Scene& scene, const EmbreeScene& embree,
-                         const scene::Camera& camera, const scene::Emitter& emitter,
-                         const RenderSettings& s, const ProgressFn& progress) {
+RenderResult render_with(const scene::Scene& scene, const EmbreeScene& embree, const scene::Camera& camera,
+                         const scene::Emitter& emitter, const RenderSettings& s, const ProgressFn& progress) {
   validate(s);
   check_render_inputs(scene, camera, emitter);
   const auto t0 = std::chrono::steady_clock::now();
@@ -240,8 +237,7 @@ RenderResult render_with(const scene::Scene& scene, const EmbreeScene& embree,
 
   reduce_stats(tile_stats, res.stats);  // in tile order (deterministic)
   res.stats.samples = static_cast<std::uint64_t>(npix) * s.spp;
-  res.stats.seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  res.stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return res;
 }
 

@@ -17,8 +17,8 @@
 
 namespace tof::render {
 
-// Path classes kept apart so that ground truth is always known (thesis ch. 1, Example IV). The channel layout of the output arrays is a runtime property
-// (RenderResult::channels), chosen by RenderSettings::path_classes:
+// Path classes kept apart so that ground truth is always known (thesis ch. 1, Example IV). The channel layout of the
+// output arrays is a runtime property (RenderResult::channels), chosen by RenderSettings::path_classes:
 //   false (default, the legacy layout, kNumChannels = 3): total, direct, inter_reflection, where
 //         direct = Direct + Specular below and inter_reflection = Indirect + Subsurface +
 //         Fluorescence below;
@@ -74,11 +74,11 @@ inline constexpr int kMaxDefaultBins = 1024;
 inline constexpr int kMaxBins = 1 << 20;  // validation limit on an explicit bin count
 // Bounds on the other render settings (docs/formats.md, "Limits"): beyond them a value is a typo, not
 // a render, and would overflow or run for days.
-inline constexpr int kMaxSpp = 1 << 20;          // samples per pixel
-inline constexpr int kMaxTileSize = 4096;        // pixels per tile side
-inline constexpr double kMaxFrequencyHz = 1e13;  // modulation frequency (keeps 2 pi f L / c finite)
-inline constexpr double kMinBinWidthM = 1e-6;    // histogram bin width (~3.3 fs of path length)
-inline constexpr double kMaxBaselineM = 1e3;     // |each component| of the camera emitter's offset
+inline constexpr int kMaxSpp = 1 << 20;                  // samples per pixel
+inline constexpr int kMaxTileSize = 4096;                // pixels per tile side
+inline constexpr double kMaxFrequencyHz = 1e13;          // modulation frequency (keeps 2 pi f L / c finite)
+inline constexpr double kMinBinWidthM = 1e-6;            // histogram bin width (~3.3 fs of path length)
+inline constexpr double kMaxBaselineM = 1e3;             // |each component| of the camera emitter's offset
 inline constexpr double kMaxEmitterIntensityWsr = 1e12;  // camera emitter intensity
 
 // Reflection model applied to every material.
@@ -102,9 +102,9 @@ struct RenderSettings {
   int height = 120;
   int spp = 64;
   std::uint64_t seed = 1;
-  int threads = 0;           // 0 = all hardware threads; results do not depend on it
-  int max_bounces = 6;       // scattering events per path (1 = direct only)
-  int rr_start = 3;          // Russian roulette from this many bounces on
+  int threads = 0;                     // 0 = all hardware threads; results do not depend on it
+  int max_bounces = 6;                 // scattering events per path (1 = direct only)
+  int rr_start = 3;                    // Russian roulette from this many bounces on
   std::vector<double> frequencies_hz;  // exact phasors at these frequencies (may be empty)
   bool steady = true;
   TransientSettings transient;
@@ -151,11 +151,11 @@ struct TransientAxis {
 // Per-pixel ground truth of the camera ray through the pixel centre. A pixel whose ray
 // misses all geometry holds 0 in every float field and -1 in the ids (docs/formats.md).
 struct GroundTruth {
-  std::vector<float> distance;    // (H,W) camera centre to first hit along the ray, m
-  std::vector<float> depth;       // (H,W) z-depth in camera space, m
-  std::vector<float> range;       // (H,W) L/2 of the one-bounce path via the visible surface, m
-  std::vector<float> normal;      // (H,W,3) world-space shading normal facing the camera
-  std::vector<float> base_color;  // (H,W,3) linear rgb at the hit
+  std::vector<float> distance;            // (H,W) camera centre to first hit along the ray, m
+  std::vector<float> depth;               // (H,W) z-depth in camera space, m
+  std::vector<float> range;               // (H,W) L/2 of the one-bounce path via the visible surface, m
+  std::vector<float> normal;              // (H,W,3) world-space shading normal facing the camera
+  std::vector<float> base_color;          // (H,W,3) linear rgb at the hit
   std::vector<std::int32_t> object_id;    // (H,W) node index, -1 = miss
   std::vector<std::int32_t> material_id;  // (H,W) material index, -1 = miss or default
   // Discrete returns a K-sparse solver should find: per pixel, up to Kmax =
@@ -165,22 +165,22 @@ struct GroundTruth {
   // times the shadow-ray transmittance), i.e. the value the renderer's direct + specular
   // channels converge to for that ray. When the tree has more returns than Kmax, the Kmax
   // largest amplitudes are kept.
-  int max_returns = 0;                        // Kmax
-  std::vector<float> returns;                 // (H,W,Kmax,2)
-  std::vector<std::uint8_t> returns_count;    // (H,W)
+  int max_returns = 0;                      // Kmax
+  std::vector<float> returns;               // (H,W,Kmax,2)
+  std::vector<std::uint8_t> returns_count;  // (H,W)
 };
 
 struct RenderStats {
-  std::uint64_t camera_rays = 0;                // jittered samples + one ground-truth ray per pixel
+  std::uint64_t camera_rays = 0;  // jittered samples + one ground-truth ray per pixel
   std::uint64_t shadow_rays = 0;
   std::uint64_t extension_rays = 0;
-  std::uint64_t samples = 0;                    // camera samples traced (W * H * spp)
-  std::uint64_t specular_events = 0;   // delta reflections/transmissions sampled on camera paths
-  std::uint64_t sheet_shadow_hits = 0; // thin sheets / solid interfaces crossed by shadow rays
-  std::uint64_t medium_events = 0;     // scattering events sampled in media (subsurface)
-  std::uint64_t fluorescence_events = 0;  // fluorescent re-emissions (NEE and sampled)
-  std::uint64_t transient_out_of_range = 0;     // contributions outside the histogram axis
-  double transient_out_of_range_weight = 0;     // their summed weight / spp (all pixels)
+  std::uint64_t samples = 0;                 // camera samples traced (W * H * spp)
+  std::uint64_t specular_events = 0;         // delta reflections/transmissions sampled on camera paths
+  std::uint64_t sheet_shadow_hits = 0;       // thin sheets / solid interfaces crossed by shadow rays
+  std::uint64_t medium_events = 0;           // scattering events sampled in media (subsurface)
+  std::uint64_t fluorescence_events = 0;     // fluorescent re-emissions (NEE and sampled)
+  std::uint64_t transient_out_of_range = 0;  // contributions outside the histogram axis
+  double transient_out_of_range_weight = 0;  // their summed weight / spp (all pixels)
   double seconds = 0;
 };
 
@@ -202,7 +202,7 @@ struct RenderResult {
   std::vector<std::complex<float>> phasors;  // (C,F,H,W): sum of w exp(-j 2 pi f L / c)
   std::vector<float> steady;                 // (C,H,W)
   TransientAxis axis;
-  std::vector<float> transient;              // (C,H,W,T), empty unless enabled
+  std::vector<float> transient;  // (C,H,W,T), empty unless enabled
   GroundTruth gt;
   scene::Camera camera;    // the camera used
   scene::Emitter emitter;  // the emitter used
@@ -243,8 +243,7 @@ Intrinsics intrinsics_for(const scene::Camera& camera, int width, int height);
 // camera or emitter, std::runtime_error ("embree: ...") on bad geometry or an Embree error.
 // Deterministic: the same settings.seed gives bit-identical results for any settings.threads
 // and tile_size. `progress` is called once per finished tile.
-RenderResult render(const scene::Scene& scene, const scene::Camera& camera,
-                    const scene::Emitter& emitter, const RenderSettings& settings,
-                    const ProgressFn& progress = {});
+RenderResult render(const scene::Scene& scene, const scene::Camera& camera, const scene::Emitter& emitter,
+                    const RenderSettings& settings, const ProgressFn& progress = {});
 
 }  // namespace tof::render

@@ -15,9 +15,8 @@
 namespace tof::render {
 
 // As render(), with `embree` built from `scene`.
-RenderResult render_with(const scene::Scene& scene, const EmbreeScene& embree,
-                         const scene::Camera& camera, const scene::Emitter& emitter,
-                         const RenderSettings& settings, const ProgressFn& progress);
+RenderResult render_with(const scene::Scene& scene, const EmbreeScene& embree, const scene::Camera& camera,
+                         const scene::Emitter& emitter, const RenderSettings& settings, const ProgressFn& progress);
 
 // One contribution seen by the transient-axis pilot: histogram path length (m) and weight.
 struct PathSample {
@@ -37,9 +36,7 @@ inline constexpr double kPilotEnergyFraction = 0.9999;
 TransientAxis pilot_transient_axis(const TransientAxis& geometric, std::vector<PathSample> samples,
                                    double fraction = kPilotEnergyFraction);
 
-[[noreturn]] inline void bad(const std::string& msg) {
-  throw std::invalid_argument("render settings: " + msg);
-}
+[[noreturn]] inline void bad(const std::string& msg) { throw std::invalid_argument("render settings: " + msg); }
 
 // Shortest exact text of a number (%.17g for floating point).
 template <class T>

@@ -55,14 +55,12 @@ void validate(const RenderSettings& s) {
   if (s.bounce_classes.empty() || s.bounce_classes.size() > 16)
     bad("bounce_classes must have 1 to 16 entries, got " + str(s.bounce_classes.size()));
   if (s.bounce_classes[0] != 2)
-    bad("bounce_classes[0] must be 2 (the classes split all inter-reflections), got " +
-        str(s.bounce_classes[0]));
+    bad("bounce_classes[0] must be 2 (the classes split all inter-reflections), got " + str(s.bounce_classes[0]));
   for (std::size_t i = 1; i < s.bounce_classes.size(); ++i)
     if (s.bounce_classes[i] <= s.bounce_classes[i - 1])
-      bad("bounce_classes must be strictly ascending, got bounce_classes[" + str(i) + "] = " +
-          str(s.bounce_classes[i]) + " after " + str(s.bounce_classes[i - 1]));
-  if (s.return_depth < 0 || s.return_depth > 16)
-    bad("return_depth must be in [0, 16], got " + str(s.return_depth));
+      bad("bounce_classes must be strictly ascending, got bounce_classes[" + str(i) +
+          "] = " + str(s.bounce_classes[i]) + " after " + str(s.bounce_classes[i - 1]));
+  if (s.return_depth < 0 || s.return_depth > 16) bad("return_depth must be in [0, 16], got " + str(s.return_depth));
   for (std::size_t i = 0; i < s.frequencies_hz.size(); ++i) {
     const double f = s.frequencies_hz[i];
     if (!(f > 0) || !(f <= kMaxFrequencyHz))
@@ -72,16 +70,13 @@ void validate(const RenderSettings& s) {
   if (std::isnan(t.start_m) || std::isinf(t.start_m))
     bad("transient.start_m must be finite (or < 0 for the default), got " + str(t.start_m));
   if (std::isnan(t.bin_width_m) || std::isinf(t.bin_width_m))
-    bad("transient.bin_width_m must be finite (or <= 0 for the default), got " +
-        str(t.bin_width_m));
+    bad("transient.bin_width_m must be finite (or <= 0 for the default), got " + str(t.bin_width_m));
   if (t.bin_width_m > 0 && t.bin_width_m < kMinBinWidthM)
     bad("transient.bin_width_m must be >= " + str(kMinBinWidthM) + " m (or <= 0 for the default), got " +
         str(t.bin_width_m));
-  if (t.bins > kMaxBins)
-    bad("transient.bins must be <= " + str(kMaxBins) + ", got " + str(t.bins));
+  if (t.bins > kMaxBins) bad("transient.bins must be <= " + str(kMaxBins) + ", got " + str(t.bins));
   if (t.enabled) {
-    const double cells = static_cast<double>(s.width) * s.height * std::max(t.bins, 1) *
-                         channel_names(s).size();
+    const double cells = static_cast<double>(s.width) * s.height * std::max(t.bins, 1) * channel_names(s).size();
     if (cells > kMaxTransientCells)
       bad("transient histogram too large: width*height*bins*channels = " + str(cells) +
           " cells, more than the limit 2e9 (8 GB of float32); reduce the width, height or bins");
@@ -93,8 +88,8 @@ TransientAxis transient_axis(const scene::Bounds& b, const glm::dvec3& cam, cons
   const TransientSettings& t = s.transient;
   const double lmin = point_box_distance(cam, b) + point_box_distance(em, b);
   const glm::dvec3 diag = b.hi - b.lo;
-  const double lmax = point_box_farthest(cam, b) + point_box_farthest(em, b) +
-                      (s.max_bounces - 1) * glm::length(diag) + std::max(delay_tail_m, 0.0);
+  const double lmax = point_box_farthest(cam, b) + point_box_farthest(em, b) + (s.max_bounces - 1) * glm::length(diag) +
+                      std::max(delay_tail_m, 0.0);
   TransientAxis a;
   a.start_m = t.start_m >= 0 ? t.start_m : lmin;
   const double span = std::max(lmax - a.start_m, 0.0);
@@ -122,8 +117,7 @@ TransientAxis transient_axis(const scene::Bounds& b, const glm::dvec3& cam, cons
   return a;
 }
 
-TransientAxis pilot_transient_axis(const TransientAxis& geometric, std::vector<PathSample> samples,
-                                   double fraction) {
+TransientAxis pilot_transient_axis(const TransientAxis& geometric, std::vector<PathSample> samples, double fraction) {
   double total = 0;
   for (const PathSample& p : samples) total += p.w;
   if (samples.empty() || !(total > 0) || !std::isfinite(total)) return geometric;
@@ -139,7 +133,8 @@ TransientAxis pilot_transient_axis(const TransientAxis& geometric, std::vector<P
   const double base = kSpeedOfLight * kBaseBinSeconds;  // as transient_axis
   const double geo_end = geometric.start_m + geometric.bins * geometric.bin_width_m;
   const double start = geometric.start_m;
-  const double end = std::min(geo_end, std::max(lq, start) + kPilotSpanMargin * std::max(lq - start, 0.0) + kPilotMarginBins * base);
+  const double end =
+      std::min(geo_end, std::max(lq, start) + kPilotSpanMargin * std::max(lq - start, 0.0) + kPilotMarginBins * base);
   TransientAxis a;
   a.start_m = start;
   a.bin_width_m = std::max(base, (end - start) / kMaxDefaultBins);

@@ -74,8 +74,8 @@ glm::dvec3 eval_canonical(const RoughDielectric& p, const Canonical& c) {
   if (!(oh > 0) || !(ih < 0)) return glm::dvec3(0.0);  // back-facing microfacet (chi+ in G)
   const double F = fresnel_dielectric(oh, c.e);
   const double denom = oh + c.e * ih;
-  const double f = std::abs(ih) * oh / (wo.z * std::abs(wi.z)) * c.e * c.e * (1.0 - F) *
-                   ggx_d(h.z, p.alpha) * g / (denom * denom);
+  const double f =
+      std::abs(ih) * oh / (wo.z * std::abs(wi.z)) * c.e * c.e * (1.0 - F) * ggx_d(h.z, p.alpha) * g / (denom * denom);
   return f * p.tint;
 }
 
@@ -102,30 +102,25 @@ double pdf_canonical(const RoughDielectric& p, const Canonical& c) {
   const double F = fresnel_dielectric(oh, c.e);
   const double denom = oh + c.e * ih;
   // Refraction Jacobian |dh / dwi| = e^2 |wi.h| / (wo.h + e wi.h)^2 (Walter eq. 17).
-  return (1.0 - F) * g1o * oh * ggx_d(h.z, p.alpha) / wo.z * c.e * c.e * std::abs(ih) /
-         (denom * denom);
+  return (1.0 - F) * g1o * oh * ggx_d(h.z, p.alpha) / wo.z * c.e * c.e * std::abs(ih) / (denom * denom);
 }
 
 }  // namespace
 
-double rough_alpha(double roughness) {
-  return std::max(roughness * roughness, kMinAlpha);
-}
+double rough_alpha(double roughness) { return std::max(roughness * roughness, kMinAlpha); }
 
 double ggx_g1(double cos_t, double alpha) { return 1.0 / (1.0 + ggx_lambda(cos_t, alpha)); }
 
-glm::dvec3 rough_dielectric_eval(const RoughDielectric& p, const glm::dvec3& wo,
-                                 const glm::dvec3& wi) {
+glm::dvec3 rough_dielectric_eval(const RoughDielectric& p, const glm::dvec3& wo, const glm::dvec3& wi) {
   return eval_canonical(p, canonical(p, wo, wi));
 }
 
-double rough_dielectric_pdf(const RoughDielectric& p, const glm::dvec3& wo,
-                            const glm::dvec3& wi) {
+double rough_dielectric_pdf(const RoughDielectric& p, const glm::dvec3& wo, const glm::dvec3& wi) {
   return pdf_canonical(p, canonical(p, wo, wi));
 }
 
-BsdfSample rough_dielectric_sample(const RoughDielectric& p, const glm::dvec3& wo_in,
-                                   double u_lobe, double u1, double u2) {
+BsdfSample rough_dielectric_sample(const RoughDielectric& p, const glm::dvec3& wo_in, double u_lobe, double u1,
+                                   double u2) {
   BsdfSample s;
   if (wo_in.z == 0.0) return s;
   Canonical c = canonical(p, wo_in, glm::dvec3(0.0));

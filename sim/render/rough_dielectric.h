@@ -46,10 +46,10 @@ namespace tof::render {
 inline constexpr double kRoughMinIorExcess = 1e-3;
 
 struct RoughDielectric {
-  double alpha = 0.25;     // GGX alpha = max(roughness^2, kMinAlpha) (rough_alpha)
-  double eta = 1.5;        // solid: n_below / n_above (> 0, != 1); sheet: its index (>= 1)
-  bool thin = false;       // thin-walled sheet
-  glm::dvec3 tint{1.0};    // transmitted-lobe tint (sheet: base colour; solid: 1)
+  double alpha = 0.25;   // GGX alpha = max(roughness^2, kMinAlpha) (rough_alpha)
+  double eta = 1.5;      // solid: n_below / n_above (> 0, != 1); sheet: its index (>= 1)
+  bool thin = false;     // thin-walled sheet
+  glm::dvec3 tint{1.0};  // transmitted-lobe tint (sheet: base colour; solid: 1)
   // The lobe interface of lobes.h: the free functions below.
   glm::dvec3 eval(const glm::dvec3& wo, const glm::dvec3& wi) const;
   double pdf(const glm::dvec3& wo, const glm::dvec3& wi) const;
@@ -65,8 +65,7 @@ double ggx_g1(double cos_t, double alpha);
 // BSDF value f(wo, wi) (rgb, 1/sr): reflection when wo.z and wi.z have the same sign, else
 // transmission (basic radiance for solids, see above). 0 for wo.z == 0 or wi.z == 0, for
 // back-facing microfacets, and for degenerate half vectors.
-glm::dvec3 rough_dielectric_eval(const RoughDielectric& p, const glm::dvec3& wo,
-                                 const glm::dvec3& wi);
+glm::dvec3 rough_dielectric_eval(const RoughDielectric& p, const glm::dvec3& wo, const glm::dvec3& wi);
 
 // Solid-angle density with which rough_dielectric_sample draws wi given wo (reflection and
 // transmission together on the sphere). Integrates to the probability of a valid sample (< 1:
@@ -75,8 +74,7 @@ double rough_dielectric_pdf(const RoughDielectric& p, const glm::dvec3& wo, cons
 
 // Draws wi: u_lobe for the reflect / transmit choice, u1, u2 for the visible normal (all in
 // [0, 1)). weight = f |cos_i| / pdf = G1(wi) (x tint when transmitted), computed in closed form.
-BsdfSample rough_dielectric_sample(const RoughDielectric& p, const glm::dvec3& wo, double u_lobe,
-                                   double u1, double u2);
+BsdfSample rough_dielectric_sample(const RoughDielectric& p, const glm::dvec3& wo, double u_lobe, double u1, double u2);
 
 inline glm::dvec3 RoughDielectric::eval(const glm::dvec3& wo, const glm::dvec3& wi) const {
   return rough_dielectric_eval(*this, wo, wi);
@@ -84,8 +82,7 @@ inline glm::dvec3 RoughDielectric::eval(const glm::dvec3& wo, const glm::dvec3& 
 inline double RoughDielectric::pdf(const glm::dvec3& wo, const glm::dvec3& wi) const {
   return rough_dielectric_pdf(*this, wo, wi);
 }
-inline BsdfSample RoughDielectric::sample(const glm::dvec3& wo, double u_lobe, double u1,
-                                          double u2) const {
+inline BsdfSample RoughDielectric::sample(const glm::dvec3& wo, double u_lobe, double u1, double u2) const {
   return rough_dielectric_sample(*this, wo, u_lobe, u1, u2);
 }
 

@@ -54,12 +54,12 @@ struct DimBlockLayout {
   std::uint64_t slots = 0;  // slots before the next block's base
 };
 inline constexpr DimBlockLayout kDimLayout[kNumDimBlocks] = {
-    {0, 2, 1},                                   // Film: dims 0, 1
-    {2, 4, ((1ull << 20) - 2) / 4},              // Bounce: 2 + 4 (k - 1) + offset
-    {1ull << 20, 2, ((1ull << 22) - (1ull << 20)) / 2},   // Delta
-    {1ull << 22, 4, ((1ull << 24) - (1ull << 22)) / 4},   // Medium
-    {1ull << 24, 2, ((1ull << 25) - (1ull << 24)) / 2},   // Fluorescence
-    {1ull << 25, 1, ~0ull - (1ull << 25)},                // DiffuseTransmission (last)
+    {0, 2, 1},                                           // Film: dims 0, 1
+    {2, 4, ((1ull << 20) - 2) / 4},                      // Bounce: 2 + 4 (k - 1) + offset
+    {1ull << 20, 2, ((1ull << 22) - (1ull << 20)) / 2},  // Delta
+    {1ull << 22, 4, ((1ull << 24) - (1ull << 22)) / 4},  // Medium
+    {1ull << 24, 2, ((1ull << 25) - (1ull << 24)) / 2},  // Fluorescence
+    {1ull << 25, 1, ~0ull - (1ull << 25)},               // DiffuseTransmission (last)
 };
 
 // The stream dimension of (block, slot, offset); offset < the block's stride.
@@ -75,9 +75,7 @@ class Sampler {
  public:
   explicit Sampler(std::uint64_t seed) : seed_(seed), stream_(seed, 0, 0) {}
   // Selects the stream of sample `index` of pixel `pixel` (row-major pixel index).
-  void start_pixel_sample(std::uint64_t pixel, std::uint64_t index) {
-    stream_ = SampleStream(seed_, pixel, index);
-  }
+  void start_pixel_sample(std::uint64_t pixel, std::uint64_t index) { stream_ = SampleStream(seed_, pixel, index); }
   // The film jitter in [0, 1)^2 of the current sample.
   glm::dvec2 get_pixel_2d() const {
     return {get_1d(DimBlock::Film, 0, dims::kFilmX), get_1d(DimBlock::Film, 0, dims::kFilmY)};
@@ -100,8 +98,7 @@ class Sampler {
 class VertexSampler {
  public:
   VertexSampler(const Sampler& s, int bounce, int vertex)
-      : s_(s), bounce_(static_cast<std::uint64_t>(bounce - 1)),
-        vertex_(static_cast<std::uint64_t>(vertex)) {}
+      : s_(s), bounce_(static_cast<std::uint64_t>(bounce - 1)), vertex_(static_cast<std::uint64_t>(vertex)) {}
   double bounce(unsigned offset) const { return s_.get_1d(DimBlock::Bounce, bounce_, offset); }
   double vertex(DimBlock block, unsigned offset) const { return s_.get_1d(block, vertex_, offset); }
 

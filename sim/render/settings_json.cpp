@@ -14,7 +14,6 @@ namespace {
 
 const char* brdf_name(BrdfModel b) { return b == BrdfModel::Lambertian ? "lambertian" : "gltf"; }
 
-
 }  // namespace
 
 const char* profile_name(scene::Emitter::Profile p) {
@@ -50,14 +49,14 @@ json settings_to_json(const RenderSettings& s) {
               {"rough_transmission", s.rough_transmission}};
 }
 
-RenderSettings settings_from_json(const json& j, const std::string& where,
-                                  const std::string& pointer) {
+RenderSettings settings_from_json(const json& j, const std::string& where, const std::string& pointer) {
   RenderSettings s;
   tof::json::Fields r(j, where, pointer);
   r.get_int("width", s.width, 1);
   r.get_int("height", s.height, 1);
   r.get_int("spp", s.spp, 1);
-  if (s.spp > kMaxSpp) r.fail("spp", "expected an integer in [1, " + std::to_string(kMaxSpp) + "], got " + std::to_string(s.spp));
+  if (s.spp > kMaxSpp)
+    r.fail("spp", "expected an integer in [1, " + std::to_string(kMaxSpp) + "], got " + std::to_string(s.spp));
   r.get("seed", s.seed);
   r.get_int("threads", s.threads, 0);
   r.get_int("max_bounces", s.max_bounces, 1);
@@ -73,16 +72,18 @@ RenderSettings settings_from_json(const json& j, const std::string& where,
     t->get("start_m", s.transient.start_m);
     if (t->get("bin_width_m", s.transient.bin_width_m) && s.transient.bin_width_m > 0 &&
         s.transient.bin_width_m < kMinBinWidthM)
-      t->fail("bin_width_m", "expected a bin width >= 1e-6 m (or <= 0 for the default), got " +
-                                 json(s.transient.bin_width_m).dump());
+      t->fail("bin_width_m",
+              "expected a bin width >= 1e-6 m (or <= 0 for the default), got " + json(s.transient.bin_width_m).dump());
     t->get_int("bins", s.transient.bins, 0);
     if (s.transient.bins > kMaxBins)
-      t->fail("bins", "expected at most " + std::to_string(kMaxBins) + " bins, got " + std::to_string(s.transient.bins));
+      t->fail("bins",
+              "expected at most " + std::to_string(kMaxBins) + " bins, got " + std::to_string(s.transient.bins));
     t->finish();
   }
   r.get_int("tile_size", s.tile_size, 1);
   if (s.tile_size > kMaxTileSize)
-    r.fail("tile_size", "expected an integer in [1, " + std::to_string(kMaxTileSize) + "], got " + std::to_string(s.tile_size));
+    r.fail("tile_size",
+           "expected an integer in [1, " + std::to_string(kMaxTileSize) + "], got " + std::to_string(s.tile_size));
   r.get_int("max_returns", s.max_returns, 0);
   r.get_int("return_depth", s.return_depth, 0);
   r.get("path_classes", s.path_classes);
@@ -106,8 +107,7 @@ json emitter_settings_to_json(const CameraEmitterSettings& s) {
               {"exponent", s.exponent}};
 }
 
-CameraEmitterSettings emitter_settings_from_json(const json& j, const std::string& where,
-                                                 const std::string& pointer) {
+CameraEmitterSettings emitter_settings_from_json(const json& j, const std::string& where, const std::string& pointer) {
   CameraEmitterSettings s;
   tof::json::Fields r(j, where, pointer);
   std::vector<double> b;
@@ -118,15 +118,18 @@ CameraEmitterSettings emitter_settings_from_json(const json& j, const std::strin
       if (!(std::abs(b[i]) <= kMaxBaselineM))
         r.fail("baseline_m", i, "expected an offset in [-1000, 1000] m, got " + json(b[i]).dump());
   }
-  r.get_checked("intensity_w_sr", s.intensity_w_sr, [](double v) { return v >= 0 && v <= kMaxEmitterIntensityWsr; },
-                "a number in [0, 1e12] W/sr");
-  r.get_checked("cone_half_angle", s.cone_half_angle,
-                [](double v) { return v > 0 && v <= 3.14159265358979323846; }, "an angle in (0, pi] radians");
+  r.get_checked(
+      "intensity_w_sr", s.intensity_w_sr, [](double v) { return v >= 0 && v <= kMaxEmitterIntensityWsr; },
+      "a number in [0, 1e12] W/sr");
+  r.get_checked(
+      "cone_half_angle", s.cone_half_angle, [](double v) { return v > 0 && v <= 3.14159265358979323846; },
+      "an angle in (0, pi] radians");
   r.get_enum<scene::Emitter::Profile>("profile", s.profile,
                                       {{"uniform", scene::Emitter::Profile::Uniform},
                                        {"khr_spot", scene::Emitter::Profile::KhrSpot},
                                        {"cosine_power", scene::Emitter::Profile::CosinePower}});
-  r.get_checked("exponent", s.exponent, [](double v) { return v >= 0; }, "a number >= 0");
+  r.get_checked(
+      "exponent", s.exponent, [](double v) { return v >= 0; }, "a number >= 0");
   r.finish();
   return s;
 }

@@ -27,8 +27,7 @@ const char* profile_name(scene::Emitter::Profile p);
 // Same for the camera-emitter fallback; profile "uniform" | "khr_spot" | "cosine_power",
 // baseline_m a 3-array in camera-frame metres.
 nlohmann::json emitter_settings_to_json(const CameraEmitterSettings& s);
-CameraEmitterSettings emitter_settings_from_json(const nlohmann::json& j,
-                                                 const std::string& where = "settings",
+CameraEmitterSettings emitter_settings_from_json(const nlohmann::json& j, const std::string& where = "settings",
                                                  const std::string& pointer = "");
 
 // nlohmann ADL hooks (from_json reports locations relative to the given object).

@@ -9,14 +9,13 @@ namespace {
 
 // Base colour, metallic and roughness of material `mat` at texture coordinate uv (glTF:
 // metallicRoughness texture G = roughness, B = metallic), clamped to [0, 1].
-void resolve_brdf(const scene::Scene& scene, const scene::Material* mat, bool has_uv,
-                  const glm::vec2& uv, BsdfParams& b) {
+void resolve_brdf(const scene::Scene& scene, const scene::Material* mat, bool has_uv, const glm::vec2& uv,
+                  BsdfParams& b) {
   if (mat) {
     b.base_color = glm::dvec3(mat->base_color);
     b.metallic = mat->metallic;
     b.roughness = mat->roughness;
-    if (has_uv && mat->base_color_texture >= 0 &&
-        mat->base_color_texture < static_cast<int>(scene.textures.size()))
+    if (has_uv && mat->base_color_texture >= 0 && mat->base_color_texture < static_cast<int>(scene.textures.size()))
       b.base_color *= glm::dvec3(glm::vec3(scene.textures[mat->base_color_texture].sample(uv)));
     if (has_uv && mat->metallic_roughness_texture >= 0 &&
         mat->metallic_roughness_texture < static_cast<int>(scene.textures.size())) {
@@ -31,8 +30,8 @@ void resolve_brdf(const scene::Scene& scene, const scene::Material* mat, bool ha
 
 // The delta part (mirror, smooth sheet, smooth solid interface) or, with rough transmission,
 // the rough dielectric lobe that replaces a sheet's or solid's smooth part.
-void resolve_dielectric(const scene::Material& mat, int material, const MediaTable& media,
-                        bool rough, SurfaceBsdf& bsdf) {
+void resolve_dielectric(const scene::Material& mat, int material, const MediaTable& media, bool rough,
+                        SurfaceBsdf& bsdf) {
   const BsdfParams& b = bsdf.brdf.p;
   SpecularLobe& sp = bsdf.specular;
   double rough_t = 0;
@@ -78,8 +77,7 @@ void resolve_diffuse_transmission(const scene::DiffuseTransmission& d, SurfaceBs
 
 }  // namespace
 
-SceneFeatures scene_features(const scene::Scene& scene, const MediaTable& media,
-                             const RenderSettings& s) {
+SceneFeatures scene_features(const scene::Scene& scene, const MediaTable& media, const RenderSettings& s) {
   SceneFeatures f;
   for (const scene::Material& m : scene.materials) {
     if (m.transmission && m.transmission->factor > 0) f.specular = true;
@@ -87,27 +85,26 @@ SceneFeatures scene_features(const scene::Scene& scene, const MediaTable& media,
     if (s.brdf != BrdfModel::Lambertian && m.metallic == 1.0f && m.roughness == 0.0f) f.specular = true;
     if (m.fluorescence) f.fluorescence = true;
     if (m.diffuse_transmission && m.diffuse_transmission->factor > 0) f.translucent = true;
-    if (s.rough_transmission && s.brdf == BrdfModel::Gltf && m.transmission &&
-        m.transmission->factor > 0 && m.roughness > 0 && !m.subsurface)
+    if (s.rough_transmission && s.brdf == BrdfModel::Gltf && m.transmission && m.transmission->factor > 0 &&
+        m.roughness > 0 && !m.subsurface)
       f.rough = true;
   }
   f.scattering = media.any_scattering;
   return f;
 }
 
-Surface resolve_surface(const scene::Scene& scene, const MediaTable& media,
-                        const SceneFeatures& features, BrdfModel brdf, const Hit& h) {
+Surface resolve_surface(const scene::Scene& scene, const MediaTable& media, const SceneFeatures& features,
+                        BrdfModel brdf, const Hit& h) {
   const scene::Mesh& m = scene.meshes[h.mesh];
   const glm::uvec3 tri = m.triangles[h.prim];
   const double b0 = 1.0 - h.u - h.v, b1 = h.u, b2 = h.v;
   Surface s;
-  s.p = b0 * glm::dvec3(m.positions[tri.x]) + b1 * glm::dvec3(m.positions[tri.y]) +
-        b2 * glm::dvec3(m.positions[tri.z]);
+  s.p = b0 * glm::dvec3(m.positions[tri.x]) + b1 * glm::dvec3(m.positions[tri.y]) + b2 * glm::dvec3(m.positions[tri.z]);
   s.ng = glm::dvec3(h.ng);
   s.ns = s.ng;
   if (m.normals.size() == m.positions.size()) {
-    const glm::dvec3 n = b0 * glm::dvec3(m.normals[tri.x]) + b1 * glm::dvec3(m.normals[tri.y]) +
-                         b2 * glm::dvec3(m.normals[tri.z]);
+    const glm::dvec3 n =
+        b0 * glm::dvec3(m.normals[tri.x]) + b1 * glm::dvec3(m.normals[tri.y]) + b2 * glm::dvec3(m.normals[tri.z]);
     const double len = glm::length(n);
     if (len > 0 && std::isfinite(len)) s.ns = n / len;
   }

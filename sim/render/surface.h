@@ -22,19 +22,18 @@ struct Surface {
 // delta code path is entered, without media no free-flight sampling, without fluorescence no
 // fluorescent lobe.
 struct SceneFeatures {
-  bool specular = false;     // the scene has sheets, mirrors, solids or subsurface media
-  bool scattering = false;   // some medium scatters (free-flight sampling entered)
-  bool fluorescence = false; // some material fluoresces
-  bool translucent = false;  // some material has diffuse transmission
-  bool rough = false;        // some material has rough transmission (settings.rough_transmission)
+  bool specular = false;      // the scene has sheets, mirrors, solids or subsurface media
+  bool scattering = false;    // some medium scatters (free-flight sampling entered)
+  bool fluorescence = false;  // some material fluoresces
+  bool translucent = false;   // some material has diffuse transmission
+  bool rough = false;         // some material has rough transmission (settings.rough_transmission)
 };
-SceneFeatures scene_features(const scene::Scene& scene, const MediaTable& media,
-                             const RenderSettings& s);
+SceneFeatures scene_features(const scene::Scene& scene, const MediaTable& media, const RenderSettings& s);
 
 // The surface of hit `h` (valid) in `scene`: glTF default material (white, metallic 1,
 // roughness 1) when the mesh has none; lobes only for the features the scene has.
-Surface resolve_surface(const scene::Scene& scene, const MediaTable& media,
-                        const SceneFeatures& features, BrdfModel brdf, const Hit& h);
+Surface resolve_surface(const scene::Scene& scene, const MediaTable& media, const SceneFeatures& features,
+                        BrdfModel brdf, const Hit& h);
 
 // Turns both normals of sf to the side of wo (two-sided surfaces).
 inline void orient(Surface& sf, const glm::dvec3& wo) {

@@ -12,14 +12,12 @@ RoughDielectric SurfaceBsdf::rough_lobe(int cur, double n_cur) const {
 
 // The uniform of the rough lobe's reflect / transmit choice is the vertex's (unused) delta
 // reflect dimension, so that as roughness -> 0 the choices match the smooth surface's.
-ScatterSample SurfaceBsdf::sample_rough(const glm::dvec3& wo, const Frame& frame,
-                                        const glm::dvec3& ng, const VertexSampler& u, int cur,
-                                        double n_cur) const {
+ScatterSample SurfaceBsdf::sample_rough(const glm::dvec3& wo, const Frame& frame, const glm::dvec3& ng,
+                                        const VertexSampler& u, int cur, double n_cur) const {
   ScatterSample s;
   s.medium_after = cur;
-  const BsdfSample bs =
-      rough_dielectric_sample(rough_lobe(cur, n_cur), wo, u.vertex(DimBlock::Delta, dims::kReflect),
-                              u.bounce(dims::kDir1), u.bounce(dims::kDir2));
+  const BsdfSample bs = rough_dielectric_sample(rough_lobe(cur, n_cur), wo, u.vertex(DimBlock::Delta, dims::kReflect),
+                                                u.bounce(dims::kDir1), u.bounce(dims::kDir2));
   if (!bs.valid) return s;
   s.wi = frame.to_world(bs.wi);
   s.through = bs.wi.z < 0;
@@ -42,9 +40,8 @@ double SurfaceBsdf::pdf(const glm::dvec3& wo, const glm::dvec3& wi, int cur, dou
   return rt * rough_dielectric_pdf(rough_lobe(cur, n_cur), wo, wi) + (1.0 - rt) * rest;
 }
 
-DeltaBranch SurfaceBsdf::sample_delta(const glm::dvec3& wo, const glm::dvec3& ns,
-                                      const glm::dvec3& ng, const VertexSampler& u, int cur,
-                                      double n_cur) const {
+DeltaBranch SurfaceBsdf::sample_delta(const glm::dvec3& wo, const glm::dvec3& ns, const glm::dvec3& ng,
+                                      const VertexSampler& u, int cur, double n_cur) const {
   if (specular.reflects_only()) return specular.branch(wo, ns, ng, true, cur, n_cur);
   const double R = specular.reflectance(glm::dot(wo, ns), cur, n_cur);
   const bool refl = u.vertex(DimBlock::Delta, dims::kReflect) < R;

@@ -66,23 +66,22 @@ struct SurfaceBsdf {
 
   // Extends the path from the oriented surface (frame, geometric normal ng facing wo):
   // uniforms from `u`; `fluor_room` false when the path can take no further fluorescent event.
-  ScatterSample sample(const glm::dvec3& wo, const Frame& frame, const glm::dvec3& ng,
-                       const VertexSampler& u, int cur, double n_cur, bool fluor_room) const;
+  ScatterSample sample(const glm::dvec3& wo, const Frame& frame, const glm::dvec3& ng, const VertexSampler& u, int cur,
+                       double n_cur, bool fluor_room) const;
 
   // The delta part, once chosen: reflect or transmit with probability R / 1 - R (a mirror
   // only reflects), weight divided by that choice. World directions, oriented normals.
-  DeltaBranch sample_delta(const glm::dvec3& wo, const glm::dvec3& ns, const glm::dvec3& ng,
-                           const VertexSampler& u, int cur, double n_cur) const;
-  DeltaBranch delta_branch(const glm::dvec3& wo, const glm::dvec3& ns, const glm::dvec3& ng,
-                           bool reflect, int cur, double n_cur) const {
+  DeltaBranch sample_delta(const glm::dvec3& wo, const glm::dvec3& ns, const glm::dvec3& ng, const VertexSampler& u,
+                           int cur, double n_cur) const;
+  DeltaBranch delta_branch(const glm::dvec3& wo, const glm::dvec3& ns, const glm::dvec3& ng, bool reflect, int cur,
+                           double n_cur) const {
     return specular.branch(wo, ns, ng, reflect, cur, n_cur);
   }
 
   // Probability of the fluorescent lobe against the elastic rest (heuristic: its albedo
   // against the base albedo), and of diffuse transmission against the BRDF.
   double fluorescent_probability() const {
-    return std::clamp(fluor.albedo / (fluor.albedo + mean3(base_color())), kMinLobeProbability,
-                      kMaxLobeProbability);
+    return std::clamp(fluor.albedo / (fluor.albedo + mean3(base_color())), kMinLobeProbability, kMaxLobeProbability);
   }
   double transmit_probability() const {
     const double at = mean3(diffuse_t.rgb);
@@ -90,17 +89,16 @@ struct SurfaceBsdf {
   }
 
  private:
-  bool sample_elastic(const glm::dvec3& wo, const Frame& frame, const glm::dvec3& ng,
-                      const VertexSampler& u, ScatterSample& s) const;
-  ScatterSample sample_rough(const glm::dvec3& wo, const Frame& frame, const glm::dvec3& ng,
-                             const VertexSampler& u, int cur, double n_cur) const;
+  bool sample_elastic(const glm::dvec3& wo, const Frame& frame, const glm::dvec3& ng, const VertexSampler& u,
+                      ScatterSample& s) const;
+  ScatterSample sample_rough(const glm::dvec3& wo, const Frame& frame, const glm::dvec3& ng, const VertexSampler& u,
+                             int cur, double n_cur) const;
 };
-
 
 // The hot paths of eval / sample, inline for the integrator's loop.
 
-inline glm::dvec3 SurfaceBsdf::eval(const glm::dvec3& wo, const glm::dvec3& wi, bool through, int cur,
-                             double n_cur, int& cur_after) const {
+inline glm::dvec3 SurfaceBsdf::eval(const glm::dvec3& wo, const glm::dvec3& wi, bool through, int cur, double n_cur,
+                                    int& cur_after) const {
   const glm::dvec3 rest = through ? diffuse_t.eval(wo, wi) : brdf.eval(wo, wi);
   if (!(rough_t > 0)) return rest;
   if (through && specular.medium >= 0) cur_after = cur != specular.medium ? specular.medium : -1;
@@ -108,7 +106,7 @@ inline glm::dvec3 SurfaceBsdf::eval(const glm::dvec3& wo, const glm::dvec3& wi, 
 }
 
 inline bool SurfaceBsdf::sample_elastic(const glm::dvec3& wo, const Frame& frame, const glm::dvec3& ng,
-                                 const VertexSampler& u, ScatterSample& s) const {
+                                        const VertexSampler& u, ScatterSample& s) const {
   double pt = 0;  // probability of the diffuse transmission lobe
   if (diffuse_t.active()) {
     pt = transmit_probability();
@@ -121,8 +119,7 @@ inline bool SurfaceBsdf::sample_elastic(const glm::dvec3& wo, const Frame& frame
       return true;
     }
   }
-  const BsdfSample bs =
-      brdf.sample(wo, u.bounce(dims::kLobe), u.bounce(dims::kDir1), u.bounce(dims::kDir2));
+  const BsdfSample bs = brdf.sample(wo, u.bounce(dims::kLobe), u.bounce(dims::kDir1), u.bounce(dims::kDir2));
   if (!bs.valid) return false;
   s.wi = frame.to_world(bs.wi);
   if (glm::dot(s.wi, ng) <= 0) return false;  // shading normal sent it through the surface
@@ -131,8 +128,7 @@ inline bool SurfaceBsdf::sample_elastic(const glm::dvec3& wo, const Frame& frame
 }
 
 inline ScatterSample SurfaceBsdf::sample(const glm::dvec3& wo, const Frame& frame, const glm::dvec3& ng,
-                                  const VertexSampler& u, int cur, double n_cur,
-                                  bool fluor_room) const {
+                                         const VertexSampler& u, int cur, double n_cur, bool fluor_room) const {
   ScatterSample s;
   s.medium_after = cur;
   // The rough lobe with probability rough_t, else the rest: each choice probability equals its

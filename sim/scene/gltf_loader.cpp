@@ -14,10 +14,10 @@
 
 #include <sys/stat.h>
 
+#include <tiny_gltf.h>
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/quaternion.hpp>
 #include <glm/gtc/type_ptr.hpp>
-#include <tiny_gltf.h>
 
 #include "sim/scene/gltf_loader_impl.h"
 #include "sim/scene/gltf_prepass.h"
@@ -141,29 +141,25 @@ double decode(const unsigned char* p, int component_type, bool normalized) {
 
 namespace detail {
 
-void Loader::check_accessor_format(int index, const std::string& user_ptr,
-                                   const std::vector<int>& types,
-                                   const std::vector<int>& components,
-                                   bool require_normalized_ints, const char* what) const {
+void Loader::check_accessor_format(int index, const std::string& user_ptr, const std::vector<int>& types,
+                                   const std::vector<int>& components, bool require_normalized_ints,
+                                   const char* what) const {
   if (index < 0 || static_cast<size_t>(index) >= m_.accessors.size())
-    fail(user_ptr, "accessor index " + std::to_string(index) + " out of range (" +
-                       std::to_string(m_.accessors.size()) + " accessors)");
+    fail(user_ptr, "accessor index " + std::to_string(index) + " out of range (" + std::to_string(m_.accessors.size()) +
+                       " accessors)");
   const tinygltf::Accessor& a = m_.accessors[static_cast<size_t>(index)];
   const std::string ptr = idx("/accessors", static_cast<size_t>(index));
   if (std::find(types.begin(), types.end(), a.type) == types.end())
-    fail(ptr, std::string(what) + " accessor has type " + type_name(a.type) + ", expected " +
-                  type_name(types.front()));
+    fail(ptr, std::string(what) + " accessor has type " + type_name(a.type) + ", expected " + type_name(types.front()));
   if (std::find(components.begin(), components.end(), a.componentType) == components.end())
-    fail(ptr, std::string(what) + " accessor has componentType " +
-                  component_name(a.componentType) + " (" + std::to_string(a.componentType) +
-                  "), not allowed here");
+    fail(ptr, std::string(what) + " accessor has componentType " + component_name(a.componentType) + " (" +
+                  std::to_string(a.componentType) + "), not allowed here");
   if (require_normalized_ints && a.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT && !a.normalized)
     fail(ptr, std::string(what) + " accessor with integer components must be normalized");
 }
 
-const unsigned char* Loader::view_span(int view, std::uint64_t offset, std::uint64_t stride_or_0,
-                                       std::uint64_t elem, std::uint64_t count,
-                                       const std::string& user_ptr,
+const unsigned char* Loader::view_span(int view, std::uint64_t offset, std::uint64_t stride_or_0, std::uint64_t elem,
+                                       std::uint64_t count, const std::string& user_ptr,
                                        std::uint64_t* stride_out) const {
   if (view < 0 || static_cast<size_t>(view) >= m_.bufferViews.size())
     fail(user_ptr + "/bufferView", "bufferView index " + std::to_string(view) + " out of range");
@@ -173,24 +169,23 @@ const unsigned char* Loader::view_span(int view, std::uint64_t offset, std::uint
     fail(vptr + "/buffer", "buffer index out of range");
   const tinygltf::Buffer& buf = m_.buffers[static_cast<size_t>(bv.buffer)];
   if (bv.byteOffset > buf.data.size() || bv.byteLength > buf.data.size() - bv.byteOffset)
-    fail(vptr, "byte range exceeds buffer " + std::to_string(bv.buffer) + " (" +
-                   std::to_string(buf.data.size()) + " bytes)");
+    fail(vptr,
+         "byte range exceeds buffer " + std::to_string(bv.buffer) + " (" + std::to_string(buf.data.size()) + " bytes)");
   const std::uint64_t stride = stride_or_0 ? stride_or_0 : elem;
   if (stride < elem)
-    fail(vptr + "/byteStride", "byteStride " + std::to_string(stride) + " is smaller than the " +
-                                   std::to_string(elem) + "-byte element of " + user_ptr);
+    fail(vptr + "/byteStride", "byteStride " + std::to_string(stride) + " is smaller than the " + std::to_string(elem) +
+                                   "-byte element of " + user_ptr);
   // Required extent: byteOffset + stride * (count - 1) + element size <= byteLength
   // (glTF 2.0 sec. 3.6.2.4). Overflow-safe: count and stride are checked against the view first.
   const std::uint64_t len = bv.byteLength;
   bool ok = count >= 1 && offset <= len && elem <= len - offset;
   if (ok && count > 1) ok = (count - 1) <= (len - offset - elem) / stride;
   if (!ok) {
-    const long double need = static_cast<long double>(offset) +
-                             static_cast<long double>(stride) * (count ? count - 1 : 0) + elem;
-    fail(user_ptr, "needs " + std::to_string(static_cast<unsigned long long>(need)) +
-                       " bytes (byteOffset " + std::to_string(offset) + ", stride " +
-                       std::to_string(stride) + ", count " + std::to_string(count) +
-                       ") but bufferView " + std::to_string(view) + " has byteLength " +
+    const long double need =
+        static_cast<long double>(offset) + static_cast<long double>(stride) * (count ? count - 1 : 0) + elem;
+    fail(user_ptr, "needs " + std::to_string(static_cast<unsigned long long>(need)) + " bytes (byteOffset " +
+                       std::to_string(offset) + ", stride " + std::to_string(stride) + ", count " +
+                       std::to_string(count) + ") but bufferView " + std::to_string(view) + " has byteLength " +
                        std::to_string(len));
   }
   *stride_out = stride;
@@ -216,47 +211,44 @@ AccessorData Loader::read_accessor(int index, const std::string& user_ptr) const
       fail(ptr + "/bufferView", "bufferView index " + std::to_string(a.bufferView) + " out of range");
     std::uint64_t stride = 0;
     const unsigned char* base =
-        view_span(a.bufferView, a.byteOffset,
-                  m_.bufferViews[static_cast<size_t>(a.bufferView)].byteStride, elem, a.count,
-                  ptr, &stride);
+        view_span(a.bufferView, a.byteOffset, m_.bufferViews[static_cast<size_t>(a.bufferView)].byteStride, elem,
+                  a.count, ptr, &stride);
     out.v.resize(a.count * static_cast<size_t>(ncomp));
     // Matrix columns are 4-byte aligned (sec. 3.6.2.4); only MAT2/MAT3 of 1- or 2-byte
     // components have padding, which this loader never reads for geometry.
     for (size_t e = 0; e < a.count; ++e)
       for (int c = 0; c < ncomp; ++c)
-        out.v[e * ncomp + c] = decode(base + e * stride + static_cast<size_t>(c) * csize,
-                                      a.componentType, a.normalized);
+        out.v[e * ncomp + c] =
+            decode(base + e * stride + static_cast<size_t>(c) * csize, a.componentType, a.normalized);
   } else {
     if (a.count > kMaxImplicitValues / static_cast<std::uint64_t>(ncomp))
-      fail(ptr + "/count", "accessor without bufferView has count " + std::to_string(a.count) +
-                               " (at most " + std::to_string(kMaxImplicitValues / ncomp) + " supported)");
+      fail(ptr + "/count", "accessor without bufferView has count " + std::to_string(a.count) + " (at most " +
+                               std::to_string(kMaxImplicitValues / ncomp) + " supported)");
     out.v.assign(a.count * static_cast<size_t>(ncomp), 0.0);  // sec. 3.6.2.3: zeros
   }
   if (a.sparse.isSparse) {
     // Sparse substitution (sec. 3.6.2.3): values[k] replaces element indices[k].
     const std::string sptr = ptr + "/sparse";
     if (a.sparse.count < 1 || static_cast<size_t>(a.sparse.count) > a.count)
-      fail(sptr + "/count", "sparse count " + std::to_string(a.sparse.count) + " not in [1, " +
-                                std::to_string(a.count) + "]");
+      fail(sptr + "/count",
+           "sparse count " + std::to_string(a.sparse.count) + " not in [1, " + std::to_string(a.count) + "]");
     const int ict = a.sparse.indices.componentType;
     if (ict != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE && ict != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
         ict != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
       fail(sptr + "/indices/componentType", "must be UNSIGNED_BYTE, UNSIGNED_SHORT or UNSIGNED_INT");
-    if (a.sparse.indices.byteOffset < 0 || a.sparse.values.byteOffset < 0)
-      fail(sptr, "negative byteOffset");
+    if (a.sparse.indices.byteOffset < 0 || a.sparse.values.byteOffset < 0) fail(sptr, "negative byteOffset");
     const auto n = static_cast<std::uint64_t>(a.sparse.count);
     std::uint64_t istride = 0, vstride = 0;
     const unsigned char* ib =
-        view_span(a.sparse.indices.bufferView, static_cast<std::uint64_t>(a.sparse.indices.byteOffset),
-                  0, static_cast<std::uint64_t>(component_size(ict)), n, sptr + "/indices", &istride);
+        view_span(a.sparse.indices.bufferView, static_cast<std::uint64_t>(a.sparse.indices.byteOffset), 0,
+                  static_cast<std::uint64_t>(component_size(ict)), n, sptr + "/indices", &istride);
     const unsigned char* vb =
-        view_span(a.sparse.values.bufferView, static_cast<std::uint64_t>(a.sparse.values.byteOffset),
-                  0, elem, n, sptr + "/values", &vstride);
+        view_span(a.sparse.values.bufferView, static_cast<std::uint64_t>(a.sparse.values.byteOffset), 0, elem, n,
+                  sptr + "/values", &vstride);
     for (std::uint64_t k = 0; k < n; ++k) {
       const auto target = static_cast<std::uint64_t>(decode(ib + k * istride, ict, false));
       if (target >= a.count)
-        fail(sptr + "/indices", "sparse index " + std::to_string(target) + " >= count " +
-                                    std::to_string(a.count));
+        fail(sptr + "/indices", "sparse index " + std::to_string(target) + " >= count " + std::to_string(a.count));
       for (int c = 0; c < ncomp; ++c)
         out.v[target * ncomp + c] =
             decode(vb + k * vstride + static_cast<size_t>(c) * csize, a.componentType, a.normalized);
@@ -278,13 +270,11 @@ glm::dmat4 Loader::local_matrix(int node) const {
   }
   glm::dmat4 t(1.0), r(1.0), sc(1.0);
   if (!n.translation.empty()) {
-    if (n.translation.size() != 3 || !finite(n.translation))
-      fail(ptr + "/translation", "must be 3 finite numbers");
+    if (n.translation.size() != 3 || !finite(n.translation)) fail(ptr + "/translation", "must be 3 finite numbers");
     t = glm::translate(glm::dmat4(1.0), glm::make_vec3(n.translation.data()));
   }
   if (!n.rotation.empty()) {
-    if (n.rotation.size() != 4 || !finite(n.rotation))
-      fail(ptr + "/rotation", "must be 4 finite numbers");
+    if (n.rotation.size() != 4 || !finite(n.rotation)) fail(ptr + "/rotation", "must be 4 finite numbers");
     // glTF quaternions are (x, y, z, w); glm::dquat's constructor takes (w, x, y, z).
     glm::dquat q(n.rotation[3], n.rotation[0], n.rotation[1], n.rotation[2]);
     const double len = glm::length(q);
@@ -303,7 +293,10 @@ void Loader::check_node_graph() {
   // colour 1 = on the current path, 2 = finished. An edge to a node on the path closes a cycle.
   const size_t n = m_.nodes.size();
   std::vector<char> colour(n, 0);
-  struct Frame { size_t node; size_t next; };
+  struct Frame {
+    size_t node;
+    size_t next;
+  };
   for (size_t start = 0; start < n; ++start) {
     if (colour[start]) continue;
     std::vector<Frame> path{{start, 0}};
@@ -348,12 +341,16 @@ void Loader::warn_unreached(const std::vector<char>& visited) {
     if (visited[i] || (nd.mesh < 0 && nd.camera < 0 && !nd.extensions.count("KHR_lights_punctual"))) continue;
     if (++count <= 8)
       list += (list.empty() ? "" : ", ") + idx("/nodes", i) +
-              (nd.mesh >= 0 ? " (mesh)" : nd.camera >= 0 ? " (camera)" : " (light)");
+              (nd.mesh >= 0     ? " (mesh)"
+               : nd.camera >= 0 ? " (camera)"
+                                : " (light)");
   }
   if (count == 0) return;
   if (count > 8) list += " and " + std::to_string(count - 8) + " more";
-  warn(scene_ptr_, std::to_string(count) + " node(s) with content are not in the rendered scene and are "
-                   "ignored: " + list);
+  warn(scene_ptr_, std::to_string(count) +
+                       " node(s) with content are not in the rendered scene and are "
+                       "ignored: " +
+                       list);
 }
 
 void Loader::traverse_scene() {
@@ -362,8 +359,8 @@ void Loader::traverse_scene() {
   if (m_.defaultScene >= 0 || !m_.scenes.empty()) {
     const int si = m_.defaultScene >= 0 ? m_.defaultScene : 0;
     if (static_cast<size_t>(si) >= m_.scenes.size())
-      fail("/scene", "scene index " + std::to_string(si) + " out of range (" +
-                         std::to_string(m_.scenes.size()) + " scenes)");
+      fail("/scene",
+           "scene index " + std::to_string(si) + " out of range (" + std::to_string(m_.scenes.size()) + " scenes)");
     roots = m_.scenes[static_cast<size_t>(si)].nodes;
     scene_ptr_ = idx("/scenes", static_cast<size_t>(si));
   } else {
@@ -382,10 +379,13 @@ void Loader::traverse_scene() {
   // Pre-order depth-first traversal with an explicit stack (no recursion limit); each node may
   // be reached once (glTF requires the node graph to be a forest, sec. 3.5.1).
   std::vector<char> visited(m_.nodes.size(), 0);
-  struct Item { int node; glm::dmat4 parent; std::string ptr; };
+  struct Item {
+    int node;
+    glm::dmat4 parent;
+    std::string ptr;
+  };
   std::vector<Item> stack;
-  for (size_t r = roots.size(); r-- > 0;)
-    stack.push_back({roots[r], glm::dmat4(1.0), idx(scene_ptr_ + "/nodes", r)});
+  for (size_t r = roots.size(); r-- > 0;) stack.push_back({roots[r], glm::dmat4(1.0), idx(scene_ptr_ + "/nodes", r)});
   while (!stack.empty()) {
     Item it = std::move(stack.back());
     stack.pop_back();
@@ -431,9 +431,10 @@ void Loader::add_camera(int node, const glm::dmat4& world) {
   if (s_.camera) return;  // the first perspective camera in traversal order wins
   const auto& pc = c.perspective;
   if (!(pc.yfov >= kMinYfov && pc.yfov <= kMaxYfov))
-    fail(cptr + "/perspective/yfov", "expected a number in [" + num(kMinYfov) + ", " + num(kMaxYfov) +
-                                         "] (radians), got " + num(pc.yfov));
-  if (!(pc.aspectRatio >= 0 && std::isfinite(pc.aspectRatio))) fail(cptr + "/perspective/aspectRatio", "expected a positive number");
+    fail(cptr + "/perspective/yfov",
+         "expected a number in [" + num(kMinYfov) + ", " + num(kMaxYfov) + "] (radians), got " + num(pc.yfov));
+  if (!(pc.aspectRatio >= 0 && std::isfinite(pc.aspectRatio)))
+    fail(cptr + "/perspective/aspectRatio", "expected a positive number");
   if (!(pc.znear > 0 && std::isfinite(pc.znear))) fail(cptr + "/perspective/znear", "expected a positive number");
   // Camera frame: the world matrix with scale (and shear) removed by Gram-Schmidt on the
   // columns, keeping -Z (the view direction) exact.
@@ -476,8 +477,7 @@ void Loader::add_light(int node, const glm::dmat4& world, int light) {
   if (L.type == "directional")
     fail(lptr, "a directional light cannot be the ToF emitter (tof_emitter needs a point or spot light)");
   if (L.type != "point" && L.type != "spot") fail(lptr + "/type", "unknown light type '" + L.type + "'");
-  if (s_.emitter)
-    fail(nptr, "second light marked tof_emitter (the first is at " + s_.emitter->loc.pointer + ")");
+  if (s_.emitter) fail(nptr, "second light marked tof_emitter (the first is at " + s_.emitter->loc.pointer + ")");
   Emitter e;
   e.type = L.type == "spot" ? Emitter::Type::Spot : Emitter::Type::Point;
   const glm::dvec4 p = world * glm::dvec4(0, 0, 0, 1);
@@ -500,8 +500,8 @@ void Loader::add_light(int node, const glm::dmat4& world, int light) {
     const double in = L.spot.innerConeAngle, out = L.spot.outerConeAngle;
     // KHR_lights_punctual: 0 <= inner < outer <= pi/2.
     if (!(in >= 0 && in < out && out <= Emitter::kHalfPi + 1e-12))
-      fail(lptr + "/spot", "need 0 <= innerConeAngle < outerConeAngle <= pi/2, got " +
-                               std::to_string(in) + ", " + std::to_string(out));
+      fail(lptr + "/spot",
+           "need 0 <= innerConeAngle < outerConeAngle <= pi/2, got " + std::to_string(in) + ", " + std::to_string(out));
     e.profile = Emitter::Profile::KhrSpot;
     e.inner_cone = in;
     e.outer_cone = std::min(out, Emitter::kHalfPi);
@@ -514,7 +514,8 @@ void Loader::add_light(int node, const glm::dmat4& world, int light) {
 void Loader::run() {
   s_.file = path_;
   if (!m_.animations.empty())
-    warn("/animations", std::to_string(m_.animations.size()) + " animation(s) ignored (the nodes' static transforms are rendered)");
+    warn("/animations",
+         std::to_string(m_.animations.size()) + " animation(s) ignored (the nodes' static transforms are rendered)");
   convert_materials();
   traverse_scene();
   size_t ntri = 0;
@@ -533,8 +534,8 @@ namespace {
 // compressed file cannot make the decoder allocate gigabytes); the header is read for PNG
 // (IHDR) only, other formats are bounded by stb's own 2^31-byte limit and the check on the
 // decoded size in texture_for.
-bool load_image(tinygltf::Image* image, const int image_idx, std::string* err, std::string* warn,
-                int req_w, int req_h, const unsigned char* bytes, int size, void*) {
+bool load_image(tinygltf::Image* image, const int image_idx, std::string* err, std::string* warn, int req_w, int req_h,
+                const unsigned char* bytes, int size, void*) {
   static const unsigned char kPng[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
   if (size >= 24 && std::memcmp(bytes, kPng, 8) == 0) {
     auto be32 = [](const unsigned char* p) {
@@ -598,8 +599,8 @@ Scene load_gltf(const std::string& path) {
     std::string err, warn;
     bool ok = false;
     if (raw.is_glb) {
-      ok = ctx.LoadBinaryFromMemory(&model, &err, &warn, raw.bytes.data(),
-                                    static_cast<unsigned int>(raw.bytes.size()), raw.base_dir);
+      ok = ctx.LoadBinaryFromMemory(&model, &err, &warn, raw.bytes.data(), static_cast<unsigned int>(raw.bytes.size()),
+                                    raw.base_dir);
     } else {
       ok = ctx.LoadASCIIFromString(&model, &err, &warn, raw.json_text.data(),
                                    static_cast<unsigned int>(raw.json_text.size()), raw.base_dir);

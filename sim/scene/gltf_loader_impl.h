@@ -9,8 +9,8 @@
 #include <utility>
 #include <vector>
 
-#include <glm/glm.hpp>
 #include <tiny_gltf.h>
+#include <glm/glm.hpp>
 
 #include "sim/scene/scene.h"
 
@@ -49,21 +49,19 @@ class Loader {
   }
 
   // Byte span [offset, offset + stride * (count - 1) + elem) of a buffer view, validated.
-  const unsigned char* view_span(int view, std::uint64_t offset, std::uint64_t stride_or_0,
-                                 std::uint64_t elem, std::uint64_t count,
-                                 const std::string& user_ptr, std::uint64_t* stride_out) const;
+  const unsigned char* view_span(int view, std::uint64_t offset, std::uint64_t stride_or_0, std::uint64_t elem,
+                                 std::uint64_t count, const std::string& user_ptr, std::uint64_t* stride_out) const;
   AccessorData read_accessor(int index, const std::string& user_ptr) const;
-  void check_accessor_format(int index, const std::string& user_ptr,
-                             const std::vector<int>& types, const std::vector<int>& components,
-                             bool require_normalized_ints, const char* what) const;
+  void check_accessor_format(int index, const std::string& user_ptr, const std::vector<int>& types,
+                             const std::vector<int>& components, bool require_normalized_ints, const char* what) const;
 
   void check_node_graph();
   void warn_unreached(const std::vector<char>& visited);
   void traverse_scene();
   void add_primitive(int node, const glm::dmat4& world, int mesh, int prim);
   AccessorData read_positions(const tinygltf::Primitive& p, const std::string& pptr, int* acc) const;
-  std::vector<glm::uvec3> read_triangles(const tinygltf::Primitive& p, const std::string& pptr, int mode,
-                                         int pos_acc, size_t nv) const;
+  std::vector<glm::uvec3> read_triangles(const tinygltf::Primitive& p, const std::string& pptr, int mode, int pos_acc,
+                                         size_t nv) const;
   void read_normals(const tinygltf::Primitive& p, const std::string& pptr, const glm::dmat3& normal_matrix,
                     Mesh& out) const;
   void read_uvs(const tinygltf::Primitive& p, const std::string& pptr, Mesh& out) const;

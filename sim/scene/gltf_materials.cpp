@@ -12,7 +12,8 @@ namespace tof::scene::detail {
 int Loader::texture_for(const tinygltf::TextureInfo& info, bool srgb, const std::string& ptr) {
   if (info.index < 0) return -1;
   if (static_cast<size_t>(info.index) >= m_.textures.size()) fail(ptr + "/index", "texture index out of range");
-  if (info.texCoord != 0) warn(ptr + "/texCoord", "only TEXCOORD_0 is read; texCoord " + std::to_string(info.texCoord) + " uses TEXCOORD_0");
+  if (info.texCoord != 0)
+    warn(ptr + "/texCoord", "only TEXCOORD_0 is read; texCoord " + std::to_string(info.texCoord) + " uses TEXCOORD_0");
   if (info.extensions.count("KHR_texture_transform")) warn(ptr + "/extensions/KHR_texture_transform", "ignored");
   const tinygltf::Texture& t = m_.textures[static_cast<size_t>(info.index)];
   const std::string tptr = idx("/textures", static_cast<size_t>(info.index));
@@ -23,14 +24,16 @@ int Loader::texture_for(const tinygltf::TextureInfo& info, bool srgb, const std:
   const tinygltf::Image& im = m_.images[static_cast<size_t>(t.source)];
   const std::string iptr = idx("/images", static_cast<size_t>(t.source));
   if (im.image.empty() || im.width <= 0 || im.height <= 0)
-    fail(iptr, "image could not be loaded or decoded" + (im.uri.empty() || im.uri.rfind("data:", 0) == 0 ? std::string() : " ('" + im.uri + "')"));
+    fail(iptr, "image could not be loaded or decoded" +
+                   (im.uri.empty() || im.uri.rfind("data:", 0) == 0 ? std::string() : " ('" + im.uri + "')"));
   if (static_cast<std::uint64_t>(im.width) * static_cast<std::uint64_t>(im.height) > kMaxTexturePixels)
     fail(iptr, std::to_string(im.width) + " x " + std::to_string(im.height) + " pixels exceed the limit of " +
                    std::to_string(kMaxTexturePixels));
   const int bytes = im.bits == 16 ? 2 : im.bits == 8 ? 1 : 0;
   if (bytes == 0 || im.component < 1 || im.component > 4 ||
       im.image.size() != static_cast<size_t>(im.width) * im.height * im.component * bytes)
-    fail(iptr, "unsupported decoded image layout (bits " + std::to_string(im.bits) + ", components " + std::to_string(im.component) + ")");
+    fail(iptr, "unsupported decoded image layout (bits " + std::to_string(im.bits) + ", components " +
+                   std::to_string(im.component) + ")");
   Texture tex;
   tex.width = im.width;
   tex.height = im.height;
@@ -59,12 +62,10 @@ int Loader::texture_for(const tinygltf::TextureInfo& info, bool srgb, const std:
   return id;
 }
 
-
 // KHR_materials_transmission / _ior / _volume / _diffuse_transmission and the project extensions
 // TOF_materials_fluorescence / TOF_materials_subsurface (docs/materials.md).
 // Every bad value fails with its JSON pointer; unknown keys and ignored textures are warned.
-void Loader::parse_material_extensions(const tinygltf::Material& gm, const std::string& mptr,
-                                       Material& mat) {
+void Loader::parse_material_extensions(const tinygltf::Material& gm, const std::string& mptr, Material& mat) {
   auto ext = [&](const char* name) -> const tinygltf::Value* {
     auto it = gm.extensions.find(name);
     if (it == gm.extensions.end()) return nullptr;
@@ -72,8 +73,8 @@ void Loader::parse_material_extensions(const tinygltf::Material& gm, const std::
     return &it->second;
   };
   // Reads key `k` of object `v` (pointer `ptr`) as a number that satisfies `ok`, or `def`.
-  auto number = [&](const tinygltf::Value& v, const std::string& ptr, const char* k, double def,
-                    auto ok, const char* what) {
+  auto number = [&](const tinygltf::Value& v, const std::string& ptr, const char* k, double def, auto ok,
+                    const char* what) {
     if (!v.Has(k)) return def;
     const tinygltf::Value& x = v.Get(k);
     const std::string p = ptr + "/" + k;
@@ -99,8 +100,7 @@ void Loader::parse_material_extensions(const tinygltf::Material& gm, const std::
     }
     return c;
   };
-  auto check_keys = [&](const tinygltf::Value& v, const std::string& ptr,
-                        std::initializer_list<const char*> keys,
+  auto check_keys = [&](const tinygltf::Value& v, const std::string& ptr, std::initializer_list<const char*> keys,
                         std::initializer_list<const char*> textures) {
     for (const std::string& k : v.Keys()) {
       if (std::find_if(keys.begin(), keys.end(), [&](const char* q) { return k == q; }) != keys.end()) continue;
@@ -120,8 +120,8 @@ void Loader::parse_material_extensions(const tinygltf::Material& gm, const std::
   if (ior) {
     const std::string p = eptr + "KHR_materials_ior";
     check_keys(*ior, p, {"ior"}, {});
-    ior_value = number(*ior, p, "ior", 1.5, [](double d) { return d >= 1.0 && d <= kMaxIor; },
-                       "a number in [1, 10]");
+    ior_value = number(
+        *ior, p, "ior", 1.5, [](double d) { return d >= 1.0 && d <= kMaxIor; }, "a number in [1, 10]");
   }
   mat.ior = static_cast<float>(ior_value);
   if (tr) {
@@ -132,10 +132,9 @@ void Loader::parse_material_extensions(const tinygltf::Material& gm, const std::
     t.ior = static_cast<float>(ior_value);
     if (vol) {
       const std::string q = eptr + "KHR_materials_volume";
-      check_keys(*vol, q, {"thicknessFactor", "attenuationDistance", "attenuationColor"},
-                 {"thicknessTexture"});
-      t.thickness = static_cast<float>(
-          number(*vol, q, "thicknessFactor", 0.0, [](double d) { return d >= 0.0; }, "a number >= 0"));
+      check_keys(*vol, q, {"thicknessFactor", "attenuationDistance", "attenuationColor"}, {"thicknessTexture"});
+      t.thickness = static_cast<float>(number(
+          *vol, q, "thicknessFactor", 0.0, [](double d) { return d >= 0.0; }, "a number >= 0"));
       t.attenuation_distance = static_cast<float>(number(
           *vol, q, "attenuationDistance", std::numeric_limits<double>::infinity(),
           [](double d) { return d >= kMinAttenuationDistance; }, "a number >= 1e-09 (metres)"));
@@ -151,8 +150,7 @@ void Loader::parse_material_extensions(const tinygltf::Material& gm, const std::
     check_keys(*dt, p, {"diffuseTransmissionFactor", "diffuseTransmissionColorFactor"},
                {"diffuseTransmissionTexture", "diffuseTransmissionColorTexture"});
     DiffuseTransmission d;
-    d.factor = static_cast<float>(
-        number(*dt, p, "diffuseTransmissionFactor", 0.0, unit_ok, "a number in [0, 1]"));
+    d.factor = static_cast<float>(number(*dt, p, "diffuseTransmissionFactor", 0.0, unit_ok, "a number in [0, 1]"));
     d.color = color(*dt, p, "diffuseTransmissionColorFactor");
     mat.diffuse_transmission = d;
   }
@@ -162,11 +160,11 @@ void Loader::parse_material_extensions(const tinygltf::Material& gm, const std::
     check_keys(*fl, p, {"lifetime_s", "quantum_yield"}, {});
     if (!fl->Has("lifetime_s")) fail(p + "/lifetime_s", "missing (expected a number > 0, seconds)");
     Fluorescence f;
-    f.lifetime_s = number(*fl, p, "lifetime_s", 0.0,
-                          [](double d) { return d >= kMinLifetime && d <= kMaxLifetime; },
-                          "a number in [1e-15, 1] (seconds)");
-    f.quantum_yield = number(*fl, p, "quantum_yield", 1.0,
-                             [](double d) { return d > 0.0 && d <= 1.0; }, "a number in (0, 1]");
+    f.lifetime_s = number(
+        *fl, p, "lifetime_s", 0.0, [](double d) { return d >= kMinLifetime && d <= kMaxLifetime; },
+        "a number in [1e-15, 1] (seconds)");
+    f.quantum_yield = number(
+        *fl, p, "quantum_yield", 1.0, [](double d) { return d > 0.0 && d <= 1.0; }, "a number in (0, 1]");
     mat.fluorescence = f;
   }
   if (const tinygltf::Value* ss = ext("TOF_materials_subsurface")) {
@@ -178,7 +176,8 @@ void Loader::parse_material_extensions(const tinygltf::Material& gm, const std::
     auto coeff = [](double d) { return d == 0.0 || (d >= kMinSigma && d <= kMaxSigma); };
     m.sigma_s_per_m = number(*ss, p, "sigma_s_per_m", 0.0, coeff, "0 or a number in [1e-06, 1e+09] (1/m)");
     m.sigma_a_per_m = number(*ss, p, "sigma_a_per_m", 0.0, coeff, "0 or a number in [1e-06, 1e+09] (1/m)");
-    m.g = number(*ss, p, "g", 0.0, [](double d) { return d > -1.0 && d < 1.0; }, "a number in (-1, 1)");
+    m.g = number(
+        *ss, p, "g", 0.0, [](double d) { return d > -1.0 && d < 1.0; }, "a number in (-1, 1)");
     mat.subsurface = m;
   }
 }
@@ -194,26 +193,29 @@ void Loader::convert_materials() {
     mat.name = gm.name;
     mat.loc = {path_, mptr};
     auto unit = [&](double v, const std::string& ptr) {
-      if (!(v >= 0.0 && v <= 1.0))
-        fail(ptr, "expected a number in [0, 1], got " + std::to_string(v));
+      if (!(v >= 0.0 && v <= 1.0)) fail(ptr, "expected a number in [0, 1], got " + std::to_string(v));
       return static_cast<float>(v);
     };
     if (!pbr.baseColorFactor.empty()) {
       if (pbr.baseColorFactor.size() != 4) fail(pptr + "/baseColorFactor", "expected 4 numbers");
       for (int c = 0; c < 3; ++c)
-        mat.base_color[c] = unit(pbr.baseColorFactor[static_cast<size_t>(c)], idx(pptr + "/baseColorFactor", static_cast<size_t>(c)));
+        mat.base_color[c] =
+            unit(pbr.baseColorFactor[static_cast<size_t>(c)], idx(pptr + "/baseColorFactor", static_cast<size_t>(c)));
       unit(pbr.baseColorFactor[3], pptr + "/baseColorFactor/3");
     }
     mat.metallic = unit(pbr.metallicFactor, pptr + "/metallicFactor");
     mat.roughness = unit(pbr.roughnessFactor, pptr + "/roughnessFactor");
     mat.base_color_texture = texture_for(pbr.baseColorTexture, true, pptr + "/baseColorTexture");
     mat.base_color_texcoord = pbr.baseColorTexture.index >= 0 ? pbr.baseColorTexture.texCoord : 0;
-    mat.metallic_roughness_texture = texture_for(pbr.metallicRoughnessTexture, false, pptr + "/metallicRoughnessTexture");
+    mat.metallic_roughness_texture =
+        texture_for(pbr.metallicRoughnessTexture, false, pptr + "/metallicRoughnessTexture");
     mat.double_sided = gm.doubleSided;
     if (gm.alphaMode != "OPAQUE") warn(mptr + "/alphaMode", "alpha ignored (treated as OPAQUE)");
     for (const auto& [name, value] : gm.extensions) {
-      if (std::find(known.begin(), known.end(), name) != known.end()) mat.extensions.push_back(name);
-      else warn(mptr + "/extensions/" + name, "material extension ignored");
+      if (std::find(known.begin(), known.end(), name) != known.end())
+        mat.extensions.push_back(name);
+      else
+        warn(mptr + "/extensions/" + name, "material extension ignored");
     }
     parse_material_extensions(gm, mptr, mat);
     s_.materials.push_back(std::move(mat));

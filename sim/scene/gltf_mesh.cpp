@@ -6,8 +6,8 @@
 #include <utility>
 #include <vector>
 
-#include <glm/mat3x3.hpp>
 #include <tiny_gltf.h>
+#include <glm/mat3x3.hpp>
 
 #include "sim/scene/gltf_loader_impl.h"
 
@@ -28,8 +28,8 @@ AccessorData Loader::read_positions(const tinygltf::Primitive& p, const std::str
            "non-finite POSITION component at element " + std::to_string(k / 3));
     if (std::abs(pos.v[k]) > kMaxCoordinate)
       fail(idx("/accessors", static_cast<size_t>(pos_acc)),
-           "POSITION component " + num(pos.v[k]) + " at element " + std::to_string(k / 3) +
-               " is outside [-" + num(kMaxCoordinate) + ", " + num(kMaxCoordinate) + "] m");
+           "POSITION component " + num(pos.v[k]) + " at element " + std::to_string(k / 3) + " is outside [-" +
+               num(kMaxCoordinate) + ", " + num(kMaxCoordinate) + "] m");
   }
 
   return pos;
@@ -64,12 +64,10 @@ std::vector<glm::uvec3> Loader::read_triangles(const tinygltf::Primitive& p, con
   if (mode == TINYGLTF_MODE_TRIANGLES) {
     if (ids.size() % 3 != 0)
       fail(ids_ptr + "/count", "TRIANGLES needs a multiple of 3 vertices, got " + std::to_string(ids.size()));
-    for (size_t k = 0; k + 2 < ids.size(); k += 3)
-      tris.emplace_back(ids[k], ids[k + 1], ids[k + 2]);
+    for (size_t k = 0; k + 2 < ids.size(); k += 3) tris.emplace_back(ids[k], ids[k + 1], ids[k + 2]);
   } else if (mode == TINYGLTF_MODE_TRIANGLE_STRIP) {
     // Triangle i = (v_i, v_{i+1+i%2}, v_{i+2-i%2}).
-    for (size_t k = 0; k + 2 < ids.size(); ++k)
-      tris.emplace_back(ids[k], ids[k + 1 + k % 2], ids[k + 2 - k % 2]);
+    for (size_t k = 0; k + 2 < ids.size(); ++k) tris.emplace_back(ids[k], ids[k + 1 + k % 2], ids[k + 2 - k % 2]);
   } else {
     // Fan triangle i = (v_{i+1}, v_{i+2}, v_0).
     for (size_t k = 0; k + 2 < ids.size(); ++k) tris.emplace_back(ids[k + 1], ids[k + 2], ids[0]);
@@ -108,19 +106,21 @@ void Loader::read_normals(const tinygltf::Primitive& p, const std::string& pptr,
     const std::string user = pptr + "/attributes/NORMAL";
     check_accessor_format(nrm_it->second, user, {TINYGLTF_TYPE_VEC3}, {TINYGLTF_COMPONENT_TYPE_FLOAT}, false, "NORMAL");
     const AccessorData na = read_accessor(nrm_it->second, user);
-    if (na.count != nv) fail(idx("/accessors", static_cast<size_t>(nrm_it->second)) + "/count", "NORMAL count differs from POSITION count");
+    if (na.count != nv)
+      fail(idx("/accessors", static_cast<size_t>(nrm_it->second)) + "/count",
+           "NORMAL count differs from POSITION count");
     for (size_t k = 0; k < nv; ++k) {
       const glm::dvec3 n = normal_matrix * glm::dvec3(na.v[3 * k], na.v[3 * k + 1], na.v[3 * k + 2]);
       const double l = glm::length(n);
       if (!std::isfinite(l))
-        fail(idx("/accessors", static_cast<size_t>(nrm_it->second)), "non-finite NORMAL at element " + std::to_string(k));
+        fail(idx("/accessors", static_cast<size_t>(nrm_it->second)),
+             "non-finite NORMAL at element " + std::to_string(k));
       out.normals[k] = glm::vec3(l > 1e-30 ? n / l : generated()[k]);
     }
   } else {
     const auto& g = generated();
     for (size_t k = 0; k < nv; ++k) out.normals[k] = glm::vec3(g[k]);
   }
-
 }
 
 // out.uvs from TEXCOORD_0 when present (finite, inside the texture-coordinate bound).
@@ -129,34 +129,35 @@ void Loader::read_uvs(const tinygltf::Primitive& p, const std::string& pptr, Mes
   auto uv_it = p.attributes.find("TEXCOORD_0");
   if (uv_it != p.attributes.end()) {
     const std::string user = pptr + "/attributes/TEXCOORD_0";
-    check_accessor_format(uv_it->second, user, {TINYGLTF_TYPE_VEC2},
-                          {TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE,
-                           TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT},
-                          true, "TEXCOORD_0");
+    check_accessor_format(
+        uv_it->second, user, {TINYGLTF_TYPE_VEC2},
+        {TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT},
+        true, "TEXCOORD_0");
     const AccessorData ua = read_accessor(uv_it->second, user);
-    if (ua.count != nv) fail(idx("/accessors", static_cast<size_t>(uv_it->second)) + "/count", "TEXCOORD_0 count differs from POSITION count");
+    if (ua.count != nv)
+      fail(idx("/accessors", static_cast<size_t>(uv_it->second)) + "/count",
+           "TEXCOORD_0 count differs from POSITION count");
     out.uvs.resize(nv);
     for (size_t k = 0; k < nv; ++k) {
       out.uvs[k] = glm::vec2(static_cast<float>(ua.v[2 * k]), static_cast<float>(ua.v[2 * k + 1]));
       if (!std::isfinite(out.uvs[k].x) || !std::isfinite(out.uvs[k].y))
-        fail(idx("/accessors", static_cast<size_t>(uv_it->second)), "non-finite TEXCOORD_0 at element " + std::to_string(k));
+        fail(idx("/accessors", static_cast<size_t>(uv_it->second)),
+             "non-finite TEXCOORD_0 at element " + std::to_string(k));
       if (std::abs(out.uvs[k].x) > kMaxTexcoord || std::abs(out.uvs[k].y) > kMaxTexcoord)
         fail(idx("/accessors", static_cast<size_t>(uv_it->second)),
-             "TEXCOORD_0 (" + num(out.uvs[k].x) + ", " + num(out.uvs[k].y) + ") at element " +
-                 std::to_string(k) + " is outside [-" + num(kMaxTexcoord) + ", " + num(kMaxTexcoord) + "]");
+             "TEXCOORD_0 (" + num(out.uvs[k].x) + ", " + num(out.uvs[k].y) + ") at element " + std::to_string(k) +
+                 " is outside [-" + num(kMaxTexcoord) + ", " + num(kMaxTexcoord) + "]");
     }
   }
-
 }
 
 void Loader::add_primitive(int node, const glm::dmat4& world, int mesh_index, int prim_index) {
   const tinygltf::Mesh& gm = m_.meshes[static_cast<size_t>(mesh_index)];
   const tinygltf::Primitive& p = gm.primitives[static_cast<size_t>(prim_index)];
-  const std::string pptr = idx(idx("/meshes", static_cast<size_t>(mesh_index)) + "/primitives",
-                               static_cast<size_t>(prim_index));
+  const std::string pptr =
+      idx(idx("/meshes", static_cast<size_t>(mesh_index)) + "/primitives", static_cast<size_t>(prim_index));
   const int mode = p.mode < 0 ? TINYGLTF_MODE_TRIANGLES : p.mode;
-  if (mode != TINYGLTF_MODE_TRIANGLES && mode != TINYGLTF_MODE_TRIANGLE_STRIP &&
-      mode != TINYGLTF_MODE_TRIANGLE_FAN) {
+  if (mode != TINYGLTF_MODE_TRIANGLES && mode != TINYGLTF_MODE_TRIANGLE_STRIP && mode != TINYGLTF_MODE_TRIANGLE_FAN) {
     static const char* names[] = {"POINTS", "LINES", "LINE_LOOP", "LINE_STRIP"};
     const std::string name = mode >= 0 && mode < 4 ? names[mode] : "unknown";
     fail(pptr + "/mode", "primitive mode " + std::to_string(mode) + " (" + name +
@@ -189,8 +190,7 @@ void Loader::add_primitive(int node, const glm::dmat4& world, int mesh_index, in
     const glm::dvec4 w = world * glm::dvec4(pos.v[3 * k], pos.v[3 * k + 1], pos.v[3 * k + 2], 1.0);
     if (!in_range(glm::dvec3(w)))
       fail(idx("/nodes", static_cast<size_t>(node)),
-           "places vertex " + std::to_string(k) + " of " + pptr + " at " + vec_str(glm::dvec3(w)) +
-               ", " + kRangeText);
+           "places vertex " + std::to_string(k) + " of " + pptr + " at " + vec_str(glm::dvec3(w)) + ", " + kRangeText);
     out.positions[k] = glm::vec3(w);
   }
 

@@ -11,8 +11,8 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include <nlohmann/json.hpp>
 #include <tiny_gltf.h>
+#include <nlohmann/json.hpp>
 
 #include "tof/regular_file.h"
 
@@ -22,7 +22,7 @@ namespace {
 
 using json = nlohmann::json;
 
-constexpr std::uint32_t kGlbMagic = 0x46546C67;  // "glTF" little endian
+constexpr std::uint32_t kGlbMagic = 0x46546C67;   // "glTF" little endian
 constexpr std::uint32_t kChunkJson = 0x4E4F534A;  // "JSON"
 constexpr std::uint32_t kChunkBin = 0x004E4942;   // "BIN\0"
 
@@ -36,8 +36,8 @@ std::uint32_t le32(const unsigned char* p) {
 }
 
 // A non-negative integer member, or `def` when absent. Anything else is an error at ptr/key.
-std::uint64_t get_uint(const std::string& path, const json& obj, const std::string& ptr,
-                       const char* key, bool required, std::uint64_t def) {
+std::uint64_t get_uint(const std::string& path, const json& obj, const std::string& ptr, const char* key, bool required,
+                       std::uint64_t def) {
   auto it = obj.find(key);
   if (it == obj.end()) {
     if (required) fail(path, ptr, std::string("missing required property '") + key + "'");
@@ -61,13 +61,15 @@ const json* get_array(const std::string& path, const json& doc, const char* key)
   return &*it;
 }
 
-
 // Byte size of one accessor component, 0 for an invalid componentType.
 std::uint64_t component_bytes(std::uint64_t ct) {
   switch (ct) {
-    case 5120: case 5121: return 1;  // BYTE, UNSIGNED_BYTE
-    case 5122: case 5123: return 2;  // SHORT, UNSIGNED_SHORT
-    case 5125: case 5126: return 4;  // UNSIGNED_INT, FLOAT
+    case 5120:
+    case 5121: return 1;  // BYTE, UNSIGNED_BYTE
+    case 5122:
+    case 5123: return 2;  // SHORT, UNSIGNED_SHORT
+    case 5125:
+    case 5126: return 4;  // UNSIGNED_INT, FLOAT
     default: return 0;
   }
 }
@@ -89,12 +91,11 @@ enum class Kind { UInt, Number, Bool, String, Object, UIntArray, Numbers };
 struct Prop {
   const char* key;
   Kind kind;
-  int size = 0;           // Numbers: the exact count (0 = any)
+  int size = 0;  // Numbers: the exact count (0 = any)
   bool required = false;
 };
 
-void check_props(const std::string& path, const json& obj, const std::string& ptr,
-                 std::initializer_list<Prop> props) {
+void check_props(const std::string& path, const json& obj, const std::string& ptr, std::initializer_list<Prop> props) {
   for (const Prop& p : props) {
     auto it = obj.find(p.key);
     const std::string at = ptr + "/" + p.key;
@@ -128,11 +129,13 @@ void check_props(const std::string& path, const json& obj, const std::string& pt
       case Kind::UIntArray:
         if (!v.is_array()) fail(path, at, "expected an array of non-negative integers");
         for (size_t i = 0; i < v.size(); ++i)
-          if (!is_uint(v[i])) fail(path, at + "/" + std::to_string(i), "expected a non-negative integer, got " + v[i].dump());
+          if (!is_uint(v[i]))
+            fail(path, at + "/" + std::to_string(i), "expected a non-negative integer, got " + v[i].dump());
         break;
       case Kind::Numbers:
         if (!v.is_array() || (p.size > 0 && v.size() != static_cast<size_t>(p.size)))
-          fail(path, at, "expected an array of " + (p.size > 0 ? std::to_string(p.size) + " " : std::string()) + "numbers");
+          fail(path, at,
+               "expected an array of " + (p.size > 0 ? std::to_string(p.size) + " " : std::string()) + "numbers");
         for (size_t i = 0; i < v.size(); ++i)
           if (!v[i].is_number()) fail(path, at + "/" + std::to_string(i), "expected a number, got " + v[i].dump());
         break;
@@ -161,9 +164,16 @@ void check_types(const std::string& path, const json& doc) {
     check_props(path, o, p, {{"nodes", Kind::UIntArray}});
   });
   for_each_object(path, doc, "nodes", [&](const json& o, const std::string& p) {
-    check_props(path, o, p, {{"children", Kind::UIntArray}, {"mesh", Kind::UInt}, {"camera", Kind::UInt},
-                             {"skin", Kind::UInt}, {"matrix", Kind::Numbers, 16}, {"translation", Kind::Numbers, 3},
-                             {"rotation", Kind::Numbers, 4}, {"scale", Kind::Numbers, 3}, {"extensions", Kind::Object}});
+    check_props(path, o, p,
+                {{"children", Kind::UIntArray},
+                 {"mesh", Kind::UInt},
+                 {"camera", Kind::UInt},
+                 {"skin", Kind::UInt},
+                 {"matrix", Kind::Numbers, 16},
+                 {"translation", Kind::Numbers, 3},
+                 {"rotation", Kind::Numbers, 4},
+                 {"scale", Kind::Numbers, 3},
+                 {"extensions", Kind::Object}});
   });
   for_each_object(path, doc, "meshes", [&](const json& o, const std::string& p) {
     auto prims = o.find("primitives");
@@ -180,13 +190,17 @@ void check_types(const std::string& path, const json& doc) {
     check_props(path, *it, p + "/" + key, {{"index", Kind::UInt, 0, true}, {"texCoord", Kind::UInt}});
   };
   for_each_object(path, doc, "materials", [&](const json& o, const std::string& p) {
-    check_props(path, o, p, {{"pbrMetallicRoughness", Kind::Object}, {"doubleSided", Kind::Bool},
-                             {"alphaMode", Kind::String}, {"extensions", Kind::Object}});
+    check_props(path, o, p,
+                {{"pbrMetallicRoughness", Kind::Object},
+                 {"doubleSided", Kind::Bool},
+                 {"alphaMode", Kind::String},
+                 {"extensions", Kind::Object}});
     auto pbr = o.find("pbrMetallicRoughness");
     if (pbr == o.end()) return;
     const std::string q = p + "/pbrMetallicRoughness";
-    check_props(path, *pbr, q, {{"baseColorFactor", Kind::Numbers, 4}, {"metallicFactor", Kind::Number},
-                                {"roughnessFactor", Kind::Number}});
+    check_props(
+        path, *pbr, q,
+        {{"baseColorFactor", Kind::Numbers, 4}, {"metallicFactor", Kind::Number}, {"roughnessFactor", Kind::Number}});
     texture_info(*pbr, q, "baseColorTexture");
     texture_info(*pbr, q, "metallicRoughnessTexture");
   });
@@ -207,12 +221,20 @@ void check_types(const std::string& path, const json& doc) {
   if (ext != doc.end() && ext->is_object()) {
     auto lp = ext->find("KHR_lights_punctual");
     if (lp != ext->end() && lp->is_object())
-      for_each_object(path, *lp, "lights", [&](const json& o, const std::string& q) {
-        check_props(path, o, q, {{"type", Kind::String, 0, true}, {"intensity", Kind::Number},
-                                 {"color", Kind::Numbers, 3}, {"range", Kind::Number}, {"spot", Kind::Object}});
-        if (o.contains("spot"))
-          check_props(path, o["spot"], q + "/spot", {{"innerConeAngle", Kind::Number}, {"outerConeAngle", Kind::Number}});
-      }, "/extensions/KHR_lights_punctual");
+      for_each_object(
+          path, *lp, "lights",
+          [&](const json& o, const std::string& q) {
+            check_props(path, o, q,
+                        {{"type", Kind::String, 0, true},
+                         {"intensity", Kind::Number},
+                         {"color", Kind::Numbers, 3},
+                         {"range", Kind::Number},
+                         {"spot", Kind::Object}});
+            if (o.contains("spot"))
+              check_props(path, o["spot"], q + "/spot",
+                          {{"innerConeAngle", Kind::Number}, {"outerConeAngle", Kind::Number}});
+          },
+          "/extensions/KHR_lights_punctual");
   }
 }
 
@@ -237,9 +259,15 @@ const std::vector<std::string>& supported_required_extensions() {
   // TOF_materials_subsurface are parsed into Material (docs/materials.md); the others
   // are recorded in Material::extensions only.
   static const std::vector<std::string> kSupported = {
-      "KHR_lights_punctual",        "KHR_materials_emissive_strength", "KHR_materials_ior",
-      "KHR_materials_specular",     "KHR_materials_transmission",      "KHR_materials_volume",
-      "KHR_materials_diffuse_transmission", "TOF_materials_fluorescence", "TOF_materials_subsurface",
+      "KHR_lights_punctual",
+      "KHR_materials_emissive_strength",
+      "KHR_materials_ior",
+      "KHR_materials_specular",
+      "KHR_materials_transmission",
+      "KHR_materials_volume",
+      "KHR_materials_diffuse_transmission",
+      "TOF_materials_fluorescence",
+      "TOF_materials_subsurface",
   };
   return kSupported;
 }
@@ -285,8 +313,7 @@ RawGltf read_container(const std::string& path) {
   const std::uint64_t length = le32(&b[8]);
   if (version != 2) fail(path, "", "unsupported GLB version " + std::to_string(version));
   if (length > size)
-    fail(path, "", "truncated GLB: header length " + std::to_string(length) + " > file size " +
-                       std::to_string(size));
+    fail(path, "", "truncated GLB: header length " + std::to_string(length) + " > file size " + std::to_string(size));
   if (length < 20) fail(path, "", "GLB header length " + std::to_string(length) + " < 20");
   const std::uint64_t json_len = le32(&b[12]);
   if (le32(&b[16]) != kChunkJson) fail(path, "", "GLB chunk 0 is not of type JSON");
@@ -300,11 +327,9 @@ RawGltf read_container(const std::string& path) {
     const std::uint32_t chunk_type = le32(&b[pos + 4]);
     if (chunk_type != kChunkBin) fail(path, "", "GLB chunk 1 is not of type BIN");
     if (pos + 8 + chunk_len > length)
-      fail(path, "", "truncated GLB: BIN chunk of " + std::to_string(chunk_len) +
-                         " bytes exceeds the file");
+      fail(path, "", "truncated GLB: BIN chunk of " + std::to_string(chunk_len) + " bytes exceeds the file");
     if (chunk_len < 4 || chunk_len % 4 != 0)
-      fail(path, "", "GLB BIN chunk length " + std::to_string(chunk_len) +
-                         " is not a positive multiple of 4");
+      fail(path, "", "GLB BIN chunk length " + std::to_string(chunk_len) + " is not a positive multiple of 4");
     raw.has_bin = true;
     raw.bin_length = chunk_len;
   }
@@ -349,8 +374,9 @@ std::vector<std::uint64_t> check_buffers(const std::string& path, const RawGltf&
           fail(path, ptr, "buffer has no uri (only buffer 0 of a .glb may use the BIN chunk)");
         if (!raw.has_bin) fail(path, ptr, "buffer refers to the GLB BIN chunk, but the file has none");
         if (raw.bin_length < byte_length || raw.bin_length > byte_length + 3)
-          fail(path, ptr, "GLB BIN chunk has " + std::to_string(raw.bin_length) +
-                              " bytes, byteLength is " + std::to_string(byte_length));
+          fail(path, ptr,
+               "GLB BIN chunk has " + std::to_string(raw.bin_length) + " bytes, byteLength is " +
+                   std::to_string(byte_length));
       } else {
         if (!uri_it->is_string()) fail(path, ptr + "/uri", "expected a string");
         const std::string uri = uri_it->get<std::string>();
@@ -359,8 +385,9 @@ std::vector<std::uint64_t> check_buffers(const std::string& path, const RawGltf&
           std::vector<unsigned char> data;
           std::string mime;
           if (!tinygltf::DecodeDataURI(&data, mime, uri, 0, false))
-            fail(path, ptr, "cannot decode the data URI (expected base64 application/octet-stream "
-                            "or application/gltf-buffer)");
+            fail(path, ptr,
+                 "cannot decode the data URI (expected base64 application/octet-stream "
+                 "or application/gltf-buffer)");
           actual = data.size();
         } else {
           const std::string file = raw.base_dir + uri_decode(uri);
@@ -370,8 +397,9 @@ std::vector<std::uint64_t> check_buffers(const std::string& path, const RawGltf&
           if (!exists) fail(path, ptr, "buffer file '" + file + "' not found");
         }
         if (actual != byte_length)
-          fail(path, ptr, "buffer data has " + std::to_string(actual) + " bytes, byteLength is " +
-                              std::to_string(byte_length) + (actual < byte_length ? " (short buffer)" : ""));
+          fail(path, ptr,
+               "buffer data has " + std::to_string(actual) + " bytes, byteLength is " + std::to_string(byte_length) +
+                   (actual < byte_length ? " (short buffer)" : ""));
       }
       buffer_len.push_back(byte_length);
     }
@@ -394,15 +422,16 @@ std::vector<View> check_buffer_views(const std::string& path, const json& doc,
       if (!v.is_object()) fail(path, ptr, "expected an object");
       const std::uint64_t buf = get_uint(path, v, ptr, "buffer", true, 0);
       if (buf >= buffer_len.size())
-        fail(path, ptr + "/buffer", "buffer index " + std::to_string(buf) + " out of range (" +
-                                        std::to_string(buffer_len.size()) + " buffers)");
+        fail(path, ptr + "/buffer",
+             "buffer index " + std::to_string(buf) + " out of range (" + std::to_string(buffer_len.size()) +
+                 " buffers)");
       const std::uint64_t off = get_uint(path, v, ptr, "byteOffset", false, 0);
       const std::uint64_t len = get_uint(path, v, ptr, "byteLength", true, 0);
       if (len == 0) fail(path, ptr + "/byteLength", "must be >= 1");
       if (off > buffer_len[buf] || len > buffer_len[buf] - off)
-        fail(path, ptr, "byte range [" + std::to_string(off) + ", " + std::to_string(off + len) +
-                            ") exceeds buffer " + std::to_string(buf) + " of " +
-                            std::to_string(buffer_len[buf]) + " bytes");
+        fail(path, ptr,
+             "byte range [" + std::to_string(off) + ", " + std::to_string(off + len) + ") exceeds buffer " +
+                 std::to_string(buf) + " of " + std::to_string(buffer_len[buf]) + " bytes");
       const std::uint64_t stride = get_uint(path, v, ptr, "byteStride", false, 0);
       if (stride != 0 && (stride < 4 || stride > 252 || stride % 4 != 0))
         fail(path, ptr + "/byteStride", "must be a multiple of 4 in [4, 252], got " + std::to_string(stride));
@@ -439,30 +468,33 @@ std::vector<char> check_accessors(const std::string& path, const json& doc, cons
         const json& sp = a["sparse"];
         const std::string sptr = ptr + "/sparse";
         if (!sp.is_object()) fail(path, sptr, "expected an object");
-        check_props(path, sp, sptr, {{"count", Kind::UInt, 0, true}, {"indices", Kind::Object, 0, true},
-                                     {"values", Kind::Object, 0, true}});
-        check_props(path, sp["indices"], sptr + "/indices",
-                    {{"bufferView", Kind::UInt, 0, true}, {"componentType", Kind::UInt, 0, true},
-                     {"byteOffset", Kind::UInt}});
-        check_props(path, sp["values"], sptr + "/values", {{"bufferView", Kind::UInt, 0, true}, {"byteOffset", Kind::UInt}});
+        check_props(
+            path, sp, sptr,
+            {{"count", Kind::UInt, 0, true}, {"indices", Kind::Object, 0, true}, {"values", Kind::Object, 0, true}});
+        check_props(
+            path, sp["indices"], sptr + "/indices",
+            {{"bufferView", Kind::UInt, 0, true}, {"componentType", Kind::UInt, 0, true}, {"byteOffset", Kind::UInt}});
+        check_props(path, sp["values"], sptr + "/values",
+                    {{"bufferView", Kind::UInt, 0, true}, {"byteOffset", Kind::UInt}});
       }
       const bool has_view = a.contains("bufferView");
       accessor_has_view.push_back(has_view);
       if (!has_view) continue;
       const std::uint64_t v = get_uint(path, a, ptr, "bufferView", true, 0);
       if (v >= views_info.size())
-        fail(path, ptr + "/bufferView", "bufferView index " + std::to_string(v) + " out of range (" +
-                                            std::to_string(views_info.size()) + " bufferViews)");
+        fail(path, ptr + "/bufferView",
+             "bufferView index " + std::to_string(v) + " out of range (" + std::to_string(views_info.size()) +
+                 " bufferViews)");
       // byteOffset + stride * (count - 1) + element size <= byteLength (sec. 3.6.2.4),
       // overflow-safe.
       const std::uint64_t elem = csize * ncomp, len = views_info[v].len;
       const std::uint64_t stride = views_info[v].stride ? views_info[v].stride : elem;
       const bool ok = off <= len && elem <= len - off && (count - 1) <= (len - off - elem) / stride;
       if (!ok)
-        fail(path, ptr, "needs byteOffset " + std::to_string(off) + " + " + std::to_string(count - 1) +
-                            " x stride " + std::to_string(stride) + " + " + std::to_string(elem) +
-                            " bytes, but bufferView " + std::to_string(v) + " has byteLength " +
-                            std::to_string(len));
+        fail(path, ptr,
+             "needs byteOffset " + std::to_string(off) + " + " + std::to_string(count - 1) + " x stride " +
+                 std::to_string(stride) + " + " + std::to_string(elem) + " bytes, but bufferView " + std::to_string(v) +
+                 " has byteLength " + std::to_string(len));
     }
   }
   return accessor_has_view;
@@ -485,17 +517,18 @@ void check_mesh_primitives(const std::string& path, const json& doc, const std::
       for (auto it = attrs->begin(); it != attrs->end(); ++it) {
         const std::uint64_t k = get_uint(path, *attrs, pptr + "/attributes", it.key().c_str(), true, 0);
         if (k >= accessor_has_view.size())
-          fail(path, pptr + "/attributes/" + it.key(), "accessor index " + std::to_string(k) +
-                                                           " out of range (" + std::to_string(accessor_has_view.size()) + " accessors)");
+          fail(path, pptr + "/attributes/" + it.key(),
+               "accessor index " + std::to_string(k) + " out of range (" + std::to_string(accessor_has_view.size()) +
+                   " accessors)");
       }
       if (p.contains("indices")) {
         const std::uint64_t k = get_uint(path, p, pptr, "indices", true, 0);
         if (k >= accessor_has_view.size())
-          fail(path, pptr + "/indices", "accessor index " + std::to_string(k) + " out of range (" +
-                                            std::to_string(accessor_has_view.size()) + " accessors)");
+          fail(path, pptr + "/indices",
+               "accessor index " + std::to_string(k) + " out of range (" + std::to_string(accessor_has_view.size()) +
+                   " accessors)");
         if (!accessor_has_view[k])
-          fail(path, "/accessors/" + std::to_string(k),
-               "index accessor (" + pptr + "/indices) has no bufferView");
+          fail(path, "/accessors/" + std::to_string(k), "index accessor (" + pptr + "/indices) has no bufferView");
       }
     }
   });
@@ -511,8 +544,7 @@ void check_cameras(const std::string& path, const json& doc) {
     auto pc = c.find("perspective");
     if (pc == c.end() || !pc->is_object()) fail(path, ptr + "/perspective", "expected an object");
     for (const char* key : {"yfov", "znear"})
-      if (!pc->contains(key) || !(*pc)[key].is_number())
-        fail(path, ptr + "/perspective/" + key, "expected a number");
+      if (!pc->contains(key) || !(*pc)[key].is_number()) fail(path, ptr + "/perspective/" + key, "expected a number");
   });
 }
 
@@ -525,8 +557,7 @@ void check_images(const std::string& path, const RawGltf& raw, const json& doc, 
       if (!im.is_object()) fail(path, ptr, "expected an object");
       if (im.contains("bufferView")) {
         const std::uint64_t v = get_uint(path, im, ptr, "bufferView", true, 0);
-        if (v >= num_views)
-          fail(path, ptr + "/bufferView", "bufferView index " + std::to_string(v) + " out of range");
+        if (v >= num_views) fail(path, ptr + "/bufferView", "bufferView index " + std::to_string(v) + " out of range");
       }
       // An external image is read whether or not a material uses it: it must be a regular
       // file of bounded size (a FIFO would block the load). A missing file is a tinygltf

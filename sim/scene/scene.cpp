@@ -27,8 +27,7 @@ glm::vec4 Texture::sample(glm::vec2 uv) const {
     const float* p = &rgba[(static_cast<size_t>(py) * width + px) * 4];
     return glm::vec4(p[0], p[1], p[2], p[3]);
   };
-  return (1 - ty) * ((1 - tx) * at(x0, y0) + tx * at(x1, y0)) +
-         ty * ((1 - tx) * at(x0, y1) + tx * at(x1, y1));
+  return (1 - ty) * ((1 - tx) * at(x0, y0) + tx * at(x1, y0)) + ty * ((1 - tx) * at(x0, y1) + tx * at(x1, y1));
 }
 
 void compute_bounds(Scene& scene) {

@@ -24,17 +24,17 @@ namespace tof::scene {
 // Coordinates: the ray tracer works in float; at 1e7 m a float's spacing is 1 m, beyond it
 // positions lose even metre precision, and Embree's own range (~1.8e18) is left long before
 // float overflows.
-inline constexpr double kMaxCoordinate = 1e7;      // |x|, |y|, |z| of vertices, camera, emitter (m)
-inline constexpr double kMinYfov = 1e-5;           // rad; fx = (H/2) / tan(yfov/2) stays finite
+inline constexpr double kMaxCoordinate = 1e7;                      // |x|, |y|, |z| of vertices, camera, emitter (m)
+inline constexpr double kMinYfov = 1e-5;                           // rad; fx = (H/2) / tan(yfov/2) stays finite
 inline constexpr double kMaxYfov = 3.14159265358979323846 - 1e-5;  // rad
-inline constexpr double kMaxIntensity = 1e12;      // W/sr; radiance I / r^2 stays inside float
-inline constexpr double kMaxTexcoord = 1e4;        // |u|, |v|: a float keeps 1e-3 of a repeat
-inline constexpr double kMinLifetime = 1e-15;      // s, fluorescence lifetime
-inline constexpr double kMaxLifetime = 1.0;        // s; 10 lifetimes of path length stay finite
-inline constexpr double kMinSigma = 1e-6;          // 1/m; a medium coefficient is 0 or in
-inline constexpr double kMaxSigma = 1e9;           //   [kMinSigma, kMaxSigma] (free flights bounded)
-inline constexpr double kMinAttenuationDistance = 1e-9;  // m, KHR_materials_volume
-inline constexpr double kMaxIor = 10.0;            // KHR_materials_ior upper bound
+inline constexpr double kMaxIntensity = 1e12;                      // W/sr; radiance I / r^2 stays inside float
+inline constexpr double kMaxTexcoord = 1e4;                        // |u|, |v|: a float keeps 1e-3 of a repeat
+inline constexpr double kMinLifetime = 1e-15;                      // s, fluorescence lifetime
+inline constexpr double kMaxLifetime = 1.0;                        // s; 10 lifetimes of path length stay finite
+inline constexpr double kMinSigma = 1e-6;                          // 1/m; a medium coefficient is 0 or in
+inline constexpr double kMaxSigma = 1e9;                           //   [kMinSigma, kMaxSigma] (free flights bounded)
+inline constexpr double kMinAttenuationDistance = 1e-9;            // m, KHR_materials_volume
+inline constexpr double kMaxIor = 10.0;                            // KHR_materials_ior upper bound
 inline constexpr std::uint64_t kMaxTexturePixels = std::uint64_t(1) << 26;  // 64 Mpx (1 GiB as float RGBA)
 
 // Where an entity came from: a file and a JSON pointer into it ("/materials/2").
@@ -76,15 +76,15 @@ struct Transmission {
   float ior = 1.5f;         // KHR_materials_ior/ior (>= 1; glTF default 1.5)
   bool thin_walled = true;  // true without KHR_materials_volume or with thicknessFactor 0
   // KHR_materials_volume (only meaningful when !thin_walled):
-  float thickness = 0.0f;   // thicknessFactor, metres (>= 0)
+  float thickness = 0.0f;                                               // thicknessFactor, metres (>= 0)
   float attenuation_distance = std::numeric_limits<float>::infinity();  // metres (> 0)
   glm::vec3 attenuation_color{1.0f};  // in [0, 1]; Beer-Lambert sigma = -ln(colour) / distance
 };
 
 // KHR_materials_diffuse_transmission: fraction of the diffuse lobe transmitted to the back side.
 struct DiffuseTransmission {
-  float factor = 0.0f;        // diffuseTransmissionFactor in [0, 1]
-  glm::vec3 color{1.0f};      // diffuseTransmissionColorFactor in [0, 1]
+  float factor = 0.0f;    // diffuseTransmissionFactor in [0, 1]
+  glm::vec3 color{1.0f};  // diffuseTransmissionColorFactor in [0, 1]
 };
 
 // TOF_materials_fluorescence (project extension, docs/materials.md): light absorbed by the
@@ -109,8 +109,8 @@ struct Material {
   glm::vec3 base_color{1.0f};  // baseColorFactor (rgb); alpha ignored (opaque)
   int base_color_texture = -1;
   int base_color_texcoord = 0;
-  float metallic = 1.0f;   // glTF default 1
-  float roughness = 1.0f;  // glTF default 1 (perceptual roughness; GGX alpha = roughness^2)
+  float metallic = 1.0f;                // glTF default 1
+  float roughness = 1.0f;               // glTF default 1 (perceptual roughness; GGX alpha = roughness^2)
   int metallic_roughness_texture = -1;  // B = metallic, G = roughness (glTF)
   bool double_sided = false;
   // Names of the supported KHR_materials_* extensions the material carries.
@@ -136,18 +136,18 @@ struct Mesh {
   std::vector<glm::vec3> normals;
   std::vector<glm::vec2> uvs;  // TEXCOORD_0, may be empty
   std::vector<glm::uvec3> triangles;
-  int material = -1;   // index into Scene::materials; -1 = glTF default material
-  int object_id = 0;   // glTF node index the primitive was instanced by
-  SourceLoc loc;       // "/meshes/i/primitives/j"
+  int material = -1;  // index into Scene::materials; -1 = glTF default material
+  int object_id = 0;  // glTF node index the primitive was instanced by
+  SourceLoc loc;      // "/meshes/i/primitives/j"
 };
 
 // A pinhole camera. camera_to_world maps camera space (looks -Z, +Y up, +X right) to world.
 struct Camera {
   glm::dmat4 camera_to_world{1.0};
-  double yfov = 0.8;         // vertical field of view, radians
-  double aspect_ratio = 0;   // width / height from the file; 0 = take it from the image size
+  double yfov = 0.8;        // vertical field of view, radians
+  double aspect_ratio = 0;  // width / height from the file; 0 = take it from the image size
   double znear = 0.01;
-  SourceLoc loc;             // "/nodes/i" (or "command line" / rig file)
+  SourceLoc loc;  // "/nodes/i" (or "command line" / rig file)
 };
 
 // The ToF illuminator: a point or spot source of radiant intensity I(theta) = intensity *
@@ -165,9 +165,9 @@ struct Emitter {
   double intensity = 1.0;                // W/sr on the axis
   glm::dvec3 color{1.0};                 // relative spectral weights (rgb); ToF uses the mean
   Profile profile = Profile::Uniform;
-  double inner_cone = 0.0;    // radians (KhrSpot)
+  double inner_cone = 0.0;      // radians (KhrSpot)
   double outer_cone = kHalfPi;  // radians; a Point ignores it
-  double exponent = 1.0;      // CosinePower
+  double exponent = 1.0;        // CosinePower
   SourceLoc loc;
   static constexpr double kHalfPi = 1.57079632679489661923;
 };
@@ -179,7 +179,7 @@ struct Bounds {
 };
 
 struct Scene {
-  std::string file;                // the file it was loaded from
+  std::string file;  // the file it was loaded from
   std::vector<Mesh> meshes;
   std::vector<Material> materials;
   std::vector<Texture> textures;

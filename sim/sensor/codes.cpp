@@ -14,9 +14,10 @@ namespace {
 // Xilinx XAPP052 (Alfke 1996) tap lists, written as polynomials: bit i = coefficient of x^i.
 // Each was checked primitive (x^(2^n-1) = 1 and x^((2^n-1)/q) != 1 for every prime q | 2^n-1).
 constexpr std::uint64_t kPrimitive[33] = {
-    0, 0, 0x7, 0xd, 0x19, 0x29, 0x61, 0xc1, 0x171, 0x221, 0x481, 0xa01, 0x1053, 0x201b, 0x402b,
-    0xc001, 0x1a011, 0x24001, 0x40801, 0x80047, 0x120001, 0x280001, 0x600001, 0x840001, 0x1c20001,
-    0x2400001, 0x4000047, 0x8000027, 0x12000001, 0x28000001, 0x40000053, 0x90000001, 0x100400007};
+    0,         0,          0x7,        0xd,        0x19,       0x29,       0x61,      0xc1,      0x171,
+    0x221,     0x481,      0xa01,      0x1053,     0x201b,     0x402b,     0xc001,    0x1a011,   0x24001,
+    0x40801,   0x80047,    0x120001,   0x280001,   0x600001,   0x840001,   0x1c20001, 0x2400001, 0x4000047,
+    0x8000027, 0x12000001, 0x28000001, 0x40000053, 0x90000001, 0x100400007};
 
 int degree_of(std::uint64_t poly) { return poly == 0 ? -1 : 63 - std::countl_zero(poly); }
 
@@ -50,8 +51,7 @@ std::vector<Piece> pieces(const Code& c) {
     out.push_back({c.duty * T, (1.0 - c.duty) * T, c.low});
   } else {
     const double w = T / static_cast<double>(c.chips.size());
-    for (std::size_t n = 0; n < c.chips.size(); ++n)
-      out.push_back({n * w, w, c.low + (c.high - c.low) * c.chips[n]});
+    for (std::size_t n = 0; n < c.chips.size(); ++n) out.push_back({n * w, w, c.low + (c.high - c.low) * c.chips[n]});
   }
   return out;
 }
@@ -71,11 +71,12 @@ std::vector<std::uint8_t> lfsr_sequence(std::uint64_t poly, std::uint32_t initia
   if ((poly & 1u) == 0) throw std::invalid_argument("lfsr: polynomial needs a constant term (x^0)");
   const std::uint64_t mask = (n == 64) ? ~0ull : ((1ull << n) - 1);
   std::uint64_t state = initial_state & mask;
-  if (state == 0) throw std::invalid_argument("lfsr: initial state must be non-zero in its " + std::to_string(n) + " bits");
+  if (state == 0)
+    throw std::invalid_argument("lfsr: initial state must be non-zero in its " + std::to_string(n) + " bits");
   if (length == 0) length = static_cast<std::size_t>(mask);
   std::vector<std::uint8_t> out(length);
-  const std::uint64_t taps = poly & mask;      // coefficients of x^0..x^(n-1)
-  const std::uint64_t toggle = poly >> 1;       // Galois toggle mask, includes bit n-1
+  const std::uint64_t taps = poly & mask;  // coefficients of x^0..x^(n-1)
+  const std::uint64_t toggle = poly >> 1;  // Galois toggle mask, includes bit n-1
   for (std::size_t k = 0; k < length; ++k) {
     const std::uint64_t bit = state & 1u;
     out[k] = static_cast<std::uint8_t>(bit);
@@ -111,7 +112,8 @@ std::string chips_to_string(const std::vector<std::uint8_t>& chips) {
 }
 
 std::vector<int> chip_correlation_pm1(const std::vector<std::uint8_t>& a, const std::vector<std::uint8_t>& b) {
-  if (a.size() != b.size() || a.empty()) throw std::invalid_argument("chip_correlation_pm1: sequences must have equal non-zero length");
+  if (a.size() != b.size() || a.empty())
+    throw std::invalid_argument("chip_correlation_pm1: sequences must have equal non-zero length");
   const std::size_t N = a.size();
   std::vector<int> R(N, 0);
   for (std::size_t k = 0; k < N; ++k)

@@ -65,8 +65,8 @@ enum class CodeKind {
 // low = -1, high = 1.
 struct Code {
   CodeKind kind = CodeKind::Sinusoid;
-  double period_s = 5e-8;  // T
-  double duty = 0.5;       // Square only, in (0, 1)
+  double period_s = 5e-8;     // T
+  double duty = 0.5;          // Square only, in (0, 1)
   std::vector<double> chips;  // Chips only, chip values (0/1 from a chip string)
   double low = 0.0, high = 1.0;
 };

@@ -37,7 +37,8 @@ void validate(const ImpulseSettings& s) {
   if (!(s.pulse_sigma_s >= 0) || !(s.response_sigma_s >= 0) || !std::isfinite(s.pulse_sigma_s) ||
       !std::isfinite(s.response_sigma_s))
     throw std::invalid_argument("impulse: pulse_sigma_s and response_sigma_s must be finite and >= 0");
-  if (!(s.bin_width_s > 0) || !std::isfinite(s.bin_width_s)) throw std::invalid_argument("impulse: bin_width_s must be > 0");
+  if (!(s.bin_width_s > 0) || !std::isfinite(s.bin_width_s))
+    throw std::invalid_argument("impulse: bin_width_s must be > 0");
   if (!std::isfinite(s.start_s)) throw std::invalid_argument("impulse: start_s must be finite");
   if (s.bins < 1 || s.bins > (1 << 20)) throw std::invalid_argument("impulse: bins must be in 1..2^20");
 }
@@ -64,8 +65,8 @@ std::vector<double> impulse_from_returns(const std::vector<double>& tau, const s
   return out;
 }
 
-std::vector<float> impulse_from_histogram(const float* hist, std::size_t npix, int hist_bins, double start_m,
-                                          double bw, const ImpulseSettings& settings) {
+std::vector<float> impulse_from_histogram(const float* hist, std::size_t npix, int hist_bins, double start_m, double bw,
+                                          const ImpulseSettings& settings) {
   const ImpulseSettings s = resolve_axis(settings, start_m, bw, hist_bins);
   validate(s);
   if (hist_bins < 1 || !(bw > 0) || !(start_m >= 0)) throw std::invalid_argument("impulse: bad histogram axis");

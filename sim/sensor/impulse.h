@@ -16,11 +16,11 @@
 namespace tof::sensor {
 
 struct ImpulseSettings {
-  double pulse_sigma_s = 0.0;      // 0 = delta pulse
-  double response_sigma_s = 3e-12; // sensor timing jitter / streak resolution (rms)
+  double pulse_sigma_s = 0.0;       // 0 = delta pulse
+  double response_sigma_s = 3e-12;  // sensor timing jitter / streak resolution (rms)
   double bin_width_s = 2e-12;
-  double start_s = 0.0;            // left edge of bin 0 (time of flight); < 0: histogram start (auto)
-  int bins = 1024;                 // 0: auto, cover the histogram axis (impulse_from_histogram only)
+  double start_s = 0.0;  // left edge of bin 0 (time of flight); < 0: histogram start (auto)
+  int bins = 1024;       // 0: auto, cover the histogram axis (impulse_from_histogram only)
 };
 
 // Fills auto fields from a histogram axis (start_m, bin_width_m, hist_bins over path length):

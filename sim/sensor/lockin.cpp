@@ -8,8 +8,8 @@ namespace tof::sensor {
 
 void validate(const LockInSettings& s, std::size_t num_frequencies) {
   if (s.phase_steps < 3 || s.phase_steps > kMaxPhaseSteps)
-    throw std::invalid_argument("phase_steps: expected an integer in [3, " + std::to_string(kMaxPhaseSteps) + "], got " +
-                                std::to_string(s.phase_steps));
+    throw std::invalid_argument("phase_steps: expected an integer in [3, " + std::to_string(kMaxPhaseSteps) +
+                                "], got " + std::to_string(s.phase_steps));
   if (s.phase_offsets.empty()) return;
   if (s.phase_offsets.size() != num_frequencies)
     throw std::invalid_argument("phase_offsets: expected one list per frequency (" + std::to_string(num_frequencies) +
@@ -17,8 +17,8 @@ void validate(const LockInSettings& s, std::size_t num_frequencies) {
   for (std::size_t f = 0; f < s.phase_offsets.size(); ++f) {
     const auto& o = s.phase_offsets[f];
     if (o.size() != static_cast<std::size_t>(s.phase_steps))
-      throw std::invalid_argument("phase_offsets/" + std::to_string(f) + ": expected " +
-                                  std::to_string(s.phase_steps) + " offsets, got " + std::to_string(o.size()));
+      throw std::invalid_argument("phase_offsets/" + std::to_string(f) + ": expected " + std::to_string(s.phase_steps) +
+                                  " offsets, got " + std::to_string(o.size()));
     for (double v : o)
       if (!std::isfinite(v)) throw std::invalid_argument("phase_offsets/" + std::to_string(f) + ": non-finite offset");
   }
@@ -32,8 +32,8 @@ std::vector<std::vector<double>> resolved_offsets(const LockInSettings& s, std::
   return std::vector<std::vector<double>>(num_frequencies, even);
 }
 
-Frames correlate(const std::complex<float>* phasors, const float* steady, int num_frequencies, int height,
-                 int width, const LockInSettings& s) {
+Frames correlate(const std::complex<float>* phasors, const float* steady, int num_frequencies, int height, int width,
+                 const LockInSettings& s) {
   Frames out;
   out.frequencies = num_frequencies;
   out.steps = s.phase_steps;

@@ -39,7 +39,7 @@ struct Frames {
 };
 
 // Correlation samples from one channel's phasors (F,H,W) and steady image (H,W).
-Frames correlate(const std::complex<float>* phasors, const float* steady, int num_frequencies, int height,
-                 int width, const LockInSettings& s);
+Frames correlate(const std::complex<float>* phasors, const float* steady, int num_frequencies, int height, int width,
+                 const LockInSettings& s);
 
 }  // namespace tof::sensor

@@ -1,9 +1,9 @@
 #include "sim/sensor/measure.h"
 
-#include "tof/check.h"
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include "tof/check.h"
 
 #include "tof/conventions.h"
 
@@ -23,7 +23,8 @@ std::vector<int> find_frequencies(const std::vector<double>& rendered, const std
     for (std::size_t i = 0; i < rendered.size() && found < 0; ++i)
       if (std::abs(rendered[i] - f) <= 1e-9 * std::abs(f)) found = static_cast<int>(i);
     if (found < 0)
-      throw std::invalid_argument("frequency " + std::to_string(f) + " Hz was not rendered (route (b) needs every harmonic m/T)");
+      throw std::invalid_argument("frequency " + std::to_string(f) +
+                                  " Hz was not rendered (route (b) needs every harmonic m/T)");
     idx.push_back(found);
   }
   return idx;

@@ -75,10 +75,12 @@ void validate(const SensorSettings& s) {
   need(s.f_number > 0 && std::isfinite(s.f_number), "f_number", "a positive number");
   need(s.focal_length_m >= 0 && std::isfinite(s.focal_length_m), "focal_length_m", "a number >= 0");
   need(s.emitter_power_w >= 0 && std::isfinite(s.emitter_power_w), "emitter_power_w", "a number >= 0");
-  need(s.beam_solid_angle_sr > 0 && s.beam_solid_angle_sr <= 4 * kPi, "beam_solid_angle_sr", "a solid angle in (0, 4 pi]");
+  need(s.beam_solid_angle_sr > 0 && s.beam_solid_angle_sr <= 4 * kPi, "beam_solid_angle_sr",
+       "a solid angle in (0, 4 pi]");
   need(s.ambient_photons_per_s_per_pixel >= 0 && std::isfinite(s.ambient_photons_per_s_per_pixel),
        "ambient_photons_per_s_per_pixel", "a number >= 0");
-  need(s.ambient_irradiance_w_m2 >= 0 && std::isfinite(s.ambient_irradiance_w_m2), "ambient_irradiance_w_m2", "a number >= 0");
+  need(s.ambient_irradiance_w_m2 >= 0 && std::isfinite(s.ambient_irradiance_w_m2), "ambient_irradiance_w_m2",
+       "a number >= 0");
   need(s.ambient_albedo >= 0 && s.ambient_albedo <= 1, "ambient_albedo", "a value in [0, 1]");
   need(s.adc_bits >= 1 && s.adc_bits <= 24, "adc_bits", "an integer in 1..24");
   need(s.adc_gain_e_per_dn >= 0 && std::isfinite(s.adc_gain_e_per_dn), "adc_gain_e_per_dn", "a number >= 0 (0 = auto)");
@@ -115,7 +117,8 @@ double ambient_electrons(const SensorSettings& s) {
       const double albedo = s.ambient == AmbientPreset::Sunlight ? 0.5 : s.ambient_albedo;
       // Lambertian surface: L = albedo E / pi; camera equation as above.
       const double L = albedo * E / kPi;
-      const double watts = L * kPi / (4.0 * s.f_number * s.f_number) * s.pixel_pitch_m * s.pixel_pitch_m * s.fill_factor;
+      const double watts =
+          L * kPi / (4.0 * s.f_number * s.f_number) * s.pixel_pitch_m * s.pixel_pitch_m * s.fill_factor;
       photons_per_s = watts * s.wavelength_m / (kPlanck * kSpeedOfLight);
       if (s.ambient == AmbientPreset::Custom) photons_per_s += s.ambient_photons_per_s_per_pixel;
       break;
@@ -137,7 +140,8 @@ long long saturation_code(const SensorSettings& s) {
 NoisyFrames apply_noise(const float* signal, std::size_t S, std::size_t P, double ambient_e, const float* amb_px,
                         const SensorSettings& s, std::uint64_t seed) {
   validate(s);
-  if (!(ambient_e >= 0) || !std::isfinite(ambient_e)) throw std::invalid_argument("apply_noise: ambient_e must be >= 0");
+  if (!(ambient_e >= 0) || !std::isfinite(ambient_e))
+    throw std::invalid_argument("apply_noise: ambient_e must be >= 0");
   NoisyFrames out;
   out.samples = S;
   out.pixels = P;
@@ -152,8 +156,8 @@ NoisyFrames apply_noise(const float* signal, std::size_t S, std::size_t P, doubl
       const std::size_t i = n * P + p;
       const double clean = signal[i] + ambient_e + (amb_px ? amb_px[p] : 0.0f) + dark;
       if (!(clean >= 0) || !std::isfinite(clean))
-        throw std::invalid_argument("apply_noise: clean electrons must be finite and >= 0 (sample " + std::to_string(n) +
-                                    ", pixel " + std::to_string(p) + ")");
+        throw std::invalid_argument("apply_noise: clean electrons must be finite and >= 0 (sample " +
+                                    std::to_string(n) + ", pixel " + std::to_string(p) + ")");
       CounterRng rng(seed, n, p);
       double e = static_cast<double>(rng.poisson(clean));
       if (s.read_noise_e > 0) e += s.read_noise_e * rng.normal();

@@ -88,10 +88,10 @@ enum : std::uint8_t { kFlagSaturated = 1, kFlagClipped = 2 };
 
 struct NoisyFrames {
   std::size_t samples = 0, pixels = 0;
-  std::vector<float> clean_e;         // (S, P) signal + ambient + dark, electrons, no noise
-  std::vector<float> noisy_e;         // (S, P) after shot + read noise, clipped at the full well
-  std::vector<float> dn;              // (S, P) ADC output (saturation_code where saturated)
-  std::vector<std::uint8_t> flags;    // (S, P) kFlagSaturated: clean > full well; kFlagClipped: noisy or DN clipped
+  std::vector<float> clean_e;       // (S, P) signal + ambient + dark, electrons, no noise
+  std::vector<float> noisy_e;       // (S, P) after shot + read noise, clipped at the full well
+  std::vector<float> dn;            // (S, P) ADC output (saturation_code where saturated)
+  std::vector<std::uint8_t> flags;  // (S, P) kFlagSaturated: clean > full well; kFlagClipped: noisy or DN clipped
 };
 
 // signal_e (S, P) clean signal electrons; ambient_e per sample: constant `ambient_e` plus the
@@ -104,8 +104,8 @@ NoisyFrames apply_noise(const float* signal_e, std::size_t samples, std::size_t 
 struct CounterRng {
   std::uint64_t key = 0, counter = 0;
   CounterRng(std::uint64_t seed, std::uint64_t a, std::uint64_t b);
-  double uniform();   // (0, 1)
-  double normal();    // N(0, 1), Box-Muller
+  double uniform();                // (0, 1)
+  double normal();                 // N(0, 1), Box-Muller
   long long poisson(double mean);  // exact: multiplication (mean < 10) or PTRS (Hormann 1993)
 };
 

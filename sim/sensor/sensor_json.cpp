@@ -37,7 +37,8 @@ auto unit = [](double v) { return v >= 0 && v <= 1; };
 CodeSpec code_from(Fields f) {
   CodeSpec c;
   f.get_enum("kind", c.kind, kKinds);
-  f.get_checked("duty", c.duty, [](double v) { return v > 0 && v < 1; }, "a duty cycle in (0, 1)");
+  f.get_checked(
+      "duty", c.duty, [](double v) { return v > 0 && v < 1; }, "a duty cycle in (0, 1)");
   f.get("chips", c.chips);
   if (auto l = f.object("lfsr")) {
     l->get_int("degree", c.lfsr_degree, 2);
@@ -46,7 +47,8 @@ CodeSpec code_from(Fields f) {
                             std::to_string(kMaxChips) + " chips), got " + std::to_string(c.lfsr_degree));
     l->get("polynomial", c.lfsr_polynomial);
     long long init = c.lfsr_initial_state;
-    if (l->get("initial_state", init) && (init < 1 || init > 0xFFFFFFFFll)) l->fail("initial_state", "expected 1..2^32-1");
+    if (l->get("initial_state", init) && (init < 1 || init > 0xFFFFFFFFll))
+      l->fail("initial_state", "expected 1..2^32-1");
     c.lfsr_initial_state = static_cast<std::uint32_t>(init);
     l->get_enum("form", c.lfsr_form, kForms);
     l->finish();
@@ -61,7 +63,8 @@ CodeSpec code_from(Fields f) {
     if (c.chips.empty() && c.lfsr_degree == 0) f.fail("chips", "kind chips needs \"chips\" or \"lfsr\"");
     if (!c.chips.empty()) {
       if (c.chips.size() > static_cast<std::size_t>(kMaxChips))
-        f.fail("chips", "expected at most " + std::to_string(kMaxChips) + " chips, got " + std::to_string(c.chips.size()));
+        f.fail("chips",
+               "expected at most " + std::to_string(kMaxChips) + " chips, got " + std::to_string(c.chips.size()));
       try {
         chips_from_string(c.chips);
       } catch (const std::invalid_argument& e) {
@@ -78,8 +81,10 @@ nlohmann::json code_to(const CodeSpec& c) {
   if (c.kind == CodeKind::Square) j["duty"] = c.duty;
   if (c.kind == CodeKind::Chips) {
     if (c.lfsr_degree > 0)
-      j["lfsr"] = {{"degree", c.lfsr_degree}, {"polynomial", c.lfsr_polynomial},
-                   {"initial_state", c.lfsr_initial_state}, {"form", name_of(kForms, c.lfsr_form)}};
+      j["lfsr"] = {{"degree", c.lfsr_degree},
+                   {"polynomial", c.lfsr_polynomial},
+                   {"initial_state", c.lfsr_initial_state},
+                   {"form", name_of(kForms, c.lfsr_form)}};
     else
       j["chips"] = c.chips;
     j["chip_rate_hz"] = c.chip_rate_hz;
@@ -106,25 +111,33 @@ Response response_from(Fields f) {
 SensorSettings sensor_settings_from_json(const nlohmann::json& j, const std::string& file, const std::string& ptr) {
   Fields f(j, file, ptr);
   SensorSettings s;
-  f.get_checked("wavelength_m", s.wavelength_m, [](double v) { return v > 0 && v < 1e-4; }, "a wavelength in (0, 1e-4) m");
-  f.get_checked("pixel_pitch_m", s.pixel_pitch_m, [](double v) { return v > 0 && v < 1e-2; }, "a pitch in (0, 1e-2) m");
-  f.get_checked("fill_factor", s.fill_factor, [](double v) { return v > 0 && v <= 1; }, "a value in (0, 1]");
-  f.get_checked("quantum_efficiency", s.quantum_efficiency, [](double v) { return v > 0 && v <= 1; }, "a value in (0, 1]");
-  f.get_checked("full_well_e", s.full_well_e, [](double v) { return v > 0 && v <= kMaxElectrons; },
-                "a number of electrons in (0, 1e12]");
+  f.get_checked(
+      "wavelength_m", s.wavelength_m, [](double v) { return v > 0 && v < 1e-4; }, "a wavelength in (0, 1e-4) m");
+  f.get_checked(
+      "pixel_pitch_m", s.pixel_pitch_m, [](double v) { return v > 0 && v < 1e-2; }, "a pitch in (0, 1e-2) m");
+  f.get_checked(
+      "fill_factor", s.fill_factor, [](double v) { return v > 0 && v <= 1; }, "a value in (0, 1]");
+  f.get_checked(
+      "quantum_efficiency", s.quantum_efficiency, [](double v) { return v > 0 && v <= 1; }, "a value in (0, 1]");
+  f.get_checked(
+      "full_well_e", s.full_well_e, [](double v) { return v > 0 && v <= kMaxElectrons; },
+      "a number of electrons in (0, 1e12]");
   f.get_checked("modulation_contrast", s.modulation_contrast, unit, "a value in [0, 1]");
   f.get_checked("exposure_s", s.exposure_s, positive, "a positive exposure");
   f.get("auto_exposure", s.auto_exposure);
-  f.get_checked("auto_exposure_fill", s.auto_exposure_fill, [](double v) { return v > 0 && v <= 1; },
-                "a fraction of the full well in (0, 1]");
-  f.get_checked("read_noise_e", s.read_noise_e, [](double v) { return v >= 0 && v <= kMaxElectrons; },
-                "a number of electrons in [0, 1e12]");
+  f.get_checked(
+      "auto_exposure_fill", s.auto_exposure_fill, [](double v) { return v > 0 && v <= 1; },
+      "a fraction of the full well in (0, 1]");
+  f.get_checked(
+      "read_noise_e", s.read_noise_e, [](double v) { return v >= 0 && v <= kMaxElectrons; },
+      "a number of electrons in [0, 1e12]");
   f.get_checked("dark_current_e_per_s", s.dark_current_e_per_s, non_negative, "a number >= 0");
   f.get_checked("f_number", s.f_number, positive, "a positive f-number");
   f.get_checked("focal_length_m", s.focal_length_m, non_negative, "a number >= 0 (0 = no cos^4 falloff)");
   f.get_checked("emitter_power_w", s.emitter_power_w, non_negative, "a number >= 0 (0 = rendered intensity)");
-  f.get_checked("beam_solid_angle_sr", s.beam_solid_angle_sr, [](double v) { return v > 0 && v <= 4 * 3.14159265358979; },
-                "a solid angle in (0, 4 pi]");
+  f.get_checked(
+      "beam_solid_angle_sr", s.beam_solid_angle_sr, [](double v) { return v > 0 && v <= 4 * 3.14159265358979; },
+      "a solid angle in (0, 4 pi]");
   f.get_enum("ambient", s.ambient, kAmbient);
   f.get_checked("ambient_photons_per_s_per_pixel", s.ambient_photons_per_s_per_pixel, non_negative, "a number >= 0");
   f.get_checked("ambient_irradiance_w_m2", s.ambient_irradiance_w_m2, non_negative, "a number >= 0");
@@ -133,7 +146,8 @@ SensorSettings sensor_settings_from_json(const nlohmann::json& j, const std::str
   if (s.adc_bits > 24) f.fail("adc_bits", "expected an integer in 1..24");
   f.get_checked("adc_gain_e_per_dn", s.adc_gain_e_per_dn, non_negative, "a number >= 0 (0 = full well / max code)");
   long long sc = s.saturation_code;
-  if (f.get("saturation_code", sc) && (sc < -1 || sc >= (1ll << 31))) f.fail("saturation_code", "expected -1 or a code >= 0");
+  if (f.get("saturation_code", sc) && (sc < -1 || sc >= (1ll << 31)))
+    f.fail("saturation_code", "expected -1 or a code >= 0");
   s.saturation_code = sc;
   f.finish();
   return s;
@@ -185,7 +199,8 @@ SensorRig sensor_rig_from_json(const nlohmann::json& j, const std::string& file,
     c->get_checked("pulse_sigma_s", s.pulse_sigma_s, non_negative, "a number >= 0 (0 = delta pulse)");
     c->get_checked("response_sigma_s", s.response_sigma_s, non_negative, "a number >= 0");
     c->get_checked("bin_width_s", s.bin_width_s, positive, "a positive bin width");
-    c->get_checked("start_s", s.start_s, [](double v) { return v >= 0 || v == -1; }, "a time >= 0 or -1 (auto)");
+    c->get_checked(
+        "start_s", s.start_s, [](double v) { return v >= 0 || v == -1; }, "a time >= 0 or -1 (auto)");
     c->get_int("bins", s.bins, 0);
     c->finish();
   }
@@ -214,8 +229,11 @@ nlohmann::json sensor_rig_to_json(const SensorRig& r) {
   if (r.has_reference) j["reference"] = code_to(r.reference);
   if (r.samples > 0) j["samples"] = r.samples;
   if (r.mode == SensorMode::Impulse)
-    j["impulse"] = {{"pulse_sigma_s", r.impulse.pulse_sigma_s}, {"response_sigma_s", r.impulse.response_sigma_s},
-                    {"bin_width_s", r.impulse.bin_width_s}, {"start_s", r.impulse.start_s}, {"bins", r.impulse.bins}};
+    j["impulse"] = {{"pulse_sigma_s", r.impulse.pulse_sigma_s},
+                    {"response_sigma_s", r.impulse.response_sigma_s},
+                    {"bin_width_s", r.impulse.bin_width_s},
+                    {"start_s", r.impulse.start_s},
+                    {"bins", r.impulse.bins}};
   return j;
 }
 
@@ -235,8 +253,7 @@ nlohmann::json sensor_meta(const SensorRig& r, const std::vector<double>& rig_f,
   m["phase_convention"] =
       "y(t) = sum_k w_k phi(t - tau_k) + ambient; phi(s) = sum_m phi_hat_m exp(+j 2 pi m s / T); "
       "H(f) = sum_k w_k exp(-j 2 pi f tau_k)";
-  m["units"] = {{"frames_clean", "electrons"}, {"frames_electrons", "electrons"}, {"frames", "DN"},
-                {"delays", "s"}};
+  m["units"] = {{"frames_clean", "electrons"}, {"frames_electrons", "electrons"}, {"frames", "DN"}, {"delays", "s"}};
   m["electrons_per_radiance"] = electrons_per_radiance(r.pixel);
   m["adc_gain_e_per_dn"] = adc_gain(r.pixel);
   m["saturation_code_effective"] = saturation_code(r.pixel);

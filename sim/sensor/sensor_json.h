@@ -13,7 +13,8 @@
 namespace tof::sensor {
 
 // j: the "sensor" object; pointer: where it sits in the file (e.g. "/sensor"). Validates.
-SensorRig sensor_rig_from_json(const nlohmann::json& j, const std::string& file, const std::string& pointer = "/sensor");
+SensorRig sensor_rig_from_json(const nlohmann::json& j, const std::string& file,
+                               const std::string& pointer = "/sensor");
 nlohmann::json sensor_rig_to_json(const SensorRig& r);
 
 SensorSettings sensor_settings_from_json(const nlohmann::json& j, const std::string& file, const std::string& pointer);

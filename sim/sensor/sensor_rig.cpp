@@ -20,8 +20,8 @@ Code make_code(const CodeSpec& c, double f) {
   if (is_chips(c)) {
     std::vector<std::uint8_t> chips;
     if (c.lfsr_degree > kMaxLfsrDegree)
-      throw std::invalid_argument("sensor: code: lfsr degree must be in 2.." + std::to_string(kMaxLfsrDegree) + ", got " +
-                                  std::to_string(c.lfsr_degree));
+      throw std::invalid_argument("sensor: code: lfsr degree must be in 2.." + std::to_string(kMaxLfsrDegree) +
+                                  ", got " + std::to_string(c.lfsr_degree));
     if (c.lfsr_degree > 0) {
       const std::uint64_t poly = c.lfsr_polynomial ? c.lfsr_polynomial : primitive_polynomial(c.lfsr_degree);
       chips = lfsr_sequence(poly, c.lfsr_initial_state, c.lfsr_form);
@@ -159,7 +159,8 @@ double auto_exposure_s(const SensorRig& r, const std::vector<float>& clean, std:
   const SensorSettings& px = r.pixel;
   if (!px.auto_exposure) return px.exposure_s;
   const std::size_t P = static_cast<std::size_t>(width) * height;
-  if (P == 0 || clean.size() != S * P) throw std::invalid_argument("auto_exposure_s: clean samples must be (S, width * height)");
+  if (P == 0 || clean.size() != S * P)
+    throw std::invalid_argument("auto_exposure_s: clean samples must be (S, width * height)");
   const double k = electrons_per_radiance(px) * radiance_scale(px, rendered_intensity);
   const double offset = ambient_electrons(px) * gate + dark_electrons(px);
   std::vector<double> peak(P);
@@ -172,7 +173,8 @@ double auto_exposure_s(const SensorRig& r, const std::vector<float>& clean, std:
       peak[p] = m + offset;
     }
   // Nearest-rank percentile: deterministic, independent of any ordering but the values'.
-  const std::size_t rank = std::min(P - 1, static_cast<std::size_t>(std::ceil(kAutoExposureQuantile * static_cast<double>(P))) - 1);
+  const std::size_t rank =
+      std::min(P - 1, static_cast<std::size_t>(std::ceil(kAutoExposureQuantile * static_cast<double>(P))) - 1);
   std::nth_element(peak.begin(), peak.begin() + static_cast<std::ptrdiff_t>(rank), peak.end());
   const double eq = peak[rank];
   if (!(eq > 0) || !std::isfinite(eq)) return px.exposure_s;

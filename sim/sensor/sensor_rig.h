@@ -27,26 +27,26 @@ enum class MeasureRoute { Phasors, Histogram };
 struct CodeSpec {
   CodeKind kind = CodeKind::Sinusoid;
   double duty = 0.5;
-  std::string chips;           // "0101..." (kind Chips, when lfsr_degree == 0)
-  int lfsr_degree = 0;         // > 0: chips from an LFSR of this degree
+  std::string chips;                  // "0101..." (kind Chips, when lfsr_degree == 0)
+  int lfsr_degree = 0;                // > 0: chips from an LFSR of this degree
   std::uint64_t lfsr_polynomial = 0;  // 0 = primitive_polynomial(degree)
   std::uint32_t lfsr_initial_state = 1;
   LfsrForm lfsr_form = LfsrForm::Fibonacci;
-  double chip_rate_hz = 0;     // chips per second (Chips)
-  double frequency_hz = 0;     // Coded mode with sinusoid / square
+  double chip_rate_hz = 0;  // chips per second (Chips)
+  double frequency_hz = 0;  // Coded mode with sinusoid / square
   double low = 0.0, high = 1.0;
 };
 
 struct SensorRig {
   SensorMode mode = SensorMode::LockIn;
-  CodeSpec code;                 // illumination
-  bool has_reference = false;    // false: reference = illumination code
+  CodeSpec code;               // illumination
+  bool has_reference = false;  // false: reference = illumination code
   CodeSpec reference;
   Response illumination_response, demodulation_response;
   // LockIn: harmonics kept per frequency (1 = sinusoid model, exact for sinusoids; > 1 for square
   // codes, needs frequencies m f rendered). Coded: harmonics M of the code (phasor route).
   int harmonics = 1;
-  int samples = 0;               // Coded: N delays per period
+  int samples = 0;  // Coded: N delays per period
   MeasureRoute route = MeasureRoute::Phasors;
   ImpulseSettings impulse;
   SensorSettings pixel;

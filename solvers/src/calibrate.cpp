@@ -19,10 +19,14 @@ CorrelationCalibration estimate_correlation(std::span<const double> y, int P, in
     out.error = "samples: expected P x N values";
     return out;
   }
-  if (!(T > 0) || !std::isfinite(T)) out.error = "period_s: expected > 0";
-  else if (!(Ts > 0) || !std::isfinite(Ts)) out.error = "sample_period_s: expected > 0";
-  else if (omega < 1 || N < 2 * omega + 1) out.error = "omega: expected 1 <= omega and N >= 2 omega + 1";
-  else if (ranges.size() != 1 && ranges.size() != static_cast<std::size_t>(P)) out.error = "ranges_m: expected 1 or P entries";
+  if (!(T > 0) || !std::isfinite(T))
+    out.error = "period_s: expected > 0";
+  else if (!(Ts > 0) || !std::isfinite(Ts))
+    out.error = "sample_period_s: expected > 0";
+  else if (omega < 1 || N < 2 * omega + 1)
+    out.error = "omega: expected 1 <= omega and N >= 2 omega + 1";
+  else if (ranges.size() != 1 && ranges.size() != static_cast<std::size_t>(P))
+    out.error = "ranges_m: expected 1 or P entries";
   if (out.error.empty())
     for (double v : y)
       if (!std::isfinite(v)) out.error = "samples: non-finite value";
@@ -35,7 +39,8 @@ CorrelationCalibration estimate_correlation(std::span<const double> y, int P, in
   // V_IDFT(n, m) = exp(j m w0 n Ts) (eq. 4.11), least squares by column-pivoted QR.
   Eigen::MatrixXcd V(N, M);
   for (Index n = 0; n < N; ++n)
-    for (Index m = 0; m < M; ++m) V(n, m) = std::polar(1.0, static_cast<double>(m - omega) * w0 * static_cast<double>(n) * Ts);
+    for (Index m = 0; m < M; ++m)
+      V(n, m) = std::polar(1.0, static_cast<double>(m - omega) * w0 * static_cast<double>(n) * Ts);
   const Eigen::ColPivHouseholderQR<Eigen::MatrixXcd> qr(V);
   if (qr.rank() < M) {
     out.error = "sample_period_s: the N samples do not determine 2 omega + 1 Fourier coefficients";
@@ -67,7 +72,9 @@ CorrelationCalibration estimate_correlation(std::span<const double> y, int P, in
   out.phi.assign(static_cast<std::size_t>(N), 0.0);
   for (Index n = 0; n < N; ++n) {
     cd s = 0;
-    for (Index m = 0; m < M; ++m) s += out.phi_hat[static_cast<std::size_t>(m)] * std::polar(1.0, static_cast<double>(m - omega) * w0 * static_cast<double>(n) * Ts);
+    for (Index m = 0; m < M; ++m)
+      s += out.phi_hat[static_cast<std::size_t>(m)] *
+           std::polar(1.0, static_cast<double>(m - omega) * w0 * static_cast<double>(n) * Ts);
     out.phi[static_cast<std::size_t>(n)] = s.real();
   }
   out.residual = std::sqrt(sq / (static_cast<double>(P) * N));

@@ -12,8 +12,8 @@ namespace tof::solvers {
 using cd = std::complex<double>;
 using Eigen::Index;
 
-std::vector<double> range_crb(std::span<const double> f, std::span<const double> r, std::span<const cd> a,
-                              double sigma, std::span<const cd> gains) {
+std::vector<double> range_crb(std::span<const double> f, std::span<const double> r, std::span<const cd> a, double sigma,
+                              std::span<const cd> gains) {
   const Index n = static_cast<Index>(f.size()), K = static_cast<Index>(r.size());
   if (K < 1 || a.size() != r.size() || !(sigma > 0) || (!gains.empty() && gains.size() != f.size())) return {};
   // D(n, i) = d mu_n / d theta_i for mu_n = g_n sum_k a_k exp(-j w_n r_k), w_n = 4 pi f_n / c.
@@ -97,8 +97,9 @@ std::optional<CrbModel> crb_model(const tof::Measurement& m, std::string_view me
       c.amp_scale = N;
       c.sigma_scale = std::sqrt(2.0 * N);
       c.real_amplitude = true;
-      c.description = "coded: phasor model at m / T, gains phi_hat_m (m != 0), amplitude N beta, noise sqrt(2N) sigma "
-                      "(thesis sec. 4.4.2)";
+      c.description =
+          "coded: phasor model at m / T, gains phi_hat_m (m != 0), amplitude N beta, noise sqrt(2N) sigma "
+          "(thesis sec. 4.4.2)";
       return c;
     }
     case tof::MeasurementKind::TimeSeries: {

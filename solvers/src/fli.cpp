@@ -65,15 +65,19 @@ Eigen::VectorXd stack(const Eigen::VectorXcd& z) {
 // (steps hd, hs), ln tau clamped to [s_lo, s_hi]; converged on a relative decrease below 1e-14.
 struct LifetimeProblem {
   const Projection& proj;
-  double d, sl;    // current point
-  double dn, sn;   // candidate
+  double d, sl;   // current point
+  double dn, sn;  // candidate
   double s_lo, s_hi, hd, hs;
 
   void linearize(Eigen::Matrix2d& A, Eigen::Vector2d& g) const {
     const Eigen::VectorXd r = stack(proj.residual(d, sl, nullptr, nullptr));
     Eigen::MatrixXd J(r.size(), 2);
-    J.col(0) = (stack(proj.residual(d + hd, sl, nullptr, nullptr)) - stack(proj.residual(d - hd, sl, nullptr, nullptr))) / (2 * hd);
-    J.col(1) = (stack(proj.residual(d, sl + hs, nullptr, nullptr)) - stack(proj.residual(d, sl - hs, nullptr, nullptr))) / (2 * hs);
+    J.col(0) =
+        (stack(proj.residual(d + hd, sl, nullptr, nullptr)) - stack(proj.residual(d - hd, sl, nullptr, nullptr))) /
+        (2 * hd);
+    J.col(1) =
+        (stack(proj.residual(d, sl + hs, nullptr, nullptr)) - stack(proj.residual(d, sl - hs, nullptr, nullptr))) /
+        (2 * hs);
     A = J.transpose() * J;
     g = -J.transpose() * r;
   }
@@ -99,7 +103,8 @@ std::string validate(const FliSettings& s, std::span<const double> f) {
     std::snprintf(b, sizeof b, "%.6g", v);
     return std::string(b);
   };
-  if (!std::isfinite(s.tau_min) || !(s.tau_min > 0)) return "tau_min: expected a finite lifetime > 0 s, got " + num(s.tau_min);
+  if (!std::isfinite(s.tau_min) || !(s.tau_min > 0))
+    return "tau_min: expected a finite lifetime > 0 s, got " + num(s.tau_min);
   if (!std::isfinite(s.tau_max) || !(s.tau_max > s.tau_min))
     return "tau_max: expected a finite lifetime > tau_min = " + num(s.tau_min) + " s, got " + num(s.tau_max);
   if (!std::isfinite(s.range_min) || s.range_min < 0) return "range_min: expected >= 0 metres";

@@ -8,17 +8,17 @@
 
 #include <tbb/global_control.h>
 
-#include "tof/check.h"
 #include "runners.h"
+#include "tof/check.h"
 
 namespace tof::solvers {
 
 namespace {
 
-using tof::Measurement;
-using tof::MeasurementKind;
 using detail::Refusal;
 using detail::Solved;
+using tof::Measurement;
+using tof::MeasurementKind;
 
 constexpr MeasurementKind kPhasor = MeasurementKind::Phasor, kCorrelation = MeasurementKind::Correlation,
                           kTimeSeries = MeasurementKind::TimeSeries;
@@ -109,7 +109,8 @@ Solution finish(const Measurement& m, Solved solved) {
   };
   if (m.invalid.size() == npix)
     for (std::size_t p = 0; p < npix; ++p)
-      if (m.invalid[p]) zero_pixel(p, Status::InvalidInput, "marked unusable by the input (saturated sample / invalid_npy)");
+      if (m.invalid[p])
+        zero_pixel(p, Status::InvalidInput, "marked unusable by the input (saturated sample / invalid_npy)");
   for (std::size_t p = 0; p < npix; ++p) {
     bool ok = representable(r.residual[p]) && representable(r.condition[p]) && representable(r.lambda[p]);
     for (std::size_t k = 0; k < K && ok; ++k)

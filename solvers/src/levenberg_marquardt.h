@@ -29,15 +29,15 @@ namespace tof::solvers::detail {
 
 struct LmControl {
   int max_iterations = 100;
-  int max_tries = 30;                // trial steps per iteration
+  int max_tries = 30;                   // trial steps per iteration
   bool stop_on_nonfinite_step = false;  // false: a non-finite step counts as a rejected trial
-  std::optional<double> cost_floor;  // stop once cost <= floor (checked before each iteration)
+  std::optional<double> cost_floor;     // stop once cost <= floor (checked before each iteration)
 };
 
 struct LmOutcome {
-  int iterations = 0;     // iterations started
-  bool stopped = false;   // ended by convergence or by no acceptable step (not by the cap / floor)
-  bool converged = false; // the problem reported convergence on a taken step
+  int iterations = 0;      // iterations started
+  bool stopped = false;    // ended by convergence or by no acceptable step (not by the cap / floor)
+  bool converged = false;  // the problem reported convergence on a taken step
 };
 
 template <class Mat, class Vec, class Problem>

@@ -10,8 +10,8 @@
 #include <Eigen/QR>
 #include <Eigen/SVD>
 
-#include "tof/conventions.h"
 #include "small_eigen.h"
+#include "tof/conventions.h"
 
 namespace tof::solvers {
 
@@ -39,7 +39,8 @@ std::string frequency_list_error(std::span<const double> f) {
   if (f.empty()) return "frequencies_hz: expected at least one frequency";
   for (std::size_t i = 0; i < f.size(); ++i)
     if (!std::isfinite(f[i]) || !(f[i] >= kMinFrequencyHz) || !(f[i] <= kMaxFrequencyHz))
-      return "frequencies_hz/" + std::to_string(i) + ": expected 1 Hz <= f <= 1e15 Hz (kMinFrequencyHz, kMaxFrequencyHz), got " + fmt_double(f[i]);
+      return "frequencies_hz/" + std::to_string(i) +
+             ": expected 1 Hz <= f <= 1e15 Hz (kMinFrequencyHz, kMaxFrequencyHz), got " + fmt_double(f[i]);
   return {};
 }
 

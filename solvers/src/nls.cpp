@@ -6,8 +6,8 @@
 #include <Eigen/Cholesky>
 #include <Eigen/QR>
 
-#include "tof/conventions.h"
 #include "levenberg_marquardt.h"
+#include "tof/conventions.h"
 #include "tof/solvers/model.h"
 
 namespace tof::solvers {
@@ -20,9 +20,9 @@ namespace {
 struct NlsProblem {
   std::span<const double> f;
   const Eigen::VectorXcd& m;
-  Eigen::VectorXd w;           // 4 pi f_n / c
-  std::vector<double> r, rn;   // current and candidate ranges
-  Eigen::VectorXcd a, an;      // current and candidate amplitudes
+  Eigen::VectorXd w;          // 4 pi f_n / c
+  std::vector<double> r, rn;  // current and candidate ranges
+  Eigen::VectorXcd a, an;     // current and candidate amplitudes
   double tol = 0;
 
   double cost_of(const std::vector<double>& rr, const Eigen::VectorXcd& aa) const {
@@ -37,7 +37,8 @@ struct NlsProblem {
     const Eigen::VectorXcd e = m - v * a;
     Eigen::MatrixXcd d(n, 3 * K);
     for (Index k = 0; k < K; ++k) {
-      d.col(k) = (v.col(k).array() * w.array().cast<std::complex<double>>() * std::complex<double>(0, -1) * a(k)).matrix();
+      d.col(k) =
+          (v.col(k).array() * w.array().cast<std::complex<double>>() * std::complex<double>(0, -1) * a(k)).matrix();
       d.col(K + k) = v.col(k);
       d.col(2 * K + k) = v.col(k) * std::complex<double>(0, 1);
     }
@@ -79,7 +80,8 @@ NlsResult nls_refine(std::span<const double> f, const Eigen::VectorXcd& m, std::
   out.ranges.assign(ranges0.begin(), ranges0.end());
   if (K < 1 || n < 1) return out;
   // Start: least-squares amplitudes at the initial ranges.
-  NlsProblem pb{f, m, Eigen::VectorXd(n), out.ranges, {}, vandermonde(f, out.ranges).colPivHouseholderQr().solve(m), {}, tol};
+  NlsProblem pb{f,  m,  Eigen::VectorXd(n), out.ranges, {}, vandermonde(f, out.ranges).colPivHouseholderQr().solve(m),
+                {}, tol};
   double cost = pb.cost_of(pb.r, pb.a);
   for (Index i = 0; i < n; ++i) pb.w(i) = 2.0 * kTwoPi * f[static_cast<std::size_t>(i)] / kSpeedOfLight;
   detail::LmControl control;

@@ -52,12 +52,18 @@ Result empty_result(int H, int W, int K) {
 
 Refusal settings_refusal(const std::string& message, const Measurement& m) {
   static const std::pair<const char*, const char*> kOptions[] = {
-      {"K_max", "--K-max"},           {"K", "--K"},
-      {"tau_min", "--tau-min"},       {"tau_max", "--tau-max"},
-      {"range_min", "--range-min"},   {"range_max", "--range-max"},
-      {"max_iterations", "--max-iterations"}, {"noise_sigma", "--sigma"},
-      {"lasso_lambda", "--lambda"},   {"oversampling", "--oversampling"},
-      {"criterion", "--criterion"},   {"method", "--method"},
+      {"K_max", "--K-max"},
+      {"K", "--K"},
+      {"tau_min", "--tau-min"},
+      {"tau_max", "--tau-max"},
+      {"range_min", "--range-min"},
+      {"range_max", "--range-max"},
+      {"max_iterations", "--max-iterations"},
+      {"noise_sigma", "--sigma"},
+      {"lasso_lambda", "--lambda"},
+      {"oversampling", "--oversampling"},
+      {"criterion", "--criterion"},
+      {"method", "--method"},
       {"range grid", "--range-min/--range-max/--oversampling"}};
   for (const auto& [field, option] : kOptions) {
     const std::string f = std::string(field) + ": ";
@@ -69,7 +75,8 @@ Refusal settings_refusal(const std::string& message, const Measurement& m) {
 
 CorrelationCode correlation_code(const Measurement& m) {
   if (m.phi_hat.empty())
-    throw Refusal{m.source + ": the correlation measurement has no phi_hat; estimate one with "
+    throw Refusal{m.source +
+                  ": the correlation measurement has no phi_hat; estimate one with "
                   "`tof calibrate` and pass it with --code"};
   CorrelationCode c;
   c.period_s = m.period_s;
@@ -200,8 +207,8 @@ Solved run_fli(const Measurement& m, const SolveOptions& o) {
   for (std::size_t p = 0; p < P; ++p) {
     const FliResult& fr = fits[p];
     r.status[p] = bad[p] ? Status::InvalidInput : fr.status;
-    const bool found = !bad[p] && (fr.status == Status::Ok || fr.status == Status::IllConditioned ||
-                                   fr.status == Status::KUncertain);
+    const bool found =
+        !bad[p] && (fr.status == Status::Ok || fr.status == Status::IllConditioned || fr.status == Status::KUncertain);
     if (!found) continue;
     r.k[p] = 1;
     r.ranges[p] = fr.range;
@@ -221,13 +228,14 @@ Solved run_fli(const Measurement& m, const SolveOptions& o) {
   const std::size_t H = m.H, W = m.W;
   out.extras.push_back({"lifetime.npy", {H, W}, std::move(lifetime), "(H,W) float32 fluorescence lifetime tau, s"});
   out.extras.push_back({"rho.npy", {H, W}, std::move(rho), "(H,W) float32 relative direct reflection rho"});
-  out.parameters = {{"with_rho", fs.with_rho},
-                    {"tau_min_s", fs.tau_min},
-                    {"tau_max_s", fs.tau_max},
-                    {"range_min_m", fs.range_min},
-                    {"range_max_m", fs.range_max},
-                    {"spectrum", std::string(coded ? "b_m of the correlation samples, m = 1..M'" : "the measured phasors")},
-                    {"frequencies_hz", freqs}};
+  out.parameters = {
+      {"with_rho", fs.with_rho},
+      {"tau_min_s", fs.tau_min},
+      {"tau_max_s", fs.tau_max},
+      {"range_min_m", fs.range_min},
+      {"range_max_m", fs.range_max},
+      {"spectrum", std::string(coded ? "b_m of the correlation samples, m = 1..M'" : "the measured phasors")},
+      {"frequencies_hz", freqs}};
   return out;
 }
 
@@ -276,7 +284,8 @@ Solved run_transient(const Measurement& m, const SolveOptions& o) {
       sub[p * 4 + 3] = stored(f.subsurface_decay);
     }
   }
-  out.extras.push_back({"subsurface.npy", {static_cast<std::size_t>(m.H), static_cast<std::size_t>(m.W), 4},
+  out.extras.push_back({"subsurface.npy",
+                        {static_cast<std::size_t>(m.H), static_cast<std::size_t>(m.W), 4},
                         std::move(sub),
                         "(H,W,4) float32 [selected (0/1), onset range m, amplitude, decay 1/s] of the "
                         "exponential subsurface tail"});
@@ -321,7 +330,8 @@ Solved run_unwrap(const Measurement& m, const SolveOptions& o) {
   std::vector<float> conf(P, 0.0f);
   for (std::size_t p = 0; p < P; ++p) {
     r.status[p] = fr.status[p];
-    const bool found = (fr.status[p] == Status::Ok || fr.status[p] == Status::KUncertain) && std::isfinite(fr.range_m[p]);
+    const bool found =
+        (fr.status[p] == Status::Ok || fr.status[p] == Status::KUncertain) && std::isfinite(fr.range_m[p]);
     if (!found) continue;
     r.k[p] = 1;
     r.ranges[p] = fr.range_m[p];
@@ -330,8 +340,10 @@ Solved run_unwrap(const Measurement& m, const SolveOptions& o) {
                       std::polar(1.0, 4 * kPi * m.frequencies_hz[0] * fr.range_m[p] / kSpeedOfLight);
     conf[p] = std::isfinite(fr.confidence[p]) ? fr.confidence[p] : 0.0f;
   }
-  out.extras.push_back({"confidence.npy", {static_cast<std::size_t>(m.H), static_cast<std::size_t>(m.W)},
-                        std::move(conf), "(H,W) float32 unwrapping confidence in [0, 1] (solvers/unwrap.h)"});
+  out.extras.push_back({"confidence.npy",
+                        {static_cast<std::size_t>(m.H), static_cast<std::size_t>(m.W)},
+                        std::move(conf),
+                        "(H,W) float32 unwrapping confidence in [0, 1] (solvers/unwrap.h)"});
   out.parameters = {{"unwrap", std::string(unwrap_method_name(us.method))},
                     {"max_range_m", us.max_range_m},
                     {"unambiguous_range_m", fr.unambiguous_range_m}};

@@ -53,7 +53,8 @@ SloSolver::SloSolver(CorrelationCode code, int N, SolverSettings settings)
     for (int mm = -omega_; mm <= omega_; ++mm) v(n, mm + omega_) = std::polar(1.0, w0 * mm * n * ts);
   pinv_ = v.completeOrthogonalDecomposition().pseudoInverse();
   double pmax1 = 0;
-  for (int k = 1; k <= omega_; ++k) pmax1 = std::max(pmax1, std::abs(code_.phi_hat[static_cast<std::size_t>(omega_ + k)]));
+  for (int k = 1; k <= omega_; ++k)
+    pmax1 = std::max(pmax1, std::abs(code_.phi_hat[static_cast<std::size_t>(omega_ + k)]));
   used_ = 0;
   while (used_ < omega_ &&
          std::abs(code_.phi_hat[static_cast<std::size_t>(omega_ + used_ + 1)]) >= code_.min_phi_ratio * pmax1)
@@ -91,10 +92,12 @@ std::string SloSolver::prepare_pole_rows() {
   if (code_.real_amplitudes) {
     std::vector<double> info(static_cast<std::size_t>(omega_) + 1, 0.0);  // cumulative sum_m w_m m^2
     for (int k = 1; k <= omega_; ++k)
-      info[static_cast<std::size_t>(k)] =
-          info[static_cast<std::size_t>(k - 1)] + std::norm(code_.phi_hat[static_cast<std::size_t>(omega_ + k)]) * k * k;
+      info[static_cast<std::size_t>(k)] = info[static_cast<std::size_t>(k - 1)] +
+                                          std::norm(code_.phi_hat[static_cast<std::size_t>(omega_ + k)]) * k * k;
     rows = omega_;
-    while (rows > used_ && info[static_cast<std::size_t>(rows - 1)] >= (1 - 1e-3) * info[static_cast<std::size_t>(omega_)]) --rows;
+    while (rows > used_ &&
+           info[static_cast<std::size_t>(rows - 1)] >= (1 - 1e-3) * info[static_cast<std::size_t>(omega_)])
+      --rows;
   }
   double wmax = 0;
   for (int k = 0; k < rows; ++k) {
@@ -142,7 +145,8 @@ std::string SloSolver::prepare_dictionary(double w0) {
   const double dt = ts / settings_.oversampling;
   const double tmax = settings_.range_max >= 0 ? std::min(T, 2.0 * settings_.range_max / kSpeedOfLight) : T;
   const double tmin = 2.0 * settings_.range_min / kSpeedOfLight;
-  for (double t = tmin; t < tmax && dict_.ranges.size() < 200000; t += dt) dict_.ranges.push_back(0.5 * kSpeedOfLight * t);
+  for (double t = tmin; t < tmax && dict_.ranges.size() < 200000; t += dt)
+    dict_.ranges.push_back(0.5 * kSpeedOfLight * t);
   dict_.step = 0.5 * kSpeedOfLight * dt;
   if (dict_.ranges.empty()) {
     return "range grid: empty for range_min/range_max";
@@ -199,7 +203,8 @@ void SloSolver::pole_coefficients(std::span<const double> y, std::span<std::comp
     heap.resize(2 * static_cast<std::size_t>(half + rows));
     buf = heap.data();
   }
-  Eigen::Map<Eigen::VectorXd> plus(buf, half), minus(buf + half, half), re(buf + 2 * half, rows), im(buf + 2 * half + rows, rows);
+  Eigen::Map<Eigen::VectorXd> plus(buf, half), minus(buf + half, half), re(buf + 2 * half, rows),
+      im(buf + 2 * half + rows, rows);
   // Sums and differences of mirrored samples; the middle sample of an odd N pairs with itself
   // (its u_m is real, so it enters the sum once and the difference not at all).
   for (int n = 0; n < half; ++n) {
@@ -210,7 +215,8 @@ void SloSolver::pole_coefficients(std::span<const double> y, std::span<std::comp
   }
   re.noalias() = fold_re_ * plus;
   im.noalias() = fold_im_ * minus;
-  for (int k = 0; k < rows; ++k) out[static_cast<std::size_t>(k)] = fold_phase_[static_cast<std::size_t>(k)] * std::complex<double>(re(k), im(k));
+  for (int k = 0; k < rows; ++k)
+    out[static_cast<std::size_t>(k)] = fold_phase_[static_cast<std::size_t>(k)] * std::complex<double>(re(k), im(k));
 }
 
 PixelResult SloSolver::solve(std::span<const double> y) const {
@@ -247,8 +253,8 @@ PixelResult SloSolver::solve(std::span<const double> y) const {
       for (double r : out.ranges) finite = finite && std::isfinite(r);
       if (finite && refine_real_amplitudes(bv, weight_, w1, period, used_, out)) {
         out.status = out.condition > settings_.max_condition ? Status::IllConditioned
-                     : negligible_return(out.amplitudes)             ? Status::KUncertain
-                                                                     : Status::Ok;
+                     : negligible_return(out.amplitudes)     ? Status::KUncertain
+                                                             : Status::Ok;
         return out;
       }
       // The pole step or the fit failed: the general path below reports why.
@@ -263,12 +269,15 @@ PixelResult SloSolver::solve(std::span<const double> y) const {
 
   // OMP / LASSO on the Toeplitz dictionary of the samples (thesis problem P1, eq. 4.7).
   Eigen::VectorXcd yy(N_);
-  for (int n = 0; n < N_; ++n) yy(n) = code_.offset ? y[static_cast<std::size_t>(n)] - mean : y[static_cast<std::size_t>(n)];
+  for (int n = 0; n < N_; ++n)
+    yy(n) = code_.offset ? y[static_cast<std::size_t>(n)] - mean : y[static_cast<std::size_t>(n)];
   int K = settings_.K;
   if (settings_.auto_K) {
     K = std::min(settings_.K_max, (used_ - 1) / 2);
     if (sigma > 0 && m == Method::Omp)
-      K = std::max<int>(1, static_cast<int>(omp_ranges(dict_, yy, K, sigma * std::sqrt(N_ + 2.0 * std::sqrt(static_cast<double>(N_)))).size()));
+      K = std::max<int>(
+          1, static_cast<int>(
+                 omp_ranges(dict_, yy, K, sigma * std::sqrt(N_ + 2.0 * std::sqrt(static_cast<double>(N_)))).size()));
   }
   res = PixelResult{};
   if (K < 1 || used_ < min_samples(K)) {
@@ -342,7 +351,8 @@ Result solve_correlation(const float* data, int H, int W, int N, const Correlati
   detail::for_each_pixel_block(np, 64, [&](std::size_t begin, std::size_t end) {
     std::vector<double> buf(static_cast<std::size_t>(N));
     for (std::size_t p = begin; p != end; ++p) {
-      for (int i = 0; i < N; ++i) buf[static_cast<std::size_t>(i)] = data[p * static_cast<std::size_t>(N) + static_cast<std::size_t>(i)];
+      for (int i = 0; i < N; ++i)
+        buf[static_cast<std::size_t>(i)] = data[p * static_cast<std::size_t>(N) + static_cast<std::size_t>(i)];
       const PixelResult r = solver.solve(buf);
       const int k = std::min(r.K, kmax);
       out.k[p] = static_cast<std::uint8_t>(k);

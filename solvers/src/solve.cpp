@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 
-
 #include "batch.h"
 #include "tof/conventions.h"
 #include "tof/solvers/four_bucket.h"
@@ -58,7 +57,8 @@ PixelSolver::PixelSolver(std::vector<double> frequencies_hz, SolverSettings sett
   const std::string name(method_name(m));
   if (m != Method::FourBucket) {
     if (is_subspace(m) && !uniform_) {
-      error_ = "frequencies_hz: " + name + " needs uniformly spaced frequencies f_n = f0 + n df (use omp, lasso or nls)";
+      error_ =
+          "frequencies_hz: " + name + " needs uniformly spaced frequencies f_n = f0 + n df (use omp, lasso or nls)";
       return;
     }
     if (!settings_.auto_K && N < min_samples(settings_.K)) {
@@ -114,7 +114,9 @@ PixelResult PixelSolver::solve_k(const Eigen::VectorXcd& m, int K, double noise_
     case Method::Lasso: {
       const double lmax = (dict_.psi.adjoint() * m).cwiseAbs().maxCoeff();
       double lambda = s.lasso_lambda;
-      if (!(lambda > 0)) lambda = std::max(universal_lambda(std::sqrt(std::max(noise_var, 0.0)), static_cast<int>(dict_.ranges.size())), 1e-3 * lmax);
+      if (!(lambda > 0))
+        lambda = std::max(universal_lambda(std::sqrt(std::max(noise_var, 0.0)), static_cast<int>(dict_.ranges.size())),
+                          1e-3 * lmax);
       res.lambda = lambda;
       if (!(lambda < lmax)) {  // x = 0 is the LASSO solution: nothing above the threshold
         res.status = Status::BelowNoiseFloor;
@@ -125,7 +127,8 @@ PixelResult PixelSolver::solve_k(const Eigen::VectorXcd& m, int K, double noise_
       break;
     }
     case Method::Nls: {
-      const std::vector<double> start = uniform_ ? poles_to_ranges(mpencil_poles(m, K), df_) : omp_ranges(dict_, m, K, 0);
+      const std::vector<double> start =
+          uniform_ ? poles_to_ranges(mpencil_poles(m, K), df_) : omp_ranges(dict_, m, K, 0);
       if (static_cast<int>(start.size()) == K) ranges = nls_refine(f_, m, start, s.max_iterations, s.tolerance).ranges;
       break;
     }
@@ -163,7 +166,8 @@ PixelResult PixelSolver::solve_k(const Eigen::VectorXcd& m, int K, double noise_
     std::sort(r.begin(), r.end());
     for (std::size_t i = 1; i < r.size(); ++i)
       if (r[i] - r[i - 1] < 2.0 * dict_.step) res.status = Status::KUncertain;
-    if (res.status == Status::KUncertain) res.reason = "grid pick within the off-grid mismatch (weak or < 2 steps apart)";
+    if (res.status == Status::KUncertain)
+      res.reason = "grid pick within the off-grid mismatch (weak or < 2 steps apart)";
   }
   return res;
 }
@@ -285,8 +289,8 @@ Result solve(const PhasorMeasurement& in, const SolverSettings& settings) {
     return out;
   }
   if (static_cast<int>(in.frequencies_hz.size()) != in.F) {
-    out.error = "measurement: frequencies_hz has " + std::to_string(in.frequencies_hz.size()) + " entries, F = " +
-                std::to_string(in.F);
+    out.error = "measurement: frequencies_hz has " + std::to_string(in.frequencies_hz.size()) +
+                " entries, F = " + std::to_string(in.F);
     return out;
   }
   const PixelSolver solver(in.frequencies_hz, settings);

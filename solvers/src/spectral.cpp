@@ -285,12 +285,18 @@ std::vector<cd> unitary_mpencil(const Eigen::VectorXcd& x, int K_, int L_, const
       const Kind ka = kind(a, i);
       const Index ic = P - 1 - i;
       double v;
-      if (ka == A && kb == A) v = fr(i, k) + fr(i, kc) + fr(ic, k) + fr(ic, kc);
-      else if (ka == A && kb == Mid) v = r2 * (fr(i, h) + fr(ic, h));
-      else if (ka == A) v = -(fi(i, k) - fi(i, kc) + fi(ic, k) - fi(ic, kc));
-      else if (ka == Mid && kb == Mid) v = 2.0 * fr(h, h);
-      else if (ka == Mid) v = -r2 * (fi(h, k) - fi(h, kc));
-      else v = fr(i, k) - fr(i, kc) - fr(ic, k) + fr(ic, kc);
+      if (ka == A && kb == A)
+        v = fr(i, k) + fr(i, kc) + fr(ic, k) + fr(ic, kc);
+      else if (ka == A && kb == Mid)
+        v = r2 * (fr(i, h) + fr(ic, h));
+      else if (ka == A)
+        v = -(fi(i, k) - fi(i, kc) + fi(ic, k) - fi(ic, kc));
+      else if (ka == Mid && kb == Mid)
+        v = 2.0 * fr(h, h);
+      else if (ka == Mid)
+        v = -r2 * (fi(h, k) - fi(h, kc));
+      else
+        v = fr(i, k) - fr(i, kc) - fr(ic, k) + fr(ic, kc);
       w.c[b * P + a] = w.c[a * P + b] = v;
     }
   }
@@ -345,9 +351,7 @@ std::vector<cd> unitary_mpencil(const Eigen::VectorXcd& x, int K_, int L_, const
 
 }  // namespace
 
-int pencil_parameter(int N, int K) {
-  return std::max(K, static_cast<int>(std::lround(N / 3.0)));
-}
+int pencil_parameter(int N, int K) { return std::max(K, static_cast<int>(std::lround(N / 3.0))); }
 
 Eigen::MatrixXcd fb_snapshots(const Eigen::VectorXcd& x, int L) {
   const Index n = x.size(), m = n - L;

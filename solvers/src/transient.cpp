@@ -62,7 +62,8 @@ struct Problem {
   }
   Eigen::VectorXd residual(const Eigen::VectorXd& p) const {
     Eigen::VectorXd r(static_cast<Index>(y.size()));
-    for (std::size_t i = 0; i < y.size(); ++i) r(static_cast<Index>(i)) = y[i] - model(p, t0 + dt * static_cast<double>(i));
+    for (std::size_t i = 0; i < y.size(); ++i)
+      r(static_cast<Index>(i)) = y[i] - model(p, t0 + dt * static_cast<double>(i));
     return r;
   }
 };
@@ -162,7 +163,8 @@ TransientFit fit_transient(std::span<const double> y, double t0, double dt, doub
   // Back to SI: t = t0 + sigma t', d = c t / 2; the scaled fit wrote d' = c t' / 2.
   const double half_c = kSpeedOfLight / 2;
   auto range = [&](double d_scaled) { return half_c * (t0 + sigma * d_scaled / half_c); };
-  if (f.status == Status::InvalidInput || f.status == Status::BelowNoiseFloor || f.status == Status::IllConditioned) return f;
+  if (f.status == Status::InvalidInput || f.status == Status::BelowNoiseFloor || f.status == Status::IllConditioned)
+    return f;
   f.direct_range = range(f.direct_range);
   for (double& r : f.ranges) r = range(r);
   if (f.subsurface) {
@@ -189,7 +191,9 @@ double noise_level(std::span<const double> y, double given) {
 // times, sorted.
 std::vector<double> peak_times(std::span<const double> y, double t0, double dt, double sigma, double thr, int spikes) {
   const std::size_t n = y.size();
-  struct Peak { double t, h; };
+  struct Peak {
+    double t, h;
+  };
   std::vector<Peak> peaks;
   for (std::size_t i = 0; i < n; ++i) {
     const double l = i > 0 ? y[i - 1] : -1e300, r = i + 1 < n ? y[i + 1] : -1e300;

@@ -38,8 +38,10 @@ std::string_view status_name(Status s) {
 std::string_view status_meaning(Status s) {
   switch (s) {
     case Status::Ok: return "solved";
-    case Status::KUncertain: return "the number of returns is doubtful (auto-K at its limit, or a return weaker than the noise)";
-    case Status::IllConditioned: return "returns not resolved (condition number above max_condition, or the decomposition failed)";
+    case Status::KUncertain:
+      return "the number of returns is doubtful (auto-K at its limit, or a return weaker than the noise)";
+    case Status::IllConditioned:
+      return "returns not resolved (condition number above max_condition, or the decomposition failed)";
     case Status::BelowNoiseFloor: return "no return above the noise (all-zero data or energy at the noise level)";
     case Status::InvalidInput: return "non-finite data or a pixel marked unusable";
   }
@@ -88,7 +90,8 @@ std::string validate(const SolverSettings& s) {
   if (s.criterion == OrderCriterion::Threshold && s.auto_K && !(s.noise_sigma > 0))
     return "criterion: threshold needs noise_sigma > 0";
   if (!finite(s.threshold_factor) || !(s.threshold_factor >= 0)) return "threshold_factor: expected >= 0";
-  if (s.oversampling < 1 || s.oversampling > 1000) return "oversampling: expected 1..1000, got " + std::to_string(s.oversampling);
+  if (s.oversampling < 1 || s.oversampling > 1000)
+    return "oversampling: expected 1..1000, got " + std::to_string(s.oversampling);
   if (!finite(s.lasso_lambda)) return "lasso_lambda: expected a finite number (<= 0 for automatic)";
   if (s.max_iterations < 1) return "max_iterations: expected >= 1, got " + std::to_string(s.max_iterations);
   if (!finite(s.tolerance) || !(s.tolerance > 0) || s.tolerance >= 1) return "tolerance: expected in (0, 1)";

@@ -7,7 +7,6 @@
 #include <stdexcept>
 #include <string>
 
-
 #include "batch.h"
 #include "tof/conventions.h"
 
@@ -37,10 +36,10 @@ double approx_gcd(double a, double b, double tol) {
 }
 
 struct Prepared {
-  std::vector<double> k;   // f_i / f0 (integers, as doubles)
-  double r0 = 0;           // c / (2 f0)
-  double umax = 1;         // max range / r0
-  bool periodic = true;    // umax == 1: u is taken modulo 1
+  std::vector<double> k;              // f_i / f0 (integers, as doubles)
+  double r0 = 0;                      // c / (2 f0)
+  double umax = 1;                    // max range / r0
+  bool periodic = true;               // umax == 1: u is taken modulo 1
   int i16 = -1, i80 = -1, i120 = -1;  // freenect2: indices of the 2, 10, 15 multiples
 };
 
@@ -84,7 +83,8 @@ Prepared prepare(std::span<const double> f, const UnwrapSettings& s) {
       }
     }
     if (p.i16 < 0 || p.i80 < 0 || p.i120 < 0)
-      throw std::invalid_argument("frequencies_hz: freenect2 needs three frequencies in the ratio 2 : 10 : 15 (16/80/120 MHz)");
+      throw std::invalid_argument(
+          "frequencies_hz: freenect2 needs three frequencies in the ratio 2 : 10 : 15 (16/80/120 MHz)");
   }
   return p;
 }
@@ -167,20 +167,20 @@ PixelOut lattice_pixel(const Prepared& pr, const std::vector<double>& p, const s
 
 // libfreenect2's two-stage unwrapping (processPixelStage2), in double precision. p: cycles.
 PixelOut freenect2_pixel(const Prepared& pr, const std::vector<double>& p, const std::vector<double>& a) {
-  const double t0 = 3.0 * p[static_cast<std::size_t>(pr.i80)];    // 30 u mod 3
-  const double t1 = 15.0 * p[static_cast<std::size_t>(pr.i16)];   // 30 u mod 15
-  const double t2 = 2.0 * p[static_cast<std::size_t>(pr.i120)];   // 30 u mod 2
+  const double t0 = 3.0 * p[static_cast<std::size_t>(pr.i80)];   // 30 u mod 3
+  const double t1 = 15.0 * p[static_cast<std::size_t>(pr.i16)];  // 30 u mod 15
+  const double t2 = 2.0 * p[static_cast<std::size_t>(pr.i120)];  // 30 u mod 2
   // Stage 1: the value = t0 (mod 3) nearest to t1, i.e. 30 u mod 15 with the 80 MHz precision.
   const double t5 = std::floor((t1 - t0) / 3.0 + 0.5) * 3.0 + t0;
   // Stage 2: parity against the 120 MHz phase; odd -> the other half of the 30-cycle period.
   const double r = std::fmod(std::abs(t5 - t2), 2.0);
   const bool odd = 0.5 < r && r < 1.5;
-  double t6 = odd ? t5 + 15.0 : t5;  // 30 u
-  double t7 = odd ? t1 + 15.0 : t1;  // 30 u from the 16 MHz phase
+  double t6 = odd ? t5 + 15.0 : t5;                                        // 30 u
+  double t7 = odd ? t1 + 15.0 : t1;                                        // 30 u from the 16 MHz phase
   const double t8 = (std::floor((t6 - t2) / 2.0 + 0.5) * 2.0 + t2) / 2.0;  // 15 u (120 MHz cycles)
-  t6 /= 3.0;   // 10 u (80 MHz cycles)
-  t7 /= 15.0;  // 2 u (16 MHz cycles)
-  const double t9 = t8 + t6 + t7;  // 27 u: unweighted fusion
+  t6 /= 3.0;                                                               // 10 u (80 MHz cycles)
+  t7 /= 15.0;                                                              // 2 u (16 MHz cycles)
+  const double t9 = t8 + t6 + t7;                                          // 27 u: unweighted fusion
   // Consistency: distance of the unwrapped phase vector (radians) from the line along
   // (10, 2, 15) / sqrt(329) (libfreenect2's cross product with 0.551318, 0.110264, 0.826977).
   const double s = 1.0 / std::sqrt(329.0);

@@ -18,7 +18,7 @@ using tof::kPi;
 using tof::kSpeedOfLight;
 namespace camera = tof::camera;
 
-constexpr double kDistance = 4.0;   // m, the plane z = -kDistance
+constexpr double kDistance = 4.0;  // m, the plane z = -kDistance
 constexpr double kYfovDeg = 20.0;
 
 tof::scene::Scene plane_scene() {
@@ -79,7 +79,7 @@ TEST(Capture, PlaneAtKnownDistanceGivesItsRange) {
   ASSERT_EQ(m.kind, tof::MeasurementKind::Phasor);
   ASSERT_EQ(m.S, 2);
   EXPECT_EQ(m.noise_sigma, 0.0);  // the minimal sensor adds no noise
-  constexpr double kTol = 2e-3;  // 5 std of the sample mean, and the second-order footprint term (1 mm)
+  constexpr double kTol = 2e-3;   // 5 std of the sample mean, and the second-order footprint term (1 mm)
   for (int row = 0; row < H; ++row)
     for (int col = 0; col < W; ++col) {
       const std::size_t p = static_cast<std::size_t>(row) * W + col;
@@ -121,7 +121,8 @@ TEST(Capture, MeasurementNoiseSigmaIsTheSensorNoiseModel) {
       for (std::size_t q = 0; q < Q; ++q) v += noisy.frames.clean_e[(f * Q + q) * P + p] + read * read;
       model += 4.0 * v / (Q * Q) / F;
       err2 += std::norm(std::complex<double>(m.phasors[p * F + f]) -
-                        std::complex<double>(clean.measurement.phasors[p * F + f])) / F;
+                        std::complex<double>(clean.measurement.phasors[p * F + f])) /
+              F;
     }
     ASSERT_GT(model, 1e3);  // thousands of electrons: the shot noise dominates
     // The camera estimates e_q by the measured (noisy) electrons: sum_q e_q ~ 8000 e here, off by

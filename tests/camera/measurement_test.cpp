@@ -68,7 +68,7 @@ TEST(MeasurementBuilder, CodedIsACorrelationWithTheCodesPhiHat) {
   EXPECT_EQ(m.period_s, T);
   ASSERT_EQ(m.phi_hat.size(), 3u);
   EXPECT_EQ(m.phi_hat[1], std::complex<double>(0.5, 0.0));
-  EXPECT_TRUE(m.offset);  // ambient and dark electrons
+  EXPECT_TRUE(m.offset);                                     // ambient and dark electrons
   EXPECT_EQ(m.noise_sigma_map, (std::vector<float>{0, 0}));  // noise off
   EXPECT_EQ(m.noise_sigma, 0.0);
 }

@@ -29,7 +29,8 @@ std::string error_of(const std::string& json_text) {
 
 TEST(Rig, DefaultsAndRoundTrip) {
   const auto rig = rig_from_json(nlohmann::json::parse(R"({"width": 32, "frequencies_hz": [1e7, 3e7],
-      "emitter": {"baseline_m": [0.1, 0, 0], "cone_half_angle": 0.5235987755982988}})"), "r.json");
+      "emitter": {"baseline_m": [0.1, 0, 0], "cone_half_angle": 0.5235987755982988}})"),
+                                 "r.json");
   EXPECT_EQ(rig.width, 32);
   EXPECT_EQ(rig.height, 120);  // default
   EXPECT_EQ(rig.frequencies_hz, (std::vector<double>{1e7, 3e7}));
@@ -58,7 +59,8 @@ TEST(Rig, ShippedRigsRoundTrip) {
         if (!v.is_object()) {
           EXPECT_EQ(j["render"][k], v) << e.path() << " /render/" << k;
         } else {
-          for (const auto& [k2, v2] : v.items()) EXPECT_EQ(j["render"][k][k2], v2) << e.path() << " /render/" << k << "/" << k2;
+          for (const auto& [k2, v2] : v.items())
+            EXPECT_EQ(j["render"][k][k2], v2) << e.path() << " /render/" << k << "/" << k2;
         }
       }
     }
@@ -91,7 +93,8 @@ TEST(Rig, ErrorsNameTheJsonPointer) {
   EXPECT_NE(error_of(R"({"render": {"spp": 0}})").find("/render/spp"), std::string::npos);
   EXPECT_NE(error_of(R"({"phase_steps": 2})").find("phase_steps"), std::string::npos);
   EXPECT_NE(error_of(R"({"camera": {"yfov_deg": 190}})").find("/camera/yfov_deg"), std::string::npos);
-  EXPECT_NE(error_of(R"({"render": {"width": 3}})").find("/render: 'width' belongs at the top level"), std::string::npos);
+  EXPECT_NE(error_of(R"({"render": {"width": 3}})").find("/render: 'width' belongs at the top level"),
+            std::string::npos);
   EXPECT_NE(error_of(R"({"render": {"seed": 3}})").find("/render: 'seed' belongs at the top level"), std::string::npos);
   EXPECT_NE(error_of(R"({"render": {"transient": {"bins": -1}}})").find("r.json: /render/transient/bins"),
             std::string::npos);
@@ -122,11 +125,13 @@ TEST(Rig, CameraLooksAtTheTarget) {
 // An empty frequencies_hz failed only after the arrays were written, in a message naming a
 // meta.json that did not exist; frequencies of 1e308 Hz and baselines of 1e308 m gave NaNs.
 TEST(Rig, AbsurdOrEmptyValuesAreRefusedUpFront) {
-  EXPECT_NE(error_of(R"({"frequencies_hz": []})").find("r.json: /frequencies_hz: expected at least one"), std::string::npos)
+  EXPECT_NE(error_of(R"({"frequencies_hz": []})").find("r.json: /frequencies_hz: expected at least one"),
+            std::string::npos)
       << error_of(R"({"frequencies_hz": []})");
   EXPECT_NE(error_of(R"({"frequencies_hz": [2e7, 1e308]})").find("r.json: /frequencies_hz/1"), std::string::npos);
   EXPECT_NE(error_of(R"({"emitter": {"baseline_m": [0, 1e308, 0]}})").find("/emitter/baseline_m/1"), std::string::npos);
-  EXPECT_NE(error_of(R"({"phase_steps": 100000})").find("1024"), std::string::npos) << error_of(R"({"phase_steps": 100000})");
+  EXPECT_NE(error_of(R"({"phase_steps": 100000})").find("1024"), std::string::npos)
+      << error_of(R"({"phase_steps": 100000})");
   // The structs validate the same after a CLI override.
   tof::camera::Rig rig;
   rig.emitter.baseline_m = {1e308, 0, 0};

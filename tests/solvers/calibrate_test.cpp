@@ -11,8 +11,8 @@
 
 #include <gtest/gtest.h>
 
-#include "tof/conventions.h"
 #include "synth.h"
+#include "tof/conventions.h"
 #include "tof/solvers/slo.h"
 
 namespace tof::solvers {

@@ -53,7 +53,8 @@ TEST(Crb, ReducesToThesisSection442) {
     g.push_back(cd(phim, 0));
     S += m * m * phim * phim;
   }
-  const auto crb = range_crb(f, std::vector<double>{1.7}, std::vector<cd>{cd(N * beta, 0)}, std::sqrt(2.0 * N) * sigma, g);
+  const auto crb =
+      range_crb(f, std::vector<double>{1.7}, std::vector<cd>{cd(N * beta, 0)}, std::sqrt(2.0 * N) * sigma, g);
   ASSERT_EQ(crb.size(), 1u);
   const double std_t0 = 2.0 * crb[0] / kSpeedOfLight;
   const double psnr = beta * beta / (sigma * sigma);

@@ -11,9 +11,9 @@
 #include <random>
 #include <vector>
 
+#include <gtest/gtest.h>
 #include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
-#include <gtest/gtest.h>
 
 #include "synth.h"
 #include "tof/conventions.h"
@@ -38,7 +38,8 @@ std::vector<cd> reference_mpencil(const std::vector<cd>& x, int K) {
   const Eigen::JacobiSVD<Eigen::MatrixXcd> svd(X, Eigen::ComputeThinU);
   const Eigen::MatrixXcd u = svd.matrixU().leftCols(K);
   const Eigen::MatrixXcd u1 = u.topRows(L), u2 = u.bottomRows(L);
-  const Eigen::MatrixXcd psi = Eigen::JacobiSVD<Eigen::MatrixXcd>(u1, Eigen::ComputeThinU | Eigen::ComputeThinV).solve(u2);
+  const Eigen::MatrixXcd psi =
+      Eigen::JacobiSVD<Eigen::MatrixXcd>(u1, Eigen::ComputeThinU | Eigen::ComputeThinV).solve(u2);
   const Eigen::ComplexEigenSolver<Eigen::MatrixXcd> es(psi, false);
   std::vector<cd> z;
   for (int i = 0; i < K; ++i) z.push_back(es.eigenvalues()(i));
@@ -72,12 +73,14 @@ TEST(MpencilFastPath, MatchesTextbookComplexFormOnNoisyData) {
           std::vector<cd> x = test::synth(f, r, a);
           test::add_noise(x, noise, rng);
           const Eigen::VectorXcd xv = Eigen::Map<const Eigen::VectorXcd>(x.data(), N);
-          const std::vector<cd> got = sorted_by_arg(mpencil_poles(xv, K)), want = sorted_by_arg(reference_mpencil(x, K));
+          const std::vector<cd> got = sorted_by_arg(mpencil_poles(xv, K)),
+                                want = sorted_by_arg(reference_mpencil(x, K));
           ASSERT_EQ(got.size(), static_cast<std::size_t>(K)) << "N=" << N << " K=" << K;
           // Same estimator: agreement to rounding, amplified at most by the conditioning of the
           // K-dimensional subspace (eigen-gap) and of Psi's eigenvalues; 1e-9 is >1e5 eps.
           for (int k = 0; k < K; ++k)
-            EXPECT_LT(std::abs(got[k] - want[k]), 1e-9) << "noise " << noise << " N=" << N << " K=" << K << " trial " << trial;
+            EXPECT_LT(std::abs(got[k] - want[k]), 1e-9)
+                << "noise " << noise << " N=" << N << " K=" << K << " trial " << trial;
         }
       }
   }
@@ -86,7 +89,8 @@ TEST(MpencilFastPath, MatchesTextbookComplexFormOnNoisyData) {
 Eigen::MatrixXcd reference_vandermonde(const std::vector<double>& f, const std::vector<double>& r) {
   Eigen::MatrixXcd v(f.size(), r.size());
   for (std::size_t n = 0; n < f.size(); ++n)
-    for (std::size_t k = 0; k < r.size(); ++k) v(n, k) = std::polar(1.0, -2.0 * kPi * f[n] * 2.0 * r[k] / kSpeedOfLight);
+    for (std::size_t k = 0; k < r.size(); ++k)
+      v(n, k) = std::polar(1.0, -2.0 * kPi * f[n] * 2.0 * r[k] / kSpeedOfLight);
   return v;
 }
 

@@ -109,7 +109,8 @@ TEST(Fli, BatchMatchesPerPixelAndIsThreadInvariant) {
     d_true.push_back(d);
     tau_true.push_back(tau);
     const auto h = spectrum(f, d, tau, 0, cd(1.0 / tau, 0));
-    for (int i = 0; i < F; ++i) frame[static_cast<std::size_t>(p * F + i)] = std::complex<float>(h[static_cast<std::size_t>(i)]);
+    for (int i = 0; i < F; ++i)
+      frame[static_cast<std::size_t>(p * F + i)] = std::complex<float>(h[static_cast<std::size_t>(i)]);
   }
   frame[static_cast<std::size_t>(5 * F + 3)] = std::complex<float>(std::nanf(""), 0);  // pixel 5: NaN
   for (int i = 0; i < F; ++i) frame[static_cast<std::size_t>(7 * F + i)] = 0;          // pixel 7: zero

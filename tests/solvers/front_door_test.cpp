@@ -244,7 +244,8 @@ TEST_P(FrontDoor, RecoversTheReturnsOfTheModel) {
       EXPECT_NEAR(s.ranges[p * s.K_max + k], sc.ranges[k], sc.tolerance) << "pixel " << p << " return " << k;
   }
   if (GetParam().method == "fli") {
-    const auto it = std::find_if(s.extras.begin(), s.extras.end(), [](const NamedArray& e) { return e.name == "lifetime.npy"; });
+    const auto it =
+        std::find_if(s.extras.begin(), s.extras.end(), [](const NamedArray& e) { return e.name == "lifetime.npy"; });
     ASSERT_NE(it, s.extras.end());
     for (float v : it->data) EXPECT_NEAR(v, kFliTau, 1e-3 * kFliTau);
   }
@@ -366,9 +367,8 @@ TEST_P(FrontDoor, RankDeficientInputIsFlaggedNeverNaN) {
     // then lies within a grid step.
     const bool grid_fill = grid && s.k[p] == 2 &&
                            std::min(std::abs(s.ranges[p * 2] - r0), std::abs(s.ranges[p * 2 + 1] - r0)) <= sc.tolerance;
-    EXPECT_TRUE(flagged || s.k[p] < 2 || grid_fill)
-        << p << ": " << status_name(s.status[p]) << ", k = " << int(s.k[p]) << ", ranges " << s.ranges[p * 2] << " "
-        << s.ranges[p * 2 + 1];
+    EXPECT_TRUE(flagged || s.k[p] < 2 || grid_fill) << p << ": " << status_name(s.status[p]) << ", k = " << int(s.k[p])
+                                                    << ", ranges " << s.ranges[p * 2] << " " << s.ranges[p * 2 + 1];
     if (flagged) {
       EXPECT_FALSE(reason_of(s, p).empty());
     }

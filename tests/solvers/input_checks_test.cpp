@@ -71,8 +71,8 @@ TEST(InputChecks, NonUniformFrequenciesWithASubspaceMethodAreRefused) {
 TEST(InputChecks, KAboveWhatTheFrequenciesAllowIsRefused) {
   const std::vector<double> f2 = test::uniform_frequencies(20e6, 10e6, 2);
   const std::vector<double> f7 = test::uniform_frequencies(20e6, 10e6, 7);
-  for (Method m : {Method::Prony, Method::MPencil, Method::Esprit, Method::Cadzow, Method::Omp, Method::Lasso,
-                   Method::Nls}) {
+  for (Method m :
+       {Method::Prony, Method::MPencil, Method::Esprit, Method::Cadzow, Method::Omp, Method::Lasso, Method::Nls}) {
     const std::string e2 = PixelSolver(f2, settings_for(m, 2)).error();
     EXPECT_TRUE(contains(e2, "K: ") && contains(e2, "2K + 1 = 5") && contains(e2, "has 2")) << e2;
     // N = 7 allows K = 3 (2K + 1 = 7), not K = 4.
@@ -114,7 +114,7 @@ TEST(InputChecks, FlaggedPixelsCarryAReason) {
   auto good = test::synth(f, {2.0}, {cd(1, 0)});
   std::vector<std::complex<float>> frame;
   for (const cd& v : good) frame.emplace_back(v);
-  for (std::size_t i = 0; i < 9; ++i) frame.emplace_back(0.0f, 0.0f);                          // all zero
+  for (std::size_t i = 0; i < 9; ++i) frame.emplace_back(0.0f, 0.0f);                           // all zero
   for (std::size_t i = 0; i < 9; ++i) frame.emplace_back(i == 2 ? std::nanf("") : 1.0f, 0.0f);  // NaN
   const PhasorMeasurement in{frame.data(), 1, 3, 9, f};
   const Result r = solve(in, settings_for(Method::MPencil, 1));
@@ -128,7 +128,8 @@ TEST(InputChecks, FlaggedPixelsCarryAReason) {
   EXPECT_EQ(r.status[2], Status::InvalidInput);
   ASSERT_NE(r.reason[2], nullptr);
   EXPECT_TRUE(contains(r.reason[2], "non-finite"));
-  for (Status s : {Status::Ok, Status::KUncertain, Status::IllConditioned, Status::BelowNoiseFloor, Status::InvalidInput})
+  for (Status s :
+       {Status::Ok, Status::KUncertain, Status::IllConditioned, Status::BelowNoiseFloor, Status::InvalidInput})
     EXPECT_FALSE(status_meaning(s).empty());
 }
 

@@ -140,7 +140,9 @@ TEST_P(EveryMethod, CoincidentReturnsAreFlaggedAndFinite) {
   const PixelSolver ps(kF, settings(2));
   const double r0 = GetParam().grid ? ps.dictionary().ranges[34] : 3.0;
   const PixelResult r = ps.solve(test::synth(kF, {r0, r0 + 1e-9}, {cd(1, 0), cd(1, 0)}));
-  EXPECT_NE(r.status, Status::Ok) << "K=" << r.K << " r=" << r.ranges[0] << "," << r.ranges[1] << " |a|=" << std::abs(r.amplitudes[0]) << "," << std::abs(r.amplitudes[1]) << " cond=" << r.condition;
+  EXPECT_NE(r.status, Status::Ok) << "K=" << r.K << " r=" << r.ranges[0] << "," << r.ranges[1]
+                                  << " |a|=" << std::abs(r.amplitudes[0]) << "," << std::abs(r.amplitudes[1])
+                                  << " cond=" << r.condition;
   EXPECT_NE(r.status, Status::InvalidInput);
   for (double v : r.ranges) EXPECT_TRUE(std::isfinite(v));
   for (cd a : r.amplitudes) EXPECT_TRUE(std::isfinite(a.real()) && std::isfinite(a.imag()));
@@ -219,7 +221,8 @@ TEST_P(EveryMethod, FlagRateRisesAsSeparationShrinks) {
     const int trials = 50;
     for (int t = 0; t < trials; ++t) {
       const double r0 = 2.0 + 8.0 * u(rng);
-      const PixelResult res = ps.solve(test::synth(kF, {r0, r0 + d * cell}, {cd(1, 0), std::polar(1.0, kTwoPi * u(rng))}));
+      const PixelResult res =
+          ps.solve(test::synth(kF, {r0, r0 + d * cell}, {cd(1, 0), std::polar(1.0, kTwoPi * u(rng))}));
       EXPECT_TRUE(all_finite(res));
       flagged += res.status != Status::Ok;
     }

@@ -17,7 +17,9 @@ const std::vector<double> kF = test::uniform_frequencies(20e6, 10e6, 21);
 const std::vector<double> kR = {1.3037, 4.7121, 9.8713};
 const std::vector<cd> kA = {cd(1.0, 0), std::polar(0.6, 0.3), std::polar(0.45, -1.1)};
 
-Eigen::VectorXcd vec(const std::vector<cd>& m) { return Eigen::Map<const Eigen::VectorXcd>(m.data(), static_cast<Eigen::Index>(m.size())); }
+Eigen::VectorXcd vec(const std::vector<cd>& m) {
+  return Eigen::Map<const Eigen::VectorXcd>(m.data(), static_cast<Eigen::Index>(m.size()));
+}
 
 TEST(ModelOrder, NoiselessDataSelectTheTrueK) {
   // Exactly K exponentials: the FB covariance has rank K (its other eigenvalues are round-off).

@@ -8,8 +8,8 @@
 #include <random>
 #include <vector>
 
-#include <Eigen/Dense>
 #include <gtest/gtest.h>
+#include <Eigen/Dense>
 
 #include "synth.h"
 #include "tof/conventions.h"
@@ -18,9 +18,9 @@ namespace tof::solvers {
 namespace {
 
 using cd = std::complex<double>;
-constexpr int kM = test::kOmega;                                  // m = 1..29
-const double kW1 = 2.0 * kTwoPi / (kSpeedOfLight * test::kT);     // rad per metre, first harmonic
-const double kPeriod = 0.5 * kSpeedOfLight * test::kT;            // 7.49 m
+constexpr int kM = test::kOmega;                               // m = 1..29
+const double kW1 = 2.0 * kTwoPi / (kSpeedOfLight * test::kT);  // rad per metre, first harmonic
+const double kPeriod = 0.5 * kSpeedOfLight * test::kT;         // 7.49 m
 
 std::vector<double> weights() {
   const auto phi = test::mseq_phi_hat();
@@ -38,7 +38,8 @@ std::vector<cd> model(const std::vector<double>& r, const std::vector<double>& b
   return b;
 }
 
-double cost(const std::vector<cd>& b, const std::vector<double>& w, const std::vector<double>& r, const std::vector<double>& beta) {
+double cost(const std::vector<cd>& b, const std::vector<double>& w, const std::vector<double>& r,
+            const std::vector<double>& beta) {
   const auto mu = model(r, beta);
   double c = 0;
   for (int m = 0; m < kM; ++m) c += w[m] * std::norm(b[m] - mu[m]);
@@ -176,11 +177,12 @@ TEST(RealAmplitudeFit, NoisyFitIsTheWeightedCostMinimumAndNewtonConvergesInFewSt
       dev = std::max(dev, std::abs(fits[t][k] - refs[t][k]));
     }
     spread = std::sqrt(spread);
-    std::printf("return %d: standard error %.3g m, largest |fit - reference minimum| %.3g m (%.3f of it)\n", k, spread, dev,
-                dev / spread);
+    std::printf("return %d: standard error %.3g m, largest |fit - reference minimum| %.3g m (%.3f of it)\n", k, spread,
+                dev, dev / spread);
     EXPECT_LT(dev, 0.1 * spread) << k;
   }
-  std::printf("mean linear solves %.2f, Gauss-Newton fallbacks %.2f per pixel\n", iterations / trials, gauss_newton / trials);
+  std::printf("mean linear solves %.2f, Gauss-Newton fallbacks %.2f per pixel\n", iterations / trials,
+              gauss_newton / trials);
   EXPECT_LE(iterations / trials, 4.0);
 }
 

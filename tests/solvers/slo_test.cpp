@@ -6,11 +6,11 @@
 #include <string>
 #include <vector>
 
-#include <Eigen/Dense>
 #include <gtest/gtest.h>
+#include <Eigen/Dense>
 
-#include "tof/conventions.h"
 #include "synth.h"
+#include "tof/conventions.h"
 #include "tof/solvers/crb.h"
 
 namespace tof::solvers {
@@ -179,8 +179,8 @@ TEST(Slo, RealAmplitudeRefinementReachesTheRealBound) {
       // 300 trials: the MSE's relative standard error is sqrt(2 / 300) = 8 %, so an efficient
       // estimator lands below 1.2 x the bound (in RMSE) with wide margin.
       EXPECT_LT(std::sqrt(mse[k]), 1.2 * crb[k]) << method_name(meth) << " return " << k << " crb " << crb[k];
-      std::printf("%s return %d: RMSE %.4g m, real-amplitude CRB %.4g m (ratio %.3f)\n", std::string(method_name(meth)).c_str(), k,
-                  std::sqrt(mse[k]), crb[k], std::sqrt(mse[k]) / crb[k]);
+      std::printf("%s return %d: RMSE %.4g m, real-amplitude CRB %.4g m (ratio %.3f)\n",
+                  std::string(method_name(meth)).c_str(), k, std::sqrt(mse[k]), crb[k], std::sqrt(mse[k]) / crb[k]);
     }
   }
 }
@@ -244,7 +244,8 @@ TEST(Slo, FoldedPoleCoefficientsEqualTheLeastSquaresCoefficients) {
       for (int m = 1; m <= slo.pole_terms(); ++m) bmax = std::max(bmax, std::abs(b(kOmega + m) / phi[kOmega + m]));
       for (int m = 1; m <= slo.pole_terms(); ++m) {
         const cd want = b(kOmega + m) / phi[kOmega + m];
-        EXPECT_LT(std::abs(got[m - 1] - want), 1e-14 * cond * bmax) << "N=" << N << " span " << span << " m=" << m << " cond " << cond;
+        EXPECT_LT(std::abs(got[m - 1] - want), 1e-14 * cond * bmax)
+            << "N=" << N << " span " << span << " m=" << m << " cond " << cond;
       }
       std::printf("N = %d, samples over %.2f T: cond(V) %.3g\n", N, span, cond);
     }

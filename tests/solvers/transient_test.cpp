@@ -21,9 +21,9 @@ constexpr int kT = 300;
 // integral_0^inf aS exp(-bS u) psi(t - tS - u) du by composite Simpson (40000 intervals). The
 // integrand is a Gaussian in u of width sigma centred at mu = t - tS - bS sigma^2, so the
 // integral is taken over [max(0, mu - 12 sigma), max(0, mu + 12 sigma) + 12 sigma]; what lies
-// outside is below exp(-72) of the peak. Simpson error ~ (h b)^4 / 180 + (h / sigma)^4 / 180 < 1e-10 relative for b sigma <= 50.
-double scene(double t, const std::vector<double>& ts, const std::vector<double>& as, double tS, double aS,
-             double bS) {
+// outside is below exp(-72) of the peak. Simpson error ~ (h b)^4 / 180 + (h / sigma)^4 / 180 < 1e-10 relative for b
+// sigma <= 50.
+double scene(double t, const std::vector<double>& ts, const std::vector<double>& as, double tS, double aS, double bS) {
   double v = 0;
   for (std::size_t k = 0; k < ts.size(); ++k) v += as[k] * std::exp(-std::pow(t - ts[k], 2) / (2 * kSigma * kSigma));
   if (aS != 0) {
@@ -92,7 +92,8 @@ TEST(Transient, NoiselessWithSubsurfaceRecoversEveryParameter) {
 TEST(Transient, NoiselessFreeOnsetRecoversEveryParameter) {
   // aS is a density (per second, docs/conventions.md): aS / bS = 0.3 is the tail's area in
   // amplitude-seconds, i.e. ~ 0.3 x the area of a unit spike / (sigma sqrt(2 pi)).
-  const double dD = 0.15, d1 = 0.45, aD = 1.0, a1 = 0.5, bS = 1 / 200e-12, aS = 0.3 * bS, dS = 0.18;  // onset 0.2 ns = 4 sigma behind the direct spike
+  const double dD = 0.15, d1 = 0.45, aD = 1.0, a1 = 0.5, bS = 1 / 200e-12, aS = 0.3 * bS,
+               dS = 0.18;  // onset 0.2 ns = 4 sigma behind the direct spike
   const auto y = series({t_of(dD), t_of(d1)}, {aD, a1}, t_of(dS), aS, bS);
   TransientSettings s;
   s.K = 1;

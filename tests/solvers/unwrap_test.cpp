@@ -68,11 +68,11 @@ TEST(Unwrap, NoiseFreeExactToUnambiguousRange) {
     double gcd;
   };
   const std::vector<Case> cases = {
-      {kKinect, 8e6},                   // 16/80/120 MHz: 18.737 m (18.75 m with c = 3e8)
-      {{20e6, 50e6}, 10e6},             // two frequencies
-      {{52e6, 72e6}, 4e6},              // Kinect One-like pair, 37.5 m
-      {{10e6, 13e6, 17e6}, 1e6},        // coprime triple, 150 m
-      {{30e6}, 30e6},                   // one frequency: its own c / 2f
+      {kKinect, 8e6},             // 16/80/120 MHz: 18.737 m (18.75 m with c = 3e8)
+      {{20e6, 50e6}, 10e6},       // two frequencies
+      {{52e6, 72e6}, 4e6},        // Kinect One-like pair, 37.5 m
+      {{10e6, 13e6, 17e6}, 1e6},  // coprime triple, 150 m
+      {{30e6}, 30e6},             // one frequency: its own c / 2f
   };
   for (const Case& c : cases) {
     const double r0 = kSpeedOfLight / (2.0 * c.gcd);
@@ -152,7 +152,7 @@ TEST(Unwrap, FlagsBelowAmplitudeAndNaN) {
   Data d = make(kKinect, {1.0, 2.0, 3.0, 4.0, 5.0, 6.0}, {1, 1, 1}, 0, nullptr);
   const std::size_t P = d.P;
   for (std::size_t i = 0; i < 3; ++i) d.amp[i * P + 1] = 0.05f;  // all below 0.1
-  d.amp[0 * P + 2] = 0.05f;                                       // one below: still solved
+  d.amp[0 * P + 2] = 0.05f;                                      // one below: still solved
   d.phase[1 * P + 3] = NAN;
   d.amp[2 * P + 4] = INFINITY;
   d.amp[0 * P + 5] = -1.0f;
@@ -207,9 +207,9 @@ TEST(Unwrap, BitIdenticalForOneAndTwoThreads) {
 }
 
 struct Rates {
-  double wrap = 0;       // fraction of all pixels with a wrap error (Ok or KUncertain)
-  double wrap_ok = 0;    // fraction of Ok pixels with a wrap error
-  double flagged = 0;    // fraction KUncertain
+  double wrap = 0;     // fraction of all pixels with a wrap error (Ok or KUncertain)
+  double wrap_ok = 0;  // fraction of Ok pixels with a wrap error
+  double flagged = 0;  // fraction KUncertain
 };
 
 Rates rates(const UnwrapFrame& out, const std::vector<double>& r, double r0, double thr) {
@@ -254,9 +254,10 @@ TEST(Unwrap, LatticeWrapErrorRateNoHigherThanFreenect2) {
     const Rates lat = rates(unwrap_frame(kKinect, d.phase, d.amp, P, s), r, r0, thr);
     s.method = UnwrapMethod::Freenect2;
     const Rates f2 = rates(unwrap_frame(kKinect, d.phase, d.amp, P, s), r, r0, thr);
-    std::printf("[unwrap] sigma=%.2f a=(%.1f,%.1f,%.1f): wrap-error rate lattice %.4f (Ok-only %.4f, flagged %.4f)"
-                " freenect2 %.4f (Ok-only %.4f, flagged %.4f)\n",
-                L.sigma, L.a[0], L.a[1], L.a[2], lat.wrap, lat.wrap_ok, lat.flagged, f2.wrap, f2.wrap_ok, f2.flagged);
+    std::printf(
+        "[unwrap] sigma=%.2f a=(%.1f,%.1f,%.1f): wrap-error rate lattice %.4f (Ok-only %.4f, flagged %.4f)"
+        " freenect2 %.4f (Ok-only %.4f, flagged %.4f)\n",
+        L.sigma, L.a[0], L.a[1], L.a[2], lat.wrap, lat.wrap_ok, lat.flagged, f2.wrap, f2.wrap_ok, f2.flagged);
     EXPECT_LE(lat.wrap, f2.wrap);
     // The confidence flag catches errors: Ok pixels are wrong less often than all pixels.
     EXPECT_LE(lat.wrap_ok, lat.wrap);

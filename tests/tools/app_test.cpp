@@ -35,7 +35,8 @@ TEST(Units, SeedsOutsideTheRangeAreRefused) {
       parse_seed(bad, "--seed");
       ADD_FAILURE() << "accepted '" << bad << "'";
     } catch (const std::invalid_argument& e) {
-      EXPECT_NE(std::string(e.what()).find("--seed: expected an integer in [0, 18446744073709551615]"), std::string::npos)
+      EXPECT_NE(std::string(e.what()).find("--seed: expected an integer in [0, 18446744073709551615]"),
+                std::string::npos)
           << e.what();
     }
   }

@@ -11,8 +11,8 @@
 //     the bound of one return at 77 uniform frequencies is sqrt(sum_n n^2) ~ 390 times smaller.
 #include <algorithm>
 #include <cmath>
-#include <cstdint>
 #include <complex>
+#include <cstdint>
 #include <map>
 #include <sstream>
 #include <string>
@@ -44,9 +44,12 @@ std::vector<std::string> split(const std::string& line) {
   std::string cur;
   bool quoted = false;
   for (char c : line) {
-    if (c == '"') quoted = !quoted;
-    else if (c == ',' && !quoted) out.push_back(cur), cur.clear();
-    else cur += c;
+    if (c == '"')
+      quoted = !quoted;
+    else if (c == ',' && !quoted)
+      out.push_back(cur), cur.clear();
+    else
+      cur += c;
   }
   out.push_back(cur);
   return out;
@@ -54,8 +57,10 @@ std::vector<std::string> split(const std::string& line) {
 
 TEST(BenchScenes, SheetsMitScoreboard) {
   const fs::path d = tof_test::temp_dir("bench_scenes");
-  const auto run = run_tof("bench scenes --only sheets-mit --no-continuous --render-pixels 48 --pixels 12 --threads 2 "
-                           "--scenes " + tof_test::source("scenes") + " --out " + d.string());
+  const auto run = run_tof(
+      "bench scenes --only sheets-mit --no-continuous --render-pixels 48 --pixels 12 --threads 2 "
+      "--scenes " +
+      tof_test::source("scenes") + " --out " + d.string());
   ASSERT_EQ(run.status, 0) << run.output;
   std::istringstream csv(tof_test::bytes(d / "scoreboard.csv"));
   std::string line;

@@ -2,12 +2,12 @@
 // reader), range against ground truth, failures that leave nothing behind.
 #include <algorithm>
 #include <cmath>
+#include <complex>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
-#include <complex>
 #include <string>
 #include <vector>
 
@@ -41,16 +41,18 @@ TEST(Cli, HelpEverywhere) {
 
 TEST(Cli, RenderPlaneWritesTheDocumentedFiles) {
   const fs::path out = temp_dir("plane");
-  const CliRun r = run("render " + scene("plane.gltf") + " --width 24 --height 16 --spp 4 --frequencies 20e6,30e6 --transient "
-                    "--seed 3 --out " + out.string());
+  const CliRun r = run("render " + scene("plane.gltf") +
+                       " --width 24 --height 16 --spp 4 --frequencies 20e6,30e6 --transient "
+                       "--seed 3 --out " +
+                       out.string());
   ASSERT_EQ(r.status, 0) << r.output;
-  for (const char* f : {"meta.json", "phasors.npy", "steady.npy", "transient.npy", "frames.npy", "range_est.npy",
-                        "range_gt.npy", "depth_gt.npy", "distance_gt.npy", "steady.exr", "frames.exr", "range.exr",
-                        "phasors.exr"})
+  for (const char* f :
+       {"meta.json", "phasors.npy", "steady.npy", "transient.npy", "frames.npy", "range_est.npy", "range_gt.npy",
+        "depth_gt.npy", "distance_gt.npy", "steady.exr", "frames.exr", "range.exr", "phasors.exr"})
     EXPECT_TRUE(fs::exists(out / f)) << f;
   if (have_numpy()) {
-    const std::string check = "/usr/bin/python3 " + std::string(TOF_SOURCE_DIR) +
-                              "/tests/tools/check_render_outputs.py " + out.string();
+    const std::string check =
+        "/usr/bin/python3 " + std::string(TOF_SOURCE_DIR) + "/tests/tools/check_render_outputs.py " + out.string();
     EXPECT_EQ(std::system(check.c_str()), 0);
   }
   // A single plane has no inter-reflection, so the frames hold one return per pixel, spread
@@ -123,7 +125,8 @@ TEST(Cli, SolveReadsACameraMeasurementPair) {
   for (int i = 0; i < H * W; ++i)
     for (int n = 0; n < F; ++n) {
       const double w = 4 * 3.14159265358979323846 * freqs[n] / 299792458.0;
-      const std::complex<double> v = 1.0 * std::polar(1.0, -w * r1(i)) + std::complex<double>(0.2, 0.3) * std::polar(1.0, -w * r2(i));
+      const std::complex<double> v =
+          1.0 * std::polar(1.0, -w * r1(i)) + std::complex<double>(0.2, 0.3) * std::polar(1.0, -w * r2(i));
       m[i * F + n] = std::complex<float>(v);
     }
   tof::io::write_npy((d / "measurements.npy").string(), {2, 3, static_cast<std::size_t>(F)}, m);
@@ -182,8 +185,8 @@ TEST(Cli, SensorRigWritesNoisyAndCleanFrames) {
   EXPECT_EQ(bytes(a / "frames_clean.npy"), bytes(b / "frames_clean.npy"));
   EXPECT_NE(bytes(a / "frames_electrons.npy"), bytes(c / "frames_electrons.npy"));
   if (have_numpy()) {
-    const std::string check = "/usr/bin/python3 " + std::string(TOF_SOURCE_DIR) +
-                              "/tests/tools/check_render_outputs.py " + a.string();
+    const std::string check =
+        "/usr/bin/python3 " + std::string(TOF_SOURCE_DIR) + "/tests/tools/check_render_outputs.py " + a.string();
     EXPECT_EQ(std::system(check.c_str()), 0);
   }
   for (const auto& d : {a, b, c}) fs::remove_all(d);
@@ -230,7 +233,8 @@ TEST(Cli, BadSceneFailsCleanlyAndLeavesNothing) {
   const fs::path d = temp_dir("bad");
   fs::create_directories(d);
   {
-    std::ofstream(d / "broken.gltf") << R"({"asset": {"version": "2.0"}, "meshes": [{"primitives": [{"attributes": {"POSITION": 7}}]}], "nodes": [{"mesh": 0}], "scenes": [{"nodes": [0]}]})";
+    std::ofstream(d / "broken.gltf")
+        << R"({"asset": {"version": "2.0"}, "meshes": [{"primitives": [{"attributes": {"POSITION": 7}}]}], "nodes": [{"mesh": 0}], "scenes": [{"nodes": [0]}]})";
   }
   const fs::path out = d / "out";
   const CliRun r = run("render " + (d / "broken.gltf").string() + " --out " + out.string());
@@ -240,7 +244,8 @@ TEST(Cli, BadSceneFailsCleanlyAndLeavesNothing) {
   EXPECT_FALSE(fs::exists(out / "meta.json"));
   // A bad rig names its JSON pointer.
   { std::ofstream(d / "rig.json") << R"({"frequencies_hz": [2e7, "fast"]})"; }
-  const CliRun q = run("render " + scene("plane.gltf") + " --rig " + (d / "rig.json").string() + " --out " + out.string());
+  const CliRun q =
+      run("render " + scene("plane.gltf") + " --rig " + (d / "rig.json").string() + " --out " + out.string());
   EXPECT_NE(q.status, 0);
   EXPECT_NE(q.output.find("/frequencies_hz/1"), std::string::npos) << q.output;
   EXPECT_FALSE(fs::exists(out / "meta.json"));

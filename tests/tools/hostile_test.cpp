@@ -49,8 +49,10 @@ std::string shell_words(const json& args, const fs::path& tmp) {
   for (const json& a : args) {
     line += " '";
     for (char c : expand(a.get<std::string>(), tmp)) {
-      if (c == '\'') line += "'\\''";
-      else line += c;
+      if (c == '\'')
+        line += "'\\''";
+      else
+        line += c;
     }
     line += '\'';
   }
@@ -90,9 +92,11 @@ void run_setup(const json& steps, const fs::path& tmp) {
 std::vector<std::string> leftover_temporaries(const fs::path& dir) {
   std::vector<std::string> found;
   std::error_code ec;
-  for (auto it = fs::recursive_directory_iterator(dir, ec); !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
+  for (auto it = fs::recursive_directory_iterator(dir, ec); !ec && it != fs::recursive_directory_iterator();
+       it.increment(ec)) {
     const std::string name = it->path().filename().string();
-    if (name.size() > 1 && name[0] == '.' && name.find(".tmp") != std::string::npos) found.push_back(it->path().string());
+    if (name.size() > 1 && name[0] == '.' && name.find(".tmp") != std::string::npos)
+      found.push_back(it->path().string());
   }
   return found;
 }
@@ -111,8 +115,9 @@ TEST_P(Hostile, FailsCleanly) {
   const int limit = c.value("timeout_s", 60);
   // timeout(1) exits 124 on expiry and 128 + N when the command dies of signal N; tof's own
   // exits (0, 1, CLI11's 100-114) are all below 124.
-  const std::string line = "cd " + shell_quote(tmp.string()) + " && timeout -k 5 " + std::to_string(limit) + " " +
-                           std::string(TOF_BIN) + cmd + (c.contains("stdin") ? " < " + shell_quote(expand(c.at("stdin").get<std::string>(), tmp)) : " < /dev/null");
+  const std::string line =
+      "cd " + shell_quote(tmp.string()) + " && timeout -k 5 " + std::to_string(limit) + " " + std::string(TOF_BIN) +
+      cmd + (c.contains("stdin") ? " < " + shell_quote(expand(c.at("stdin").get<std::string>(), tmp)) : " < /dev/null");
   const tof_test::CliRun r = tof_test::run_shell(line);
   SCOPED_TRACE("case " + name + ": " + c.value("why", "") + "\n$" + cmd + "\n" + r.output);
 

@@ -15,9 +15,9 @@
 
 #include <gtest/gtest.h>
 
-#include "tof/check.h"
 #include <sys/stat.h>
 #include <unistd.h>
+#include "tof/check.h"
 
 #include "tools/io/atomic_file.h"
 #include "tools/io/exr.h"
@@ -75,8 +75,8 @@ TEST(Npy, NumpyReadsWhatWeWrite) {
                          "k=n.arange(24).reshape(2,3,4); assert (a.real==0.5*k).all() and (a.imag==-k).all()";
   EXPECT_EQ(std::system(("/usr/bin/python3 -c \"" + py + "\"").c_str()), 0);
   // And we read what numpy writes, including its own header layout.
-  const std::string wr = "import numpy as n; n.save('" + (d / "w.npy").string() +
-                         "', n.arange(6, dtype=n.float32).reshape(3,2)*0.25)";
+  const std::string wr =
+      "import numpy as n; n.save('" + (d / "w.npy").string() + "', n.arange(6, dtype=n.float32).reshape(3,2)*0.25)";
   ASSERT_EQ(std::system(("/usr/bin/python3 -c \"" + wr + "\"").c_str()), 0);
   const auto a = tof::io::read_npy((d / "w.npy").string());
   EXPECT_EQ(a.shape, (std::vector<std::size_t>{3, 2}));
@@ -268,7 +268,8 @@ TEST(AtomicFile, RemovesTemporariesOfDeadProcessesOnly) {
   EXPECT_EQ(tof::io::remove_stale_temporaries(d.string()), 3);
   auto left = files_in(d);
   std::sort(left.begin(), left.end());
-  EXPECT_EQ(left, (std::vector<std::string>{".phasors.tmp" + self + ".npy", ".tmp123.npy", ".x.tmpabc.npy", "phasors.npy"}));
+  EXPECT_EQ(left,
+            (std::vector<std::string>{".phasors.tmp" + self + ".npy", ".tmp123.npy", ".x.tmpabc.npy", "phasors.npy"}));
   fs::remove_all(d);
 }
 

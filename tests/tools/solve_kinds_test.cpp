@@ -39,9 +39,13 @@ TEST(SolveKinds, RenderedPairSolvesLikeTheFolder) {
   // file round trip: layout, dtype, JSON fields). Both kinds: phasor and correlation.
   const fs::path d = tof_test::temp_dir("pair");
   ASSERT_EQ(run_tof("render " + plane_view(2.0) + "--width 4 --height 3 --spp 2 --frequencies 20e6,40e6,60e6 --out " +
-                    (d / "lockin").string()).status, 0);
+                    (d / "lockin").string())
+                .status,
+            0);
   ASSERT_EQ(run_tof("render " + plane_view(2.0) + "--rig " + tof_test::source("scenes/rigs/coded-mseq31.json") +
-                    " --width 4 --height 3 --spp 2 --out " + (d / "coded").string()).status, 0);
+                    " --width 4 --height 3 --spp 2 --out " + (d / "coded").string())
+                .status,
+            0);
   for (const auto& [folder, method] : {std::pair{"lockin", "mpencil"}, std::pair{"coded", "slo"}}) {
     const fs::path in = d / folder;
     ASSERT_TRUE(fs::exists(in / "measurements.npy")) << folder;
@@ -75,7 +79,8 @@ TEST(SolveKinds, CodedCalibrateThenSolve) {
   // eval; slo measured at 2.3x the bound, as it uses m <= M' only); omp half its grid step
   // c Ts / (2 * 8) / 2 = 4.9 cm plus the same noise: 10 cm; lasso interpolates: 10 cm.
   const fs::path d = tof_test::temp_dir("coded");
-  const std::string rig = " --rig " + tof_test::source("scenes/rigs/coded-mseq31.json") + " --width 4 --height 4 --spp 2 ";
+  const std::string rig =
+      " --rig " + tof_test::source("scenes/rigs/coded-mseq31.json") + " --width 4 --height 4 --spp 2 ";
   ASSERT_EQ(run_tof("render " + plane_view(2.5) + rig + "--seed 1 --out " + (d / "cal").string()).status, 0);
   ASSERT_EQ(run_tof("render " + plane_view(3.3) + rig + "--seed 2 --out " + (d / "scene").string()).status, 0);
   const fs::path phi = d / "phi.json";
@@ -89,10 +94,12 @@ TEST(SolveKinds, CodedCalibrateThenSolve) {
   const int omega = static_cast<int>(pm["re"].size() / 2);
   ASSERT_EQ(cal["phi_hat"]["re"].size(), pm["re"].size());
   double mx = 0;
-  for (int m = 1; m <= omega; ++m) mx = std::max(mx, std::hypot(pm["re"][omega + m].get<double>(), pm["im"][omega + m].get<double>()));
+  for (int m = 1; m <= omega; ++m)
+    mx = std::max(mx, std::hypot(pm["re"][omega + m].get<double>(), pm["im"][omega + m].get<double>()));
   for (int m = 1; m <= 8; ++m) {
     const std::complex<double> t(pm["re"][omega + m].get<double>(), pm["im"][omega + m].get<double>());
-    const std::complex<double> e(cal["phi_hat"]["re"][omega + m].get<double>(), cal["phi_hat"]["im"][omega + m].get<double>());
+    const std::complex<double> e(cal["phi_hat"]["re"][omega + m].get<double>(),
+                                 cal["phi_hat"]["im"][omega + m].get<double>());
     EXPECT_NEAR(std::abs(e), std::abs(t) / mx, 0.01) << "m = " << m;
     if (m == 1) {
       EXPECT_NEAR(std::arg(e / t), 0.0, 0.01);
@@ -105,7 +112,8 @@ TEST(SolveKinds, CodedCalibrateThenSolve) {
   for (const Case& k : {Case{"--method slo", 0.06}, Case{"--method slo --subspace cadzow", 0.06},
                         Case{"--method omp", 0.1}, Case{"--method lasso", 0.1}}) {
     const std::string out = (d / "est").string();
-    const auto s = run_tof("solve " + (d / "scene").string() + " " + k.args + " --code " + phi.string() + " --out " + out);
+    const auto s =
+        run_tof("solve " + (d / "scene").string() + " " + k.args + " --code " + phi.string() + " --out " + out);
     ASSERT_EQ(s.status, 0) << k.args << "\n" << s.output;
     const auto r = floats(fs::path(out) / "ranges.npy");
     ASSERT_EQ(r.size(), 16u);
@@ -115,7 +123,8 @@ TEST(SolveKinds, CodedCalibrateThenSolve) {
     fs::remove_all(out);
   }
   // K auto on a one-return pixel gives K = 1 (MDL).
-  const auto a = run_tof("solve " + (d / "scene").string() + " --method slo --K auto --K-max 3 --out " + (d / "auto").string());
+  const auto a =
+      run_tof("solve " + (d / "scene").string() + " --method slo --K auto --K-max 3 --out " + (d / "auto").string());
   ASSERT_EQ(a.status, 0) << a.output;
   for (auto k : tof::io::read_npy((d / "auto" / "k.npy").string()).as<std::uint8_t>()) EXPECT_EQ(k, 1);
   // Without --code the render's own phi-hat is used: the same range, and tof eval scores it
@@ -171,7 +180,8 @@ TEST(SolveKinds, FliOnAPhasorPair) {
   for (int p = 0; p < H * W; ++p)
     for (int n = 0; n < F; ++n) {
       const double w = 2 * kPi * f[n];
-      const std::complex<double> v = 1e9 / (1.0 / tau + std::complex<double>(0, w)) * std::polar(1.0, -w * 2 * dist / kC);
+      const std::complex<double> v =
+          1e9 / (1.0 / tau + std::complex<double>(0, w)) * std::polar(1.0, -w * 2 * dist / kC);
       m[p * F + n] = std::complex<float>(v);
     }
   tof::io::write_npy((d / "measurements.npy").string(), {H, W, static_cast<std::size_t>(F)}, m);
@@ -204,7 +214,9 @@ TEST(SolveKinds, FliOnAFliCodedRender) {
   // full well): the sensor flags saturation and the solver must report invalid input, not a
   // range made from a flat signal.
   ASSERT_EQ(run_tof("render " + plane_view(1.5) + "--rig " + tof_test::source("scenes/rigs/fli-coded.json") +
-                    " --width 2 --height 2 --spp 2 --out " + (d / "sat").string()).status, 0);
+                    " --width 2 --height 2 --spp 2 --out " + (d / "sat").string())
+                .status,
+            0);
   for (auto v : tof::io::read_npy((d / "sat" / "saturation_mask.npy").string()).as<std::uint8_t>()) EXPECT_EQ(v & 1, 1);
   ASSERT_EQ(run_tof("solve " + (d / "sat").string() + " --method fli --out " + (d / "sat_est").string()).status, 0);
   for (auto v : tof::io::read_npy((d / "sat_est" / "status.npy").string()).as<std::uint8_t>()) EXPECT_EQ(v, 4);
@@ -229,11 +241,14 @@ TEST(SolveKinds, EvalRatioToTheBoundIsOneForNls) {
   std::vector<std::complex<float>> m(H * W * F);
   for (int p = 0; p < H * W; ++p)
     for (int n = 0; n < F; ++n)
-      m[p * F + n] = std::complex<float>(std::polar(1.0, -4 * kPi * f[n] * r0 / kC) + std::complex<double>(g(rng), g(rng)));
+      m[p * F + n] =
+          std::complex<float>(std::polar(1.0, -4 * kPi * f[n] * r0 / kC) + std::complex<double>(g(rng), g(rng)));
   tof::io::write_npy((d / "measurements.npy").string(), {H, W, static_cast<std::size_t>(F)}, m);
   std::ofstream(d / "measurements.json") << nlohmann::json{{"kind", "phasor"}, {"frequencies_hz", f}}.dump();
-  tof::io::write_npy((d / "truth" / "range_gt.npy").string(), {H, W}, std::vector<float>(H * W, static_cast<float>(r0)));
-  ASSERT_EQ(run_tof("solve " + (d / "measurements.json").string() + " --method nls --out " + (d / "est").string()).status, 0);
+  tof::io::write_npy((d / "truth" / "range_gt.npy").string(), {H, W},
+                     std::vector<float>(H * W, static_cast<float>(r0)));
+  ASSERT_EQ(
+      run_tof("solve " + (d / "measurements.json").string() + " --method nls --out " + (d / "est").string()).status, 0);
   const auto e = run_tof("eval " + (d / "est").string() + " " + (d / "truth").string() + " --sigma 0.01");
   ASSERT_EQ(e.status, 0) << e.output;
   const auto ev = tof_test::read_json(d / "est" / "eval.json");
@@ -254,10 +269,11 @@ TEST(SolveKinds, LowSignalMaskMarksPixelsWithoutASurface) {
   // SNR is that of noise alone (|M| / sigma Rayleigh: P(> 3) = exp(-9) per frequency) and must
   // be flagged; bright plane pixels at 2 m must not be.
   const fs::path d = tof_test::temp_dir("lowsig");
-  const auto r = run_tof("render " + tof_test::source("scenes/plane.gltf") + " --rig " +
-                         tof_test::source("scenes/rigs/kinect-v2.json") +
-                         " --width 12 --height 8 --spp 2 --no-exr --camera-position 2,0,2 --camera-target 2,0,0 --yfov 40"
-                         " --out " + d.string());
+  const auto r = run_tof(
+      "render " + tof_test::source("scenes/plane.gltf") + " --rig " + tof_test::source("scenes/rigs/kinect-v2.json") +
+      " --width 12 --height 8 --spp 2 --no-exr --camera-position 2,0,2 --camera-target 2,0,0 --yfov 40"
+      " --out " +
+      d.string());
   ASSERT_EQ(r.status, 0) << r.output;
   const auto mask = tof::io::read_npy((d / "low_signal_mask.npy").string()).as<std::uint8_t>();
   const auto gt = floats(d / "range_gt.npy");
@@ -304,8 +320,8 @@ TEST(SolveKinds, UnwrapFindsAPlaneBeyondEachWrappedRange) {
   ASSERT_EQ(r.status, 0) << r.output;
   for (float v : floats(d / "r" / "range_unwrapped.npy")) EXPECT_NEAR(v, 5.0, 0.2);
   for (const char* how : {"lattice", "freenect2"}) {
-    const auto s = run_tof("solve " + (d / "r").string() + " --method unwrap --unwrap " + how + " --out " +
-                           (d / how).string());
+    const auto s =
+        run_tof("solve " + (d / "r").string() + " --method unwrap --unwrap " + how + " --out " + (d / how).string());
     ASSERT_EQ(s.status, 0) << s.output;
     for (float v : floats(d / how / "ranges.npy")) EXPECT_NEAR(v, 5.0, 0.2) << how;
     const auto e = run_tof("eval " + (d / how).string() + " " + (d / "r").string());
@@ -336,7 +352,10 @@ TEST(SolveKinds, SolveAndEvalScoreTheFirstReturnAlike) {
   for (int p = 0; p < P; ++p)
     for (int n = 0; n < F; ++n) m[p * F + n] = std::complex<float>(std::polar(1.0, -4 * kPi * f[n] * 2.01 / kC));
   tof::io::write_npy((d / "measurements.npy").string(), {H, W, static_cast<std::size_t>(F)}, m);
-  std::ofstream(d / "measurements.json") << nlohmann::json{{"kind", "phasor"}, {"frequencies_hz", f}, {"noise_sigma", 0}}.dump();
+  std::ofstream(d / "measurements.json") << nlohmann::json{
+      {"kind", "phasor"},
+      {"frequencies_hz", f},
+      {"noise_sigma", 0}}.dump();
   std::vector<float> gt(P, 2.0f), returns(P * 2 * 2, 0.0f);
   std::vector<std::uint8_t> count(P, 1);
   gt[0] = 0;
@@ -346,7 +365,8 @@ TEST(SolveKinds, SolveAndEvalScoreTheFirstReturnAlike) {
   tof::io::write_npy((d / "returns_gt.npy").string(), {H, W, 2, 2}, returns);
   tof::io::write_npy((d / "returns_count.npy").string(), {H, W}, count);
   std::ofstream(d / "meta.json") << "{}";  // marks d as a truth folder for the pair reader
-  const auto s = run_tof("solve " + (d / "measurements.json").string() + " --method mpencil --out " + (d / "est").string());
+  const auto s =
+      run_tof("solve " + (d / "measurements.json").string() + " --method mpencil --out " + (d / "est").string());
   ASSERT_EQ(s.status, 0) << s.output;
   const auto e = run_tof("eval " + (d / "est").string() + " " + d.string());
   ASSERT_EQ(e.status, 0) << e.output;
@@ -414,9 +434,13 @@ TEST(SolveKinds, UnrepresentableEstimatesAreZeros) {
 TEST(SolveKinds, RenderFolderMetaIsValidatedWhereRead) {
   const fs::path d = tof_test::temp_dir("meta");
   ASSERT_EQ(run_tof("render " + plane_view(2.0) + "--rig " + tof_test::source("scenes/rigs/kinect-v2.json") +
-                    " --width 3 --height 2 --spp 1 --out " + (d / "lockin").string()).status, 0);
+                    " --width 3 --height 2 --spp 1 --out " + (d / "lockin").string())
+                .status,
+            0);
   ASSERT_EQ(run_tof("render " + plane_view(2.0) + "--rig " + tof_test::source("scenes/rigs/coded-mseq31.json") +
-                    " --width 3 --height 2 --spp 1 --out " + (d / "coded").string()).status, 0);
+                    " --width 3 --height 2 --spp 1 --out " + (d / "coded").string())
+                .status,
+            0);
   const auto edited = [&](const char* folder, const std::string& pointer, const nlohmann::json& value) {
     const fs::path meta = d / folder / "meta.json";
     nlohmann::json j = tof_test::read_json(meta);

@@ -23,8 +23,10 @@ TEST(Video, RenderedTransientDecodesWithTheReportedFramesAndSize) {
   const int frames = std::stoi(m[1]);
   EXPECT_GE(frames, 1);
   EXPECT_LE(frames, 32);  // at most 64 bins / 2
-  const auto probe = run_shell("ffprobe -v error -count_frames -select_streams v:0 -show_entries "
-                               "stream=nb_read_frames,width,height -of csv=p=0 " + mp4.string());
+  const auto probe = run_shell(
+      "ffprobe -v error -count_frames -select_streams v:0 -show_entries "
+      "stream=nb_read_frames,width,height -of csv=p=0 " +
+      mp4.string());
   // Three panels (total, direct, inter_reflection) of 40 x 28 with 4-pixel gaps: 128 wide;
   // 18 + 28 + 20 = 66 high (tools/video/video.cpp layout).
   EXPECT_EQ(probe.output, "128,66," + std::to_string(frames) + "\n");

@@ -126,8 +126,10 @@ TEST(Video, EncodesTheExpectedFramesAndSize) {
   ASSERT_TRUE(fs::exists(mp4));
   // Two panels of 2 x 3 = 6 pixels, a 4-pixel gap (16 wide); 18-pixel label bar + 6 + 20-pixel
   // time bar = 44 high (tools/video/video.cpp layout constants; both even).
-  const std::string probe = run("ffprobe -v error -count_frames -select_streams v:0 -show_entries "
-                                "stream=nb_read_frames,width,height -of csv=p=0 '" + mp4.string() + "'");
+  const std::string probe =
+      run("ffprobe -v error -count_frames -select_streams v:0 -show_entries "
+          "stream=nb_read_frames,width,height -of csv=p=0 '" +
+          mp4.string() + "'");
   EXPECT_EQ(probe, "16,44,4\n");
   std::size_t pngs = 0;
   for (const auto& e : fs::directory_iterator(png)) pngs += e.path().extension() == ".png";
@@ -149,11 +151,12 @@ TEST(Video, StreakConservesEachPixelsWeight) {
   ASSERT_EQ(w, 2);
   ASSERT_EQ(h, 8);  // bins 5..12 of row 0
   double col0 = 0, col1 = 0;
-  for (int t = 0; t < h; ++t) col0 += xt[static_cast<std::size_t>(t) * 2], col1 += xt[static_cast<std::size_t>(t) * 2 + 1];
+  for (int t = 0; t < h; ++t)
+    col0 += xt[static_cast<std::size_t>(t) * 2], col1 += xt[static_cast<std::size_t>(t) * 2 + 1];
   EXPECT_NEAR(col0, 1.0, 1e-6);
   EXPECT_NEAR(col1, 2.0, 1e-6);
-  EXPECT_NEAR(xt[0], 1.0, 1e-6);               // bin 5 is the first row
-  EXPECT_NEAR(xt[7 * 2 + 1], 2.0, 1e-6);       // bin 12 the last
+  EXPECT_NEAR(xt[0], 1.0, 1e-6);          // bin 5 is the first row
+  EXPECT_NEAR(xt[7 * 2 + 1], 2.0, 1e-6);  // bin 12 the last
   EXPECT_NO_THROW(video::write_streak(vol, s, (r.dir / "streak.png").string()));
 }
 
@@ -185,6 +188,7 @@ TEST(Video, BadInputNamesTheProblemAndLeavesNothing) {
     EXPECT_NE(std::string(e.what()).find("blocker"), std::string::npos) << e.what();
   }
   std::size_t entries = 0;
-  for (const auto& e : fs::directory_iterator(ok.dir)) entries += e.path().filename().string().find(".tmp") != std::string::npos;
+  for (const auto& e : fs::directory_iterator(ok.dir))
+    entries += e.path().filename().string().find(".tmp") != std::string::npos;
   EXPECT_EQ(entries, 0u);
 }

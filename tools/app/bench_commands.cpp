@@ -10,18 +10,15 @@
 #include <string>
 #include <vector>
 
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <CLI/CLI.hpp>
 
-#include "tools/app/cli_options.h"
+#include "bench/scenes/scenes_bench.h"
+#include "bench/solvers/solvers_bench.h"
 #include "sim/render/bench.h"
 #include "sim/scene/gltf_loader.h"
-#include "tools/app/bench_scenes.h"
+#include "tools/app/cli_options.h"
 #include "tools/app/render_job.h"
-
-#ifdef TOF_HAVE_SOLVERS_BENCH
-#include "solvers_bench.h"
-#endif
 
 namespace tof::app {
 namespace {
@@ -42,9 +39,8 @@ void run_bench_render(const BenchOptions& o) {
   rs.threads = o.threads.value_or(0);
   const render::BenchResult b = render::bench_render(scene, view.camera, view.emitter, rs);
   const auto& st = b.render;
-  std::printf("bench render: %s, %dx%d, %d spp, %zu frequencies, threads %s\n", o.scene.c_str(), rig.width,
-              rig.height, rig.render.spp, rig.frequencies_hz.size(),
-              rs.threads == 0 ? "all" : std::to_string(rs.threads).c_str());
+  std::printf("bench render: %s, %dx%d, %d spp, %zu frequencies, threads %s\n", o.scene.c_str(), rig.width, rig.height,
+              rig.render.spp, rig.frequencies_hz.size(), rs.threads == 0 ? "all" : std::to_string(rs.threads).c_str());
   std::printf("  path tracer : %8.3f s  %10.4g samples/s  %10.4g rays/s (%llu camera, %llu extension, %llu shadow)\n",
               st.seconds, b.samples_per_second, b.render_rays_per_second,
               static_cast<unsigned long long>(st.camera_rays), static_cast<unsigned long long>(st.extension_rays),
@@ -73,7 +69,8 @@ void add_bench_commands(CLI::App& app) {
     std::vector<std::string> only;
   };
   auto bs = std::make_shared<BenchSolversOptions>();
-  auto* bsc = bench->add_subcommand("solvers", "Solver speed and accuracy against the Cramer-Rao bound (CSV per experiment)");
+  auto* bsc =
+      bench->add_subcommand("solvers", "Solver speed and accuracy against the Cramer-Rao bound (CSV per experiment)");
   bsc->add_option("--out", bs->out, "Output folder for the CSVs")->capture_default_str();
   bsc->add_flag("--full", bs->full, "The papers' trial counts (default: quick)");
   bsc->add_option_function<std::string>(
@@ -82,7 +79,6 @@ void add_bench_commands(CLI::App& app) {
   bsc->add_option("--threads", bs->threads, "Worker threads (0 = all cores)");
   bsc->add_option("--only", bs->only, "Run only these experiments");
   bsc->callback([bs] {
-#ifdef TOF_HAVE_SOLVERS_BENCH
     tof::bench::SolversBenchOptions o;
     o.out_dir = bs->out;
     o.quick = !bs->full;
@@ -96,24 +92,24 @@ void add_bench_commands(CLI::App& app) {
       throw std::invalid_argument("--only: unknown experiment (valid: " + names + ")");
     }
     if (rc != 0) throw std::runtime_error(bs->out + ": a benchmark CSV could not be written");
-#else
-    throw std::runtime_error("bench solvers: not in this build (solvers/bench is not part of the CMake build)");
-#endif
   });
 
-  // tof bench scenes: the end-to-end scoreboard (tools/app/bench_scenes.h).
+  // tof bench scenes: the end-to-end scoreboard (bench/scenes/scenes_bench.h).
   auto bn = std::make_shared<ScenesBenchOptions>();
-  auto* bnc = bench->add_subcommand("scenes", "Seed scenes rendered, solved with every method and scored (scoreboard.csv, continuous.csv)");
+  auto* bnc = bench->add_subcommand(
+      "scenes", "Seed scenes rendered, solved with every method and scored (scoreboard.csv, continuous.csv)");
   bnc->add_option("--out", bn->out_dir, "Output folder for the CSVs")->capture_default_str();
   bnc->add_option("--work", bn->work_dir, "Renders and solver outputs (default OUT/work)");
   bnc->add_option("--scenes", bn->scenes_dir, "Folder with <scene>.gltf and rigs/<scene>.json")->capture_default_str();
-  bnc->add_flag("--full", [bn](std::int64_t) { bn->quick = false; }, "The rigs' resolution and spp, all pixels (default: quick)");
+  bnc->add_flag(
+      "--full", [bn](std::int64_t) { bn->quick = false; }, "The rigs' resolution and spp, all pixels (default: quick)");
   bnc->add_option_function<std::string>(
       "--seed", [bn](const std::string& t) { bn->seed = parse_seed(t, "--seed"); },
       "Random seed in [0, 2^64 - 1] (accuracy columns are deterministic from it)");
   bnc->add_option("--threads", bn->threads, "Worker threads (0 = all cores)");
   bnc->add_option("--only", bn->only, "Only these scenes, comma separated")->delimiter(',');
-  bnc->add_flag("--no-continuous", [bn](std::int64_t) { bn->continuous = false; }, "Skip the continuous-multipath experiment");
+  bnc->add_flag(
+      "--no-continuous", [bn](std::int64_t) { bn->continuous = false; }, "Skip the continuous-multipath experiment");
   bnc->add_option("--render-pixels", bn->max_render_pixels)->group("");  // test hooks
   bnc->add_option("--pixels", bn->max_solve_pixels)->group("");
   bnc->add_flag("--reuse-renders", bn->reuse_renders)->group("");

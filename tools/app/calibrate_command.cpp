@@ -9,11 +9,11 @@
 #include <string>
 #include <vector>
 
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <CLI/CLI.hpp>
 
-#include "tools/app/cli_options.h"
 #include "tools/app/calibrate_job.h"
+#include "tools/app/cli_options.h"
 
 namespace tof::app {
 void add_calibrate_command(CLI::App& app) {

@@ -6,9 +6,9 @@
 #include <nlohmann/json.hpp>
 
 #include "tof/solvers/calibrate.h"
-#include "tools/io/measurement_io.h"
 #include "tools/app/version.h"
 #include "tools/io/atomic_file.h"
+#include "tools/io/measurement_io.h"
 
 namespace tof::app {
 
@@ -20,7 +20,7 @@ CalibrateSummary run_calibrate_job(const CalibrateJob& job) {
     throw std::invalid_argument(m.source + ": calibration needs a correlation measurement (coded rig), got kind " +
                                 kind_name(m.kind));
   const int N = m.S;
-  const int omega = job.harmonics >= 0 ? job.harmonics
+  const int omega = job.harmonics >= 0   ? job.harmonics
                     : !m.phi_hat.empty() ? static_cast<int>(m.phi_hat.size() / 2)
                                          : (N - 1) / 2;
   if (omega < 1 || 2 * omega + 1 > N)
@@ -48,8 +48,9 @@ CalibrateSummary run_calibrate_job(const CalibrateJob& job) {
   j["format_version"] = 1;
   j["commit"] = version_string();
   j["source"] = m.source;
-  j["notes"] = "estimated by tof calibrate (thesis sec. 4.4.1): phi_hat normalised to max_{m>=1} |phi_hat_m| = 1; "
-               "phi_hat_0 holds the normalised mean level (gain and offset are not separable)";
+  j["notes"] =
+      "estimated by tof calibrate (thesis sec. 4.4.1): phi_hat normalised to max_{m>=1} |phi_hat_m| = 1; "
+      "phi_hat_0 holds the normalised mean level (gain and offset are not separable)";
   j["range_m"] = job.range_m;
   j["period_s"] = m.period_s;
   j["sample_period_s"] = m.sample_period_s;

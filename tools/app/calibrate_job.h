@@ -9,10 +9,10 @@
 namespace tof::app {
 
 struct CalibrateJob {
-  std::string input;     // correlation measurement: render folder or measurements pair
-  std::string out;       // phi.json
-  double range_m = 0;    // the target's range (half the optical path), metres
-  int harmonics = -1;    // Omega; < 0: the input's phi_hat size if it has one, else (N - 1) / 2
+  std::string input;   // correlation measurement: render folder or measurements pair
+  std::string out;     // phi.json
+  double range_m = 0;  // the target's range (half the optical path), metres
+  int harmonics = -1;  // Omega; < 0: the input's phi_hat size if it has one, else (N - 1) / 2
 };
 
 struct CalibrateSummary {

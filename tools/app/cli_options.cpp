@@ -19,7 +19,8 @@ void add_rig_options(CLI::App* sub, RigOptions& o) {
   sub->add_option("--width", o.width, "Image width in pixels (overrides the rig)");
   sub->add_option("--height", o.height, "Image height in pixels (overrides the rig)");
   sub->add_option("--spp", o.spp, "Samples per pixel (overrides the rig)");
-  sub->add_option("--seed", o.seed_text, "Random seed in [0, 2^64 - 1]; the same seed gives the same outputs for any --threads");
+  sub->add_option("--seed", o.seed_text,
+                  "Random seed in [0, 2^64 - 1]; the same seed gives the same outputs for any --threads");
   sub->add_option("--threads", o.threads, "Worker threads (0 = all cores)");
 }
 

@@ -79,7 +79,6 @@ void randomize_materials(scene::Scene& s, const Manifest& m, int index) {
   }
 }
 
-
 }  // namespace
 
 std::string item_name(int index) {
@@ -119,7 +118,9 @@ Manifest load_manifest(const std::string& path) {
   }
   if (auto p = f.object("poses")) {
     p->get_enum("sampler", m.poses.kind,
-                {{"scene", PoseSampler::Kind::Scene}, {"list", PoseSampler::Kind::List}, {"random", PoseSampler::Kind::Random}});
+                {{"scene", PoseSampler::Kind::Scene},
+                 {"list", PoseSampler::Kind::List},
+                 {"random", PoseSampler::Kind::Random}});
     if (const nlohmann::json* list = p->raw("list")) {
       if (!list->is_array() || list->empty()) p->fail("list", "expected a non-empty array of camera objects");
       for (std::size_t i = 0; i < list->size(); ++i) {
@@ -130,7 +131,8 @@ Manifest load_manifest(const std::string& path) {
     m.poses.position_min = vec3_field(*p, "position_min", m.poses.position_min);
     m.poses.position_max = vec3_field(*p, "position_max", m.poses.position_max);
     if (p->has("target")) m.poses.target = vec3_field(*p, "target", glm::dvec3(0.0));
-    p->get_checked("target_jitter_m", m.poses.target_jitter_m, [](double v) { return v >= 0; }, "a distance >= 0");
+    p->get_checked(
+        "target_jitter_m", m.poses.target_jitter_m, [](double v) { return v >= 0; }, "a distance >= 0");
     bool fov = false;
     range_field(*p, "yfov_deg", m.poses.yfov_deg_min, m.poses.yfov_deg_max, 1, 179, fov);
     if (m.poses.kind == PoseSampler::Kind::List && m.poses.list.empty())
@@ -150,8 +152,12 @@ Manifest load_manifest(const std::string& path) {
     bool e = true;
     if (n->get("enabled", e)) m.noise.enabled = e;
     double v = 0;
-    if (n->get_checked("exposure_s", v, [](double x) { return x > 0; }, "a time > 0 s")) m.noise.exposure_s = v;
-    if (n->get_checked("read_noise_e", v, [](double x) { return x >= 0; }, "electrons >= 0")) m.noise.read_noise_e = v;
+    if (n->get_checked(
+            "exposure_s", v, [](double x) { return x > 0; }, "a time > 0 s"))
+      m.noise.exposure_s = v;
+    if (n->get_checked(
+            "read_noise_e", v, [](double x) { return x >= 0; }, "electrons >= 0"))
+      m.noise.read_noise_e = v;
     n->finish();
     for (std::size_t i = 0; i < m.rigs.size(); ++i)
       if (!load_rig(m.rigs[i]).sensor)
@@ -175,7 +181,7 @@ Manifest load_manifest(const std::string& path) {
 }
 
 nlohmann::json manifest_to_json(const Manifest& m) {
-  nlohmann::json j = {{"name", m.name}, {"seed", m.seed}, {"items", m.items}, {"scenes", m.scenes},
+  nlohmann::json j = {{"name", m.name}, {"seed", m.seed},       {"items", m.items},         {"scenes", m.scenes},
                       {"rigs", m.rigs}, {"quality", m.quality}, {"transient", m.transient}, {"exr", m.exr}};
   nlohmann::json spp = nlohmann::json::object();
   for (const auto& [k, v] : m.spp) spp[k] = v;
@@ -184,7 +190,8 @@ nlohmann::json manifest_to_json(const Manifest& m) {
   const PoseSampler& p = m.poses;
   nlohmann::json list = nlohmann::json::array();
   for (const CameraSpec& c : p.list)
-    list.push_back({{"position", vec(c.position)}, {"target", vec(c.target)}, {"up", vec(c.up)}, {"yfov_deg", c.yfov_deg}});
+    list.push_back(
+        {{"position", vec(c.position)}, {"target", vec(c.target)}, {"up", vec(c.up)}, {"yfov_deg", c.yfov_deg}});
   const char* kinds[] = {"scene", "list", "random"};
   j["poses"] = {{"sampler", kinds[static_cast<int>(p.kind)]},
                 {"list", list},
@@ -194,10 +201,12 @@ nlohmann::json manifest_to_json(const Manifest& m) {
                 {"target_jitter_m", p.target_jitter_m},
                 {"yfov_deg", {p.yfov_deg_min, p.yfov_deg_max}}};
   const MaterialRandomization& r = m.materials;
-  j["materials"] = {{"albedo", r.albedo ? nlohmann::json{r.albedo_min, r.albedo_max} : nlohmann::json(nullptr)},
-                    {"roughness", r.roughness ? nlohmann::json{r.roughness_min, r.roughness_max} : nlohmann::json(nullptr)}};
+  j["materials"] = {
+      {"albedo", r.albedo ? nlohmann::json{r.albedo_min, r.albedo_max} : nlohmann::json(nullptr)},
+      {"roughness", r.roughness ? nlohmann::json{r.roughness_min, r.roughness_max} : nlohmann::json(nullptr)}};
   auto opt = [](const auto& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); };
-  j["noise"] = {{"enabled", opt(m.noise.enabled)}, {"exposure_s", opt(m.noise.exposure_s)},
+  j["noise"] = {{"enabled", opt(m.noise.enabled)},
+                {"exposure_s", opt(m.noise.exposure_s)},
                 {"read_noise_e", opt(m.noise.read_noise_e)}};
   return j;
 }
@@ -240,8 +249,8 @@ Shard parse_shard(const std::string& text) {
 namespace {
 
 // Renders one item into `tmp` (a fresh folder) and writes its item.json.
-void render_item(const Manifest& m, const ItemPlan& plan, const std::string& quality, int threads, const std::string& tmp,
-                 std::map<std::string, std::shared_ptr<const scene::Scene>>& scenes) {
+void render_item(const Manifest& m, const ItemPlan& plan, const std::string& quality, int threads,
+                 const std::string& tmp, std::map<std::string, std::shared_ptr<const scene::Scene>>& scenes) {
   auto& cached = scenes[plan.scene];
   if (!cached) cached = std::make_shared<const scene::Scene>(scene::load_gltf(plan.scene));
   auto s = std::make_shared<scene::Scene>(*cached);
@@ -297,7 +306,8 @@ void render_item(const Manifest& m, const ItemPlan& plan, const std::string& qua
                          {"frequencies_hz", meta.at("rig_frequencies_hz")}};
   if (plan.camera) {
     const CameraSpec& c = *job.camera_override;
-    item["pose"] = {{"position", vec(c.position)}, {"target", vec(c.target)}, {"up", vec(c.up)}, {"yfov_deg", c.yfov_deg}};
+    item["pose"] = {
+        {"position", vec(c.position)}, {"target", vec(c.target)}, {"up", vec(c.up)}, {"yfov_deg", c.yfov_deg}};
   } else {
     item["pose"] = nullptr;  // the scene's camera; camera_to_world holds it
   }

@@ -26,22 +26,22 @@ namespace tof::app {
 
 struct PoseSampler {
   enum class Kind { Scene, List, Random } kind = Kind::Scene;  // Scene: the scene's (or rig's) camera
-  std::vector<camera::CameraSpec> list;                                // List: item i uses list[i mod size]
-  glm::dvec3 position_min{0.0}, position_max{0.0};              // Random: uniform in this box
-  std::optional<glm::dvec3> target;                             // Random: default = scene bounds centre
-  double target_jitter_m = 0;                                   // uniform in a cube of this half-width
+  std::vector<camera::CameraSpec> list;                        // List: item i uses list[i mod size]
+  glm::dvec3 position_min{0.0}, position_max{0.0};             // Random: uniform in this box
+  std::optional<glm::dvec3> target;                            // Random: default = scene bounds centre
+  double target_jitter_m = 0;                                  // uniform in a cube of this half-width
   double yfov_deg_min = 50, yfov_deg_max = 50;
 };
 
 struct MaterialRandomization {
   bool albedo = false, roughness = false;
-  double albedo_min = 0, albedo_max = 1;       // each base-colour channel uniform in [min, max]
-  double roughness_min = 0, roughness_max = 1; // perceptual roughness uniform in [min, max]
+  double albedo_min = 0, albedo_max = 1;        // each base-colour channel uniform in [min, max]
+  double roughness_min = 0, roughness_max = 1;  // perceptual roughness uniform in [min, max]
 };
 
 struct NoiseOverride {
-  std::optional<bool> enabled;         // the rig sensor's noise switch
-  std::optional<double> exposure_s;    // per phase image / code sample
+  std::optional<bool> enabled;       // the rig sensor's noise switch
+  std::optional<double> exposure_s;  // per phase image / code sample
   std::optional<double> read_noise_e;
 };
 
@@ -57,10 +57,10 @@ struct Manifest {
   PoseSampler poses;
   MaterialRandomization materials;
   NoiseOverride noise;
-  std::string quality = "preview";        // a key of spp
+  std::string quality = "preview";  // a key of spp
   std::vector<std::pair<std::string, int>> spp{{"preview", 16}, {"final", 256}};
-  bool transient = false;                 // store transient.npy, cropped to the bins holding light
-  bool exr = false;                       // also the EXR files of `tof render`
+  bool transient = false;  // store transient.npy, cropped to the bins holding light
+  bool exr = false;        // also the EXR files of `tof render`
 };
 
 // Reads and validates a manifest. Errors name the file and JSON pointer; unknown keys are errors.
@@ -92,9 +92,9 @@ struct DatasetOptions {
 
 struct DatasetSummary {
   int planned = 0, rendered = 0, skipped = 0;
-  int indexed = 0;        // lines of index.jsonl (finished items of every shard)
+  int indexed = 0;  // lines of index.jsonl (finished items of every shard)
   double seconds = 0;
-  long peak_rss_kb = 0;   // getrusage ru_maxrss of this process
+  long peak_rss_kb = 0;  // getrusage ru_maxrss of this process
 };
 
 using DatasetProgressFn = std::function<void(int done, int total, double seconds)>;

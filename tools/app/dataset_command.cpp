@@ -18,10 +18,12 @@ void add_dataset_command(CLI::App& app) {
     bool index_only = false;
   };
   auto o = std::make_shared<Options>();
-  CLI::App* d = app.add_subcommand("dataset", "render a synthetic multipath dataset from a JSON manifest (docs/formats.md)");
+  CLI::App* d =
+      app.add_subcommand("dataset", "render a synthetic multipath dataset from a JSON manifest (docs/formats.md)");
   d->add_option("manifest", o->manifest, "dataset manifest (JSON)")->required()->check(CLI::ExistingFile);
   d->add_option("--out", o->out, "dataset folder")->required();
-  d->add_option("--shard", o->shard, "render items i with i mod n == k (Slurm: $SLURM_ARRAY_TASK_ID/n)")->capture_default_str();
+  d->add_option("--shard", o->shard, "render items i with i mod n == k (Slurm: $SLURM_ARRAY_TASK_ID/n)")
+      ->capture_default_str();
   d->add_option("--quality", o->quality, "a key of the manifest's quality_spp (default: its \"quality\")");
   d->add_option("--threads", o->threads, "render threads (0 = all cores)")->capture_default_str();
   d->add_flag("--index-only", o->index_only, "only rebuild index.jsonl from the finished items");
@@ -42,10 +44,11 @@ void add_dataset_command(CLI::App& app) {
       std::printf("%s/index.jsonl: %d items\n", o->out.c_str(), s.indexed);
       return;
     }
-    std::printf("dataset %s shard %d/%d: %d items rendered, %d already done, %s; %.4g items/hour; peak memory %.1f MB; "
-                "index.jsonl lists %d of %d items\n",
-                m.name.c_str(), opt.shard.index, opt.shard.count, s.rendered, s.skipped, format_duration(s.seconds).c_str(),
-                s.rendered > 0 ? 3600.0 * s.rendered / s.seconds : 0.0, s.peak_rss_kb / 1024.0, s.indexed, m.items);
+    std::printf(
+        "dataset %s shard %d/%d: %d items rendered, %d already done, %s; %.4g items/hour; peak memory %.1f MB; "
+        "index.jsonl lists %d of %d items\n",
+        m.name.c_str(), opt.shard.index, opt.shard.count, s.rendered, s.skipped, format_duration(s.seconds).c_str(),
+        s.rendered > 0 ? 3600.0 * s.rendered / s.seconds : 0.0, s.peak_rss_kb / 1024.0, s.indexed, m.items);
   });
 }
 

@@ -39,15 +39,17 @@ ErrorStats error_stats(const std::vector<float>& est, const std::vector<float>& 
   std::vector<double> a(err.size());
   std::transform(err.begin(), err.end(), a.begin(), [](double e) { return std::abs(e); });
   std::sort(a.begin(), a.end());
-  auto quantile = [&](double q) { return a[std::min(a.size() - 1, static_cast<std::size_t>(q * (a.size() - 1) + 0.5))]; };
+  auto quantile = [&](double q) {
+    return a[std::min(a.size() - 1, static_cast<std::size_t>(q * (a.size() - 1) + 0.5))];
+  };
   s.median_abs = quantile(0.5);
   s.p95_abs = quantile(0.95);
   s.max_abs = a.back();
   return s;
 }
 
-FirstReturnScore score_first_return(const std::vector<float>& ranges, const std::vector<std::uint8_t>& k,
-                                    std::size_t K, const std::vector<float>& range_gt) {
+FirstReturnScore score_first_return(const std::vector<float>& ranges, const std::vector<std::uint8_t>& k, std::size_t K,
+                                    const std::vector<float>& range_gt) {
   FirstReturnScore s;
   const std::size_t P = range_gt.size();
   if (k.size() != P || ranges.size() != P * K || K == 0) {
@@ -92,7 +94,8 @@ EvalReport evaluate_range(const std::string& dir) {
     const std::string p = (fs::path(dir) / name).string();
     io::NpyArray a = io::read_npy(p);
     if (a.count() != count)
-      throw std::runtime_error(p + ": expected " + std::to_string(count) + " elements, got " + std::to_string(a.count()));
+      throw std::runtime_error(p + ": expected " + std::to_string(count) + " elements, got " +
+                               std::to_string(a.count()));
     return a;
   };
   const auto range_est = load("range_est.npy", F * npix).as<float>();
@@ -146,7 +149,8 @@ std::string format_table(const EvalReport& r) {
     row("4-bucket (camera)", f.camera);
     row("4-bucket (direct only)", f.direct);
   }
-  s += "camera: frames of the total light (multipath included); direct only: the same estimator on the direct channel.\n";
+  s += "camera: frames of the total light (multipath included); direct only: the same estimator on the direct "
+       "channel.\n";
   if (r.gt_pixels == 0) s += "no pixel scored: range_gt has no pixel with a surface (range_gt > 0)\n";
   return s;
 }
@@ -160,9 +164,14 @@ void write_eval(const EvalReport& r) {
   for (const auto& f : r.frequencies) {
     for (auto [name, e] : {std::pair{"camera", f.camera}, std::pair{"direct", f.direct}}) {
       const auto val = [&](double v) { return e.pixels > 0 ? nlohmann::json(v) : nlohmann::json(nullptr); };
-      j["rows"].push_back({{"frequency_hz", f.frequency_hz}, {"unambiguous_m", f.unambiguous_m}, {"estimate", name},
-                           {"pixels", e.pixels}, {"mean_m", val(e.mean)}, {"rmse_m", val(e.rmse)},
-                           {"median_abs_m", val(e.median_abs)}, {"p95_abs_m", val(e.p95_abs)},
+      j["rows"].push_back({{"frequency_hz", f.frequency_hz},
+                           {"unambiguous_m", f.unambiguous_m},
+                           {"estimate", name},
+                           {"pixels", e.pixels},
+                           {"mean_m", val(e.mean)},
+                           {"rmse_m", val(e.rmse)},
+                           {"median_abs_m", val(e.median_abs)},
+                           {"p95_abs_m", val(e.p95_abs)},
                            {"max_abs_m", val(e.max_abs)}});
       csv += fmt::format("{},{},{},{},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}\n", f.frequency_hz, f.unambiguous_m, name,
                          e.pixels, e.mean, e.rmse, e.median_abs, e.p95_abs, e.max_abs);

@@ -27,8 +27,8 @@ struct FirstReturnScore {
   std::string why_none;
 };
 inline bool first_return_scored(float range_gt, unsigned k) { return range_gt > 0 && k >= 1; }
-FirstReturnScore score_first_return(const std::vector<float>& ranges, const std::vector<std::uint8_t>& k,
-                                    std::size_t K, const std::vector<float>& range_gt);
+FirstReturnScore score_first_return(const std::vector<float>& ranges, const std::vector<std::uint8_t>& k, std::size_t K,
+                                    const std::vector<float>& range_gt);
 
 struct FrequencyEval {
   double frequency_hz = 0;

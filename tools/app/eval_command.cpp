@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <CLI/CLI.hpp>
 
 #include "tools/app/cli_options.h"
 #include "tools/app/eval.h"
@@ -24,14 +24,16 @@ void add_eval_command(CLI::App& app) {
   };
   auto eo = std::make_shared<EvalOptions>();
   auto* eval = app.add_subcommand(
-      "eval", "Errors against ground truth: of a render folder's four-bucket range (DIR), or of a `tof solve` "
-              "output (EST_DIR TRUTH) per return, as ratios to the Cramer-Rao bound");
+      "eval",
+      "Errors against ground truth: of a render folder's four-bucket range (DIR), or of a `tof solve` "
+      "output (EST_DIR TRUTH) per return, as ratios to the Cramer-Rao bound");
   eval->add_option("dir", eo->dir, "Output folder of tof render, or of tof solve (with TRUTH)")
       ->required()
       ->check(CLI::ExistingDirectory);
   eval->add_option("truth", eo->truth, "Render folder with the ground truth (range_gt.npy, returns_gt.npy)")
       ->check(CLI::ExistingDirectory);
-  eval->add_option("--sigma", eo->sigma, "Noise std of one measurement value (default: the truth folder's noise_sigma.npy)");
+  eval->add_option("--sigma", eo->sigma,
+                   "Noise std of one measurement value (default: the truth folder's noise_sigma.npy)");
   eval->callback([eo] {
     const bool solve_dir = std::filesystem::exists(std::filesystem::path(eo->dir) / "solve.json");
     if (solve_dir) {

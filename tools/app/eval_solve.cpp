@@ -9,11 +9,11 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "camera/measurement.h"
 #include "tof/json_fields.h"
 #include "tof/solvers/crb.h"
-#include "camera/measurement.h"
-#include "tools/io/measurement_io.h"
 #include "tools/io/atomic_file.h"
+#include "tools/io/measurement_io.h"
 #include "tools/io/npy.h"
 
 namespace tof::app {
@@ -228,9 +228,12 @@ SolveEvalReport evaluate_solve(const std::string& est_dir, const std::string& tr
     if (!(gt.range_gt[p] > 0)) continue;
     ++r.gt_pixels;
     const std::size_t kt = std::min<std::size_t>(gt.k[p], Kgt), ke = std::min<std::size_t>(kest[p], K);
-    if (ke == kt) ++r.k_match;
-    else if (ke > kt) ++r.k_over;
-    else ++r.k_under;
+    if (ke == kt)
+      ++r.k_match;
+    else if (ke > kt)
+      ++r.k_over;
+    else
+      ++r.k_under;
     // Return 0 is scored against range_gt over score_first_return's pixels (the one scoring
     // shared with `tof solve`); further returns against the truth's discrete returns.
     const std::size_t n = std::min({kt, ke, KK});
@@ -267,13 +270,15 @@ SolveEvalReport evaluate_solve(const std::string& est_dir, const std::string& tr
 }
 
 std::string format_table(const SolveEvalReport& r) {
-  std::string s = fmt::format("{} ({}, method {}) against {} ({}): {}x{}, {} pixels with a surface\n", r.est_dir, r.kind,
-                              r.method, r.truth_dir, r.truth_source, r.width, r.height, r.gt_pixels);
+  std::string s = fmt::format("{} ({}, method {}) against {} ({}): {}x{}, {} pixels with a surface\n", r.est_dir,
+                              r.kind, r.method, r.truth_dir, r.truth_source, r.width, r.height, r.gt_pixels);
   s += fmt::format("K found: {} = truth, {} more, {} fewer; noise sigma {:.4g} ({}); bound: {}\n", r.k_match, r.k_over,
                    r.k_under, r.sigma, r.sigma_source, r.crb_model);
   s += fmt::format("{:>6} {:>7} {:>11} {:>11} {:>11} {:>11} {:>11} {:>9} {:>9}\n", "return", "pixels", "mean [mm]",
                    "RMSE [mm]", "med|e| mm", "p95|e| mm", "CRB [mm]", "RMSE/CRB", "med e/CRB");
-  const auto num = [](double v, const char* spec, bool ok) { return ok ? fmt::format(fmt::runtime(spec), v) : std::string("n/a"); };
+  const auto num = [](double v, const char* spec, bool ok) {
+    return ok ? fmt::format(fmt::runtime(spec), v) : std::string("n/a");
+  };
   for (const auto& k : r.returns) {
     const bool e = k.range.pixels > 0, b = k.crb_pixels > 0;
     s += fmt::format("{:>6} {:>7} {:>11} {:>11} {:>11} {:>11} {:>11} {:>9} {:>9}\n", k.index, k.range.pixels,
@@ -282,10 +287,12 @@ std::string format_table(const SolveEvalReport& r) {
                      num(k.crb_rms_m * 1e3, "{:.4g}", b), num(k.rmse_over_crb, "{:.3f}", b),
                      num(k.median_ratio, "{:.3f}", b));
   }
-  if (!r.returns.empty() && r.returns[0].range.pixels == 0) s += "return 0: no pixel scored: " + r.first_why_none + "\n";
+  if (!r.returns.empty() && r.returns[0].range.pixels == 0)
+    s += "return 0: no pixel scored: " + r.first_why_none + "\n";
   for (const auto& k : r.returns)
     if (k.crb_pixels == 0) {
-      s += "CRB n/a: " + (r.crb_why.empty() ? std::string("no pixel of a return has a finite bound") : r.crb_why) + "\n";
+      s +=
+          "CRB n/a: " + (r.crb_why.empty() ? std::string("no pixel of a return has a finite bound") : r.crb_why) + "\n";
       break;
     }
   return s;
@@ -312,28 +319,39 @@ void write_eval(const SolveEvalReport& r) {
     // No scored pixel / no bound: null with the reason, never a 0 that reads as a perfect score.
     const auto val = [](double v, bool ok) { return ok ? nlohmann::json(v) : nlohmann::json(nullptr); };
     const bool se = e.pixels > 0, sb = k.crb_pixels > 0;
-    nlohmann::json row{{"return", k.index}, {"pixels", e.pixels}, {"mean_m", val(e.mean, se)},
-                       {"rmse_m", val(e.rmse, se)}, {"median_abs_m", val(e.median_abs, se)},
-                       {"p95_abs_m", val(e.p95_abs, se)}, {"max_abs_m", val(e.max_abs, se)},
-                       {"crb_pixels", k.crb_pixels}, {"crb_rms_m", val(k.crb_rms_m, sb)},
-                       {"rmse_over_crb", val(k.rmse_over_crb, sb)}, {"median_ratio", val(k.median_ratio, sb)},
-                       {"amplitude_gain", k.amplitude_gain}, {"amplitude_rel_spread", k.amplitude_rel_spread}};
-    if (!se) row["why_no_pixels"] = k.index == 0 && !r.first_why_none.empty() ? r.first_why_none : "no pixel has this return in both estimate and truth";
+    nlohmann::json row{{"return", k.index},
+                       {"pixels", e.pixels},
+                       {"mean_m", val(e.mean, se)},
+                       {"rmse_m", val(e.rmse, se)},
+                       {"median_abs_m", val(e.median_abs, se)},
+                       {"p95_abs_m", val(e.p95_abs, se)},
+                       {"max_abs_m", val(e.max_abs, se)},
+                       {"crb_pixels", k.crb_pixels},
+                       {"crb_rms_m", val(k.crb_rms_m, sb)},
+                       {"rmse_over_crb", val(k.rmse_over_crb, sb)},
+                       {"median_ratio", val(k.median_ratio, sb)},
+                       {"amplitude_gain", k.amplitude_gain},
+                       {"amplitude_rel_spread", k.amplitude_rel_spread}};
+    if (!se)
+      row["why_no_pixels"] = k.index == 0 && !r.first_why_none.empty()
+                                 ? r.first_why_none
+                                 : "no pixel has this return in both estimate and truth";
     if (!sb) row["why_no_crb"] = r.crb_why.empty() ? "no pixel of this return has a finite bound" : r.crb_why;
     j["returns"].push_back(row);
     // Empty CSV fields where eval.json has null.
     const auto g = [](double v, bool ok) { return ok ? fmt::format("{:.9g}", v) : std::string(); };
-    csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{:.9g},{:.9g}\n", r.method, k.index, e.pixels, g(e.mean, se),
-                       g(e.rmse, se), g(e.median_abs, se), g(e.p95_abs, se), g(e.max_abs, se), k.crb_pixels,
-                       g(k.crb_rms_m, sb), g(k.rmse_over_crb, sb), g(k.median_ratio, sb), k.amplitude_gain,
-                       k.amplitude_rel_spread);
+    csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{:.9g},{:.9g}\n", r.method, k.index, e.pixels,
+                       g(e.mean, se), g(e.rmse, se), g(e.median_abs, se), g(e.p95_abs, se), g(e.max_abs, se),
+                       k.crb_pixels, g(k.crb_rms_m, sb), g(k.rmse_over_crb, sb), g(k.median_ratio, sb),
+                       k.amplitude_gain, k.amplitude_rel_spread);
   }
   if (r.returns.empty()) j["returns"] = nlohmann::json::array();
   io::write_file_atomic((fs::path(r.est_dir) / "eval.json").string(), j.dump(2) + "\n");
   io::write_file_atomic((fs::path(r.est_dir) / "eval.csv").string(), csv);
-  io::write_npy((fs::path(r.est_dir) / "crb.npy").string(),
-                {static_cast<std::size_t>(r.height), static_cast<std::size_t>(r.width), static_cast<std::size_t>(r.K_max)},
-                r.crb_map);
+  io::write_npy(
+      (fs::path(r.est_dir) / "crb.npy").string(),
+      {static_cast<std::size_t>(r.height), static_cast<std::size_t>(r.width), static_cast<std::size_t>(r.K_max)},
+      r.crb_map);
 }
 
 }  // namespace tof::app

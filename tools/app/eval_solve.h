@@ -12,30 +12,30 @@
 namespace tof::app {
 
 struct ReturnEval {
-  int index = 0;               // return k (0 = nearest)
-  ErrorStats range;            // est - gt, metres
-  std::size_t crb_pixels = 0;  // pixels with a bound
-  double crb_rms_m = 0;        // sqrt(mean bound^2) over those pixels
-  double rmse_over_crb = 0;    // RMSE / crb_rms over the same pixels (1 = efficient)
-  double median_ratio = 0;     // median |e| / bound per pixel
-  double amplitude_gain = 0;   // mean |a_est| / a_gt (units of the measurement per truth unit)
+  int index = 0;                    // return k (0 = nearest)
+  ErrorStats range;                 // est - gt, metres
+  std::size_t crb_pixels = 0;       // pixels with a bound
+  double crb_rms_m = 0;             // sqrt(mean bound^2) over those pixels
+  double rmse_over_crb = 0;         // RMSE / crb_rms over the same pixels (1 = efficient)
+  double median_ratio = 0;          // median |e| / bound per pixel
+  double amplitude_gain = 0;        // mean |a_est| / a_gt (units of the measurement per truth unit)
   double amplitude_rel_spread = 0;  // std / mean of |a_est| / a_gt
 };
 
 struct SolveEvalReport {
   std::string est_dir, truth_dir, method, kind;
   int width = 0, height = 0;
-  std::size_t gt_pixels = 0;        // pixels with range_gt > 0
-  std::string truth_source;         // "returns_gt.npy" or "range_gt.npy"
-  std::string sigma_source;         // "--sigma", "noise_sigma.npy", "solve.json", "none"
-  double sigma = -1;                // scalar used (median of the map when per pixel)
-  std::string crb_model;            // how the bound was computed, or why there is none
+  std::size_t gt_pixels = 0;  // pixels with range_gt > 0
+  std::string truth_source;   // "returns_gt.npy" or "range_gt.npy"
+  std::string sigma_source;   // "--sigma", "noise_sigma.npy", "solve.json", "none"
+  double sigma = -1;          // scalar used (median of the map when per pixel)
+  std::string crb_model;      // how the bound was computed, or why there is none
   std::vector<ReturnEval> returns;
   int K_max = 0;
-  std::vector<float> crb_map;       // (H,W,K_max) bound per estimate, metres; 0 = none
+  std::vector<float> crb_map;                        // (H,W,K_max) bound per estimate, metres; 0 = none
   std::size_t k_match = 0, k_over = 0, k_under = 0;  // pixels with k = / > / < the true count
-  std::string first_why_none;       // return 0 scored no pixel: why (score_first_return)
-  std::string crb_why;              // why a return has no bound (printed n/a, null in eval.json)
+  std::string first_why_none;                        // return 0 scored no pixel: why (score_first_return)
+  std::string crb_why;                               // why a return has no bound (printed n/a, null in eval.json)
 };
 
 // Throws std::runtime_error naming the file at fault. sigma: --sigma when given.

@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <CLI/CLI.hpp>
 
 #include "tools/app/cli_options.h"
 #include "tools/app/progress.h"
@@ -37,15 +37,16 @@ void run_render(const RenderOptions& o) {
   check_range(o.bins, "--bins", 1, render::kMaxBins);
   for (std::size_t i = 0; i < o.frequencies.size(); ++i)
     if (!(o.frequencies[i] > 0 && o.frequencies[i] <= render::kMaxFrequencyHz))
-      throw std::invalid_argument("--frequencies: value " + std::to_string(i + 1) + " (" + fmt::format("{}", o.frequencies[i]) +
-                                  "): expected a frequency in (0, 1e13] Hz");
+      throw std::invalid_argument("--frequencies: value " + std::to_string(i + 1) + " (" +
+                                  fmt::format("{}", o.frequencies[i]) + "): expected a frequency in (0, 1e13] Hz");
   if (!o.baseline.empty()) {
     const glm::dvec3 b = parse_vec3(o.baseline, "--baseline");
     for (int i = 0; i < 3; ++i)
       if (!(std::abs(b[i]) <= render::kMaxBaselineM))
         throw std::invalid_argument("--baseline: expected offsets in [-1000, 1000] m, got " + fmt::format("{}", b[i]));
   }
-  if (o.yfov && !(*o.yfov > 0 && *o.yfov < 180)) throw std::invalid_argument("--yfov: expected an angle in (0, 180) degrees");
+  if (o.yfov && !(*o.yfov > 0 && *o.yfov < 180))
+    throw std::invalid_argument("--yfov: expected an angle in (0, 180) degrees");
   RenderJob job;
   job.scene_path = o.scene;
   job.out_dir = o.out;
@@ -77,14 +78,15 @@ void run_render(const RenderOptions& o) {
   if (!o.t_start.empty()) {
     job.transient.start_m = length_option(o.t_start, "--t-start");
     if (!(job.transient.start_m >= 0 && job.transient.start_m <= 1e9))
-      throw std::invalid_argument("--t-start: expected a path length in [0, 1e9] m (or the time it takes light), got '" +
-                                  o.t_start + "'");
+      throw std::invalid_argument(
+          "--t-start: expected a path length in [0, 1e9] m (or the time it takes light), got '" + o.t_start + "'");
   }
   if (!o.bin_width.empty()) {
     job.transient.bin_width_m = length_option(o.bin_width, "--bin-width");
     if (!(job.transient.bin_width_m >= render::kMinBinWidthM && job.transient.bin_width_m <= 1e9))
-      throw std::invalid_argument("--bin-width: expected a bin width in [1e-6, 1e9] m of path length (3.3 fs and up), got '" +
-                                  o.bin_width + "'");
+      throw std::invalid_argument(
+          "--bin-width: expected a bin width in [1e-6, 1e9] m of path length (3.3 fs and up), got '" + o.bin_width +
+          "'");
   }
   if (o.bins) job.transient.bins = *o.bins;
   if (!o.camera_position.empty() || !o.camera_target.empty()) {
@@ -97,7 +99,10 @@ void run_render(const RenderOptions& o) {
     job.camera_override = c;
   }
   job.write_exr = !o.no_exr;
-  job.note = [](const std::string& line) { std::printf("%s\n", line.c_str()); std::fflush(stdout); };
+  job.note = [](const std::string& line) {
+    std::printf("%s\n", line.c_str());
+    std::fflush(stdout);
+  };
 
   ProgressBar bar("render");
   const auto summary = run_render_job(job, [&](std::int64_t d, std::int64_t t) { bar.update(d, t); });
@@ -124,8 +129,7 @@ void add_render_command(CLI::App& app) {
   render->add_option("scene", ro->scene, "glTF 2.0 scene (.gltf or .glb)")->required()->check(CLI::ExistingFile);
   render->add_option("--out", ro->out, "Output folder (created)")->required();
   add_rig_options(render, *ro);
-  render->add_option("--frequencies", ro->frequencies, "Modulation frequencies in Hz, comma separated")
-      ->delimiter(',');
+  render->add_option("--frequencies", ro->frequencies, "Modulation frequencies in Hz, comma separated")->delimiter(',');
   render->add_option("--phase-steps", ro->phase_steps, "Phase steps Q per frequency, offsets 2 pi q / Q");
   render->add_flag("--transient", ro->transient, "Also store the time histogram (transient.npy)");
   render->add_option("--t-start", ro->t_start, "First histogram bin: a time (ps, ns) or a path length (m, mm)");

@@ -10,13 +10,13 @@
 
 #include "sim/render/settings_json.h"
 #include "sim/scene/gltf_loader.h"
-#include "tools/io/measurement_io.h"
-#include "tools/app/version.h"
 #include "tof/conventions.h"
 #include "tof/json_fields.h"
 #include "tof/solvers/snr.h"
+#include "tools/app/version.h"
 #include "tools/io/atomic_file.h"
 #include "tools/io/exr.h"
+#include "tools/io/measurement_io.h"
 #include "tools/io/npy.h"
 
 namespace tof::app {
@@ -50,8 +50,9 @@ nlohmann::json raw_frames_json(const camera::CameraFrames& fr, const std::vector
     j["sign"] = "y_n = sum_k w_k phi(n T / N - tau_k) + ambient; phi(s) = sum_m phi_hat_m exp(+j 2 pi m s / T)";
   } else {
     j["sample"] = "s<n>: time bin n, [start + n w, start + (n + 1) w) (sensor.sample_delays_s[n] = bin start)";
-    j["sign"] = "bin counts of the pulse response: a return of weight w at delay tau adds w times the "
-                "Gaussian's integral over the bin";
+    j["sign"] =
+        "bin counts of the pulse response: a return of weight w at delay tau adds w times the "
+        "Gaussian's integral over the bin";
   }
   j["saturation"] = fr.has_sensor ? "saturation.npy bit 1 saturated, bit 2 clipped; saturation_mask.npy OR over samples"
                                   : "none (minimal sensor)";
@@ -67,7 +68,8 @@ struct TransientWindow {
     std::vector<float> out(rows * (hi - lo));
     for (std::size_t r = 0; r < rows; ++r)
       std::copy(res.transient.begin() + static_cast<std::ptrdiff_t>(r * T + lo),
-                res.transient.begin() + static_cast<std::ptrdiff_t>(r * T + hi), out.begin() + static_cast<std::ptrdiff_t>(r * (hi - lo)));
+                res.transient.begin() + static_cast<std::ptrdiff_t>(r * T + hi),
+                out.begin() + static_cast<std::ptrdiff_t>(r * (hi - lo)));
     return out;
   }
 };
@@ -95,7 +97,8 @@ struct NpyWriter {
   std::string dir;
   nlohmann::json arrays;
   template <class T>
-  void operator()(const char* name, const Shape& shape, const std::vector<T>& data, const char* axes, const char* unit) {
+  void operator()(const char* name, const Shape& shape, const std::vector<T>& data, const char* axes,
+                  const char* unit) {
     io::write_npy((fs::path(dir) / name).string(), shape, data);
     arrays[name] = {{"shape", shape}, {"axes", axes}, {"unit", unit}};
   }
@@ -120,7 +123,8 @@ void write_capture_npy(const camera::Capture& c, const RenderJob& job, const Tra
   }
   if (!frames.lockin.empty()) {
     const camera::Estimates& est = c.estimates;
-    npy("amplitude_est.npy", Shape{Frig, Hs, Ws}, est.amplitude, "F,H,W", frames.has_sensor ? "electrons" : "radiance units");
+    npy("amplitude_est.npy", Shape{Frig, Hs, Ws}, est.amplitude, "F,H,W",
+        frames.has_sensor ? "electrons" : "radiance units");
     npy("phase_est.npy", Shape{Frig, Hs, Ws}, est.phase, "F,H,W", "rad, [0, 2 pi)");
     npy("range_est.npy", Shape{Frig, Hs, Ws}, est.range, "F,H,W", "m, wrapped to [0, c/2f)");
   }
@@ -165,7 +169,8 @@ void write_capture_exr(const camera::Capture& c, const std::vector<std::string>&
   std::vector<std::string> names;
   for (std::size_t f = 0; f < c.estimates.range.size() / std::max<std::size_t>(1, npix); ++f)
     names.push_back(fmt::format("range_est.f{}", f));
-  for (const auto* gt : {&res.gt.range, &res.gt.depth, &res.gt.distance}) planes.insert(planes.end(), gt->begin(), gt->end());
+  for (const auto* gt : {&res.gt.range, &res.gt.depth, &res.gt.distance})
+    planes.insert(planes.end(), gt->begin(), gt->end());
   names.insert(names.end(), {"range_gt", "depth_gt", "distance_gt"});
   io::write_exr(path("range.exr"), W, H, names, planes);
   // phasors.exr: re/im per channel and frequency.
@@ -201,7 +206,11 @@ nlohmann::json capture_meta(const camera::Capture& c, const RenderJob& job, cons
   meta["height"] = res.height;
   meta["image_origin"] = "row 0 = top, column 0 = left, as the camera sees it";
   const render::Intrinsics& K = res.intrinsics;  // what the image was rendered with
-  meta["intrinsics"] = {{"fx", K.fx}, {"fy", K.fy}, {"cx", K.cx}, {"cy", K.cy}, {"yfov_rad", res.camera.yfov},
+  meta["intrinsics"] = {{"fx", K.fx},
+                        {"fy", K.fy},
+                        {"cx", K.cx},
+                        {"cy", K.cy},
+                        {"yfov_rad", res.camera.yfov},
                         {"model", "pinhole; pixel (col, row) centre at (col + 0.5, row + 0.5)"}};
   meta["camera_to_world"] = mat4_rows(res.camera.camera_to_world);
   meta["camera_convention"] = "camera looks along its -Z, +Y up, +X right (glTF)";
@@ -241,11 +250,12 @@ nlohmann::json capture_meta(const camera::Capture& c, const RenderJob& job, cons
   meta["max_bounces"] = rs.max_bounces;
   const camera::Saturation& sat = c.saturation;
   if (c.frames.has_sensor)
-    meta["saturation"] = {{"saturated_pixel_fraction", sat.pixel_fraction},
-                          {"saturated_pixels", sat.pixels},
-                          {"saturated_sample_fraction", sat.sample_fraction},
-                          {"warn_above_fraction", kSaturationWarnFraction},
-                          {"definition", "a pixel counts when any of its samples is saturated or clipped (saturation.npy != 0)"}};
+    meta["saturation"] = {
+        {"saturated_pixel_fraction", sat.pixel_fraction},
+        {"saturated_pixels", sat.pixels},
+        {"saturated_sample_fraction", sat.sample_fraction},
+        {"warn_above_fraction", kSaturationWarnFraction},
+        {"definition", "a pixel counts when any of its samples is saturated or clipped (saturation.npy != 0)"}};
   else
     meta["saturation"] = nullptr;
   // Raw frames: what each channel of frames.npy / frames.exr is.
@@ -275,8 +285,8 @@ void write_measurement_outputs(const camera::Capture& c, const std::string& dir,
                                     {"unit", m.units},
                                     {"kind", kind_name(m.kind)}};
   if (!m.noise_sigma_map.empty())
-    npy.arrays["noise_sigma.npy"] = {{"shape", Shape{Hs, Ws}}, {"axes", "H,W"},
-                                     {"unit", "std of one measurement value (measurements.json units)"}};
+    npy.arrays["noise_sigma.npy"] = {
+        {"shape", Shape{Hs, Ws}}, {"axes", "H,W"}, {"unit", "std of one measurement value (measurements.json units)"}};
   const std::vector<float> snr = solvers::signal_to_noise(m);
   if (!snr.empty()) {
     std::vector<std::uint8_t> low(npix);
@@ -294,7 +304,8 @@ void write_measurement_outputs(const camera::Capture& c, const std::string& dir,
     if (!u.error.empty()) {
       meta["unwrap"] = {{"method", "lattice"}, {"error", u.error}};  // e.g. no usable common divisor
     } else {
-      npy("range_unwrapped.npy", Shape{Hs, Ws}, u.range_m, "H,W", "m, lattice unwrapping of range_est over rig frequencies");
+      npy("range_unwrapped.npy", Shape{Hs, Ws}, u.range_m, "H,W",
+          "m, lattice unwrapping of range_est over rig frequencies");
       npy("confidence_unwrapped.npy", Shape{Hs, Ws}, u.confidence, "H,W", "[0, 1], 1 = unambiguous wrap decision");
       npy("status_unwrapped.npy", Shape{Hs, Ws}, u.status, "H,W", "solver status codes (docs/solvers.md)");
       meta["unwrap"] = {{"method", "lattice"}, {"unambiguous_range_m", u.unambiguous_range_m}};
@@ -370,7 +381,8 @@ RenderJobSummary run_render_job(const RenderJob& job, const render::ProgressFn& 
     std::string what = e.what();
     if (!folder) throw;
     bool renamed = false;
-    for (std::size_t at = what.find(out_dir); at != std::string::npos; at = what.find(out_dir, at + job.out_dir.size())) {
+    for (std::size_t at = what.find(out_dir); at != std::string::npos;
+         at = what.find(out_dir, at + job.out_dir.size())) {
       what.replace(at, out_dir.size(), job.out_dir);
       renamed = true;
     }

@@ -38,9 +38,9 @@ struct RenderJob : camera::CaptureOptions {
   bool write_exr = true;
   // A scene already loaded (and edited, e.g. by `tof dataset`); null: load scene_path.
   std::shared_ptr<const scene::Scene> scene;
-  bool write_transient = true;   // transient.npy when the render kept a histogram
-  bool crop_transient = false;   // store only the bins [lo, hi) that hold light (meta.json says)
-  bool record_timing = true;     // false: meta.json stats.seconds is null (byte-identical reruns)
+  bool write_transient = true;  // transient.npy when the render kept a histogram
+  bool crop_transient = false;  // store only the bins [lo, hi) that hold light (meta.json says)
+  bool record_timing = true;    // false: meta.json stats.seconds is null (byte-identical reruns)
   // true: out_dir is complete or absent (io::TemporaryFolder: built as a hidden sibling, swapped
   // into place when complete; an existing out_dir is replaced only if it is a tof render folder
   // or empty). false: write straight into out_dir, which the caller made and commits itself
@@ -53,8 +53,8 @@ struct RenderJob : camera::CaptureOptions {
 struct RenderJobSummary {
   render::RenderStats stats;
   int width = 0, height = 0;
-  std::string camera_source;   // "scene /nodes/3", "rig", "command line"
-  std::string emitter_source;  // "scene /nodes/5" or "camera (baseline ...)"
+  std::string camera_source;                // "scene /nodes/3", "rig", "command line"
+  std::string emitter_source;               // "scene /nodes/5" or "camera (baseline ...)"
   std::vector<std::string> scene_warnings;  // the loader's (ignored features), also in meta.json
   // Sensor rigs: fraction of pixels with a saturated or clipped sample (saturation_mask.npy != 0),
   // also in meta.json "saturation"; a warning above kSaturationWarnFraction. -1: no sensor model.

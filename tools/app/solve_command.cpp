@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <CLI/CLI.hpp>
 
 #include "tools/app/cli_options.h"
 #include "tools/app/solve_job.h"
@@ -59,11 +59,14 @@ void add_solve_command(CLI::App& app) {
   std::string method_help;  // from the solvers' registry: name (measurement kinds it takes)
   for (const solvers::MethodInfo& mi : solvers::methods()) {
     method_help += (method_help.empty() ? "One of " : ", ") + std::string(mi.name) + " (";
-    for (std::size_t i = 0; i < mi.kinds.size(); ++i) method_help += (i ? ", " : "") + std::string(kind_name(mi.kinds[i]));
+    for (std::size_t i = 0; i < mi.kinds.size(); ++i)
+      method_help += (i ? ", " : "") + std::string(kind_name(mi.kinds[i]));
     method_help += ")";
   }
   solve->add_option("--method", j.method, method_help)->capture_default_str();
-  solve->add_option("--subspace", j.subspace, "slo: method on the Fourier coefficients (mpencil, cadzow, esprit, prony, nls)")
+  solve
+      ->add_option("--subspace", j.subspace,
+                   "slo: method on the Fourier coefficients (mpencil, cadzow, esprit, prony, nls)")
       ->capture_default_str();
   solve->add_option("--code", j.code_file, "Correlation code file from `tof calibrate` (replaces the input's phi-hat)")
       ->check(CLI::ExistingFile);
@@ -73,9 +76,11 @@ void add_solve_command(CLI::App& app) {
   solve->add_option("--unwrap", j.unwrap, "unwrap: lattice (ML Chinese remainder) or freenect2 (Kinect v2 baseline)")
       ->capture_default_str();
   solve->add_flag("--no-subsurface{false}", j.transient_subsurface, "transient: never fit the exponential tail");
-  solve->add_option("--K", c->K, "Returns per pixel, or 'auto' (model-order selection per pixel)")->capture_default_str();
+  solve->add_option("--K", c->K, "Returns per pixel, or 'auto' (model-order selection per pixel)")
+      ->capture_default_str();
   solve->add_option("--K-max", s.K_max, "Largest K for --K auto")->capture_default_str();
-  solve->add_option("--criterion", c->criterion, "Model order for --K auto: mdl, aic, threshold")->capture_default_str();
+  solve->add_option("--criterion", c->criterion, "Model order for --K auto: mdl, aic, threshold")
+      ->capture_default_str();
   solve->add_option("--sigma", s.noise_sigma, "Noise std of the complex measurement (E|e|^2 = sigma^2), if known");
   solve->add_option("--lambda", s.lasso_lambda, "LASSO weight (default: automatic, reported)");
   solve->add_option("--oversampling", s.oversampling, "OMP/LASSO range grid oversampling");

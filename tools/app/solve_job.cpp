@@ -12,9 +12,9 @@
 #include <nlohmann/json.hpp>
 
 #include "tools/app/eval.h"
-#include "tools/io/measurement_io.h"
 #include "tools/app/version.h"
 #include "tools/io/atomic_file.h"
+#include "tools/io/measurement_io.h"
 #include "tools/io/npy.h"
 
 namespace tof::app {
@@ -43,7 +43,11 @@ nlohmann::json settings_json(const SolveJob& job) {
 // What `tof eval` needs to recompute the model (and its Cramer-Rao bound) without the input.
 nlohmann::json measurement_json(const Measurement& m) {
   nlohmann::json j = io::kind_fields_json(m);
-  j.update({{"source", m.source}, {"height", m.H}, {"width", m.W}, {"values_per_pixel", m.S}, {"units", m.units},
+  j.update({{"source", m.source},
+            {"height", m.H},
+            {"width", m.W},
+            {"values_per_pixel", m.S},
+            {"units", m.units},
             {"noise_sigma", m.noise_sigma}});
   return j;
 }
@@ -185,12 +189,11 @@ SolveSummary run_solve_job(const SolveJob& job) {
 }
 
 std::string format_summary(const SolveJob& job, const SolveSummary& s) {
-  std::string out = fmt::format("solved {} ({}): {}x{} pixels, {} values each, method {}, K {}\n", s.source, s.kind,
-                                s.W, s.H, s.F, job.method,
-                                job.settings.auto_K ? fmt::format("auto ({}, max {})",
-                                                                  solvers::criterion_name(job.settings.criterion),
-                                                                  job.settings.K_max)
-                                                    : std::to_string(job.settings.K));
+  std::string out = fmt::format(
+      "solved {} ({}): {}x{} pixels, {} values each, method {}, K {}\n", s.source, s.kind, s.W, s.H, s.F, job.method,
+      job.settings.auto_K
+          ? fmt::format("auto ({}, max {})", solvers::criterion_name(job.settings.criterion), job.settings.K_max)
+          : std::to_string(job.settings.K));
   const std::size_t npix = static_cast<std::size_t>(s.H) * s.W;
   out += fmt::format("{:.3f} s ({:.3g} s/pixel)\n", s.seconds, s.seconds / std::max<std::size_t>(1, npix));
   out += "status:";

@@ -12,7 +12,7 @@ namespace tof::app {
 // The solver's options (method, K, subspace, fli bounds, unwrap mode, threads ...) are
 // solvers::SolveOptions (front_door.h); the job adds the files.
 struct SolveJob : solvers::SolveOptions {
-  std::string input;   // render folder, measurements folder, or measurements .json/.npy
+  std::string input;  // render folder, measurements folder, or measurements .json/.npy
   std::string out_dir;
   std::string code_file;  // correlation: phi / phi-hat from `tof calibrate`
 };

@@ -32,7 +32,8 @@ struct StreakOptions {
 
 void add_video_commands(CLI::App& app) {
   auto vo = std::make_shared<VideoOptions>();
-  CLI::App* v = app.add_subcommand("video", "transient of a `tof render --transient` folder as an H.264 video (ffmpeg)");
+  CLI::App* v =
+      app.add_subcommand("video", "transient of a `tof render --transient` folder as an H.264 video (ffmpeg)");
   v->add_option("dir", vo->dir, "render output folder")->required()->check(CLI::ExistingDirectory);
   v->add_option("--out", vo->out, "video file, e.g. transient.mp4")->required();
   v->add_option("--png-dir", vo->png_dir, "also write every frame as frame_NNNNN.png here");
@@ -51,7 +52,8 @@ void add_video_commands(CLI::App& app) {
     const video::TransientVolume vol = video::read_transient(vo->dir);
     const video::VideoRenderer r(vol, vo->s);
     ProgressBar bar("video");
-    video::write_video(r, vo->out, vo->png_dir, [&](std::int64_t done, std::int64_t total) { bar.update(done, total); });
+    video::write_video(r, vo->out, vo->png_dir,
+                       [&](std::int64_t done, std::int64_t total) { bar.update(done, total); });
     bar.finish();
     std::printf("%s: %d frames of %.4g ps each from %s (exposure %.4g, panels", vo->out.c_str(), r.frames(),
                 path_length_to_delay(vo->s.bins_per_frame * vol.bin_width_m) * 1e12, vo->dir.c_str(), r.exposure());

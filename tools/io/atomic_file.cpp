@@ -39,14 +39,15 @@ std::string temporary_name(const std::string& path) {
 }
 
 void commit_temporary(const std::string& tmp, const std::string& path) {
-  struct stat ts {}, ps {};
+  struct stat ts {
+  }, ps{};
   const bool tmp_is_dir = ::stat(tmp.c_str(), &ts) == 0 && S_ISDIR(ts.st_mode);
   if (::stat(path.c_str(), &ps) == 0 && (tmp_is_dir ? !S_ISDIR(ps.st_mode) : !S_ISREG(ps.st_mode))) {
     std::error_code ec;
     std::filesystem::remove_all(tmp, ec);
-    throw std::runtime_error(path + ": exists and is " + (S_ISREG(ps.st_mode) ? "a regular file" : kind_of(ps.st_mode)) +
-                             ", not a " + (tmp_is_dir ? "folder" : "regular file") +
-                             "; refusing to replace it (give a new name)");
+    throw std::runtime_error(path + ": exists and is " +
+                             (S_ISREG(ps.st_mode) ? "a regular file" : kind_of(ps.st_mode)) + ", not a " +
+                             (tmp_is_dir ? "folder" : "regular file") + "; refusing to replace it (give a new name)");
   }
   if (std::rename(tmp.c_str(), path.c_str()) != 0) {
     const std::string why = std::strerror(errno);
@@ -116,8 +117,9 @@ void check_replaceable(const std::string& dir, const std::function<bool(const st
     throw std::runtime_error(dir + ": exists and is " + (S_ISREG(st.st_mode) ? "a regular file" : kind_of(st.st_mode)) +
                              ", not an output folder; refusing to replace it (give a new name)");
   if (!replaceable(dir))
-    throw std::runtime_error(dir + ": exists and is not an output folder of this command; refusing to replace it "
-                                   "(give a new name or remove it)");
+    throw std::runtime_error(dir +
+                             ": exists and is not an output folder of this command; refusing to replace it "
+                             "(give a new name or remove it)");
 }
 
 }  // namespace

@@ -71,9 +71,9 @@ void write_exr(const std::string& path, int width, int height, const std::vector
   const std::size_t nc = channel_names.size();
   const std::size_t npix = static_cast<std::size_t>(width) * height;
   if (nc == 0 || planar.size() != nc * npix)
-    throw std::runtime_error(path + ": internal error: " + std::to_string(planar.size()) +
-                             " floats do not make " + std::to_string(nc) + " channels of " +
-                             std::to_string(width) + "x" + std::to_string(height));
+    throw std::runtime_error(path + ": internal error: " + std::to_string(planar.size()) + " floats do not make " +
+                             std::to_string(nc) + " channels of " + std::to_string(width) + "x" +
+                             std::to_string(height));
   std::vector<float> interleaved(planar.size());
   for (std::size_t c = 0; c < nc; ++c)
     for (std::size_t i = 0; i < npix; ++i) interleaved[i * nc + c] = planar[c * npix + i];

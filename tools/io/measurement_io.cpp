@@ -51,7 +51,8 @@ void read_correlation_code(json::Fields& f, Measurement& m) {
   f.require("period_s", m.period_s);
   f.require("sample_period_s", m.sample_period_s);
   if (!(m.period_s >= 1.0 / solvers::kMaxFrequencyHz && m.period_s <= 1.0 / solvers::kMinFrequencyHz))
-    f.fail("period_s", "expected a period in [1e-15 s, 1 s] (harmonics 1 / T in [1 Hz, 1e15 Hz]), got " + num(m.period_s));
+    f.fail("period_s",
+           "expected a period in [1e-15 s, 1 s] (harmonics 1 / T in [1 Hz, 1e15 Hz]), got " + num(m.period_s));
   if (!(m.sample_period_s > 0 && m.sample_period_s <= m.period_s))
     f.fail("sample_period_s", "expected a sample period in (0, period_s], got " + num(m.sample_period_s));
   // Optional: a calibration capture has no phi-hat yet (tof calibrate estimates it).
@@ -100,28 +101,32 @@ Measurement from_pair(const fs::path& json_path, const fs::path& npy_path) {
   std::string format;
   f.get("format", format);  // "tof-measurements" when written by tof render; recorded only
   nlohmann::json extra;
-  f.get("source", extra);    // free, recorded only
+  f.get("source", extra);  // free, recorded only
   f.finish();
-  if (!(m.noise_sigma < 1e30)) f.fail("noise_sigma", "expected a noise std < 1e30 (< 0: unknown), got " + num(m.noise_sigma));
+  if (!(m.noise_sigma < 1e30))
+    f.fail("noise_sigma", "expected a noise std < 1e30 (< 0: unknown), got " + num(m.noise_sigma));
   const NpyArray a = read_npy(npy_path.string());
   const bool complex_data = m.kind == MeasurementKind::Phasor;
   if (a.shape.size() != 3 || (complex_data && a.shape[2] != expect_last))
-    throw std::runtime_error(npy_path.string() + ": expected a " + (complex_data ? "complex64" : "float32") +
-                             " array (H, W, " + (complex_data ? "F) with F = " + std::to_string(expect_last) +
-                                                                     " (the length of frequencies_hz)"
-                                                               : std::string("S)")));
+    throw std::runtime_error(
+        npy_path.string() + ": expected a " + (complex_data ? "complex64" : "float32") + " array (H, W, " +
+        (complex_data ? "F) with F = " + std::to_string(expect_last) + " (the length of frequencies_hz)"
+                      : std::string("S)")));
   for (std::size_t i = 0; i < 3; ++i)
     if (a.shape[i] < 1 || a.shape[i] > static_cast<std::size_t>(std::numeric_limits<int>::max()))
-      throw std::runtime_error(npy_path.string() + ": npy header field 'shape' dimension " + std::to_string(i) + " is " +
-                               std::to_string(a.shape[i]) + ", expected 1.." +
+      throw std::runtime_error(npy_path.string() + ": npy header field 'shape' dimension " + std::to_string(i) +
+                               " is " + std::to_string(a.shape[i]) + ", expected 1.." +
                                std::to_string(std::numeric_limits<int>::max()));
   m.H = static_cast<int>(a.shape[0]);
   m.W = static_cast<int>(a.shape[1]);
   m.S = static_cast<int>(a.shape[2]);
-  if (static_cast<std::size_t>(m.H) * static_cast<std::size_t>(m.W) > static_cast<std::size_t>(std::numeric_limits<int>::max()))
+  if (static_cast<std::size_t>(m.H) * static_cast<std::size_t>(m.W) >
+      static_cast<std::size_t>(std::numeric_limits<int>::max()))
     throw std::runtime_error(npy_path.string() + ": npy header field 'shape': H x W above 2^31 - 1 pixels");
-  if (complex_data) m.phasors = a.as<std::complex<float>>();
-  else m.samples = a.as<float>();
+  if (complex_data)
+    m.phasors = a.as<std::complex<float>>();
+  else
+    m.samples = a.as<float>();
   if (!sigma_file.empty()) {
     const fs::path sp = json_path.parent_path() / sigma_file;
     auto s = read_npy(sp.string()).as<float>();
@@ -189,7 +194,8 @@ Measurement read_measurements(const std::string& path) {
   if (fs::is_directory(p)) {
     if (fs::exists(p / "meta.json")) return from_render_folder(p);
     if (fs::exists(p / "measurements.json")) return from_pair(p / "measurements.json", p / "measurements.npy");
-    throw std::runtime_error(path + ": neither a tof render folder (meta.json) nor measurements.json + measurements.npy");
+    throw std::runtime_error(path +
+                             ": neither a tof render folder (meta.json) nor measurements.json + measurements.npy");
   }
   if (p.extension() == ".json") return from_pair(p, fs::path(p).replace_extension(".npy"));
   if (p.extension() == ".npy") return from_pair(fs::path(p).replace_extension(".json"), p);
@@ -231,12 +237,12 @@ void write_measurements(const std::string& dir, const Measurement& m) {
   if (m.noise_sigma >= 0) j["noise_sigma"] = m.noise_sigma;
   if (!m.noise_sigma_map.empty()) {
     write_npy((fs::path(dir) / "noise_sigma.npy").string(),
-                  {static_cast<std::size_t>(m.H), static_cast<std::size_t>(m.W)}, m.noise_sigma_map);
+              {static_cast<std::size_t>(m.H), static_cast<std::size_t>(m.W)}, m.noise_sigma_map);
     j["noise_sigma_npy"] = "noise_sigma.npy";
   }
   if (!m.invalid.empty()) {
-    write_npy((fs::path(dir) / "invalid.npy").string(),
-                  {static_cast<std::size_t>(m.H), static_cast<std::size_t>(m.W)}, m.invalid);
+    write_npy((fs::path(dir) / "invalid.npy").string(), {static_cast<std::size_t>(m.H), static_cast<std::size_t>(m.W)},
+              m.invalid);
     j["invalid_npy"] = "invalid.npy";
   }
   write_file_atomic((fs::path(dir) / "measurements.json").string(), j.dump(2) + "\n");
@@ -254,8 +260,8 @@ void apply_code_file(Measurement& m, const std::string& code_path) {
     f.raw(k);
   f.finish();
   if (m.kind != MeasurementKind::Correlation)
-    throw std::runtime_error(code_path + ": a correlation code applies to correlation measurements only, " +
-                             m.source + " is of kind " + kind_name(m.kind));
+    throw std::runtime_error(code_path + ": a correlation code applies to correlation measurements only, " + m.source +
+                             " is of kind " + kind_name(m.kind));
   m.period_s = code.period_s;
   m.sample_period_s = code.sample_period_s;
   m.phi_hat = code.phi_hat;

@@ -1,20 +1,20 @@
 #include "tools/io/npy.h"
 
-#include "tof/check.h"
 #include <cerrno>
 #include <charconv>
 #include <cstring>
-#include <limits>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
+#include "tof/check.h"
 
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include "tools/io/atomic_file.h"
 #include "tof/regular_file.h"
+#include "tools/io/atomic_file.h"
 
 namespace tof::io {
 
@@ -54,8 +54,7 @@ void write_npy(const std::string& path, const std::vector<std::size_t>& shape, c
 
 template void write_npy(const std::string&, const std::vector<std::size_t>&, const std::vector<float>&);
 template void write_npy(const std::string&, const std::vector<std::size_t>&, const std::vector<double>&);
-template void write_npy(const std::string&, const std::vector<std::size_t>&,
-                        const std::vector<std::complex<float>>&);
+template void write_npy(const std::string&, const std::vector<std::size_t>&, const std::vector<std::complex<float>>&);
 template void write_npy(const std::string&, const std::vector<std::size_t>&, const std::vector<std::int32_t>&);
 template void write_npy(const std::string&, const std::vector<std::size_t>&, const std::vector<std::uint8_t>&);
 template void write_npy(const std::string&, const std::vector<std::size_t>&, const std::vector<std::uint16_t>&);
@@ -67,7 +66,8 @@ std::size_t NpyArray::count() const {
   return n;
 }
 
-template <class T> std::vector<T> NpyArray::as() const {
+template <class T>
+std::vector<T> NpyArray::as() const {
   if (descr != NpyDtype<T>::descr)
     throw std::runtime_error((path.empty() ? std::string("array") : path) + ": npy header 'descr' is " + descr +
                              ", expected " + NpyDtype<T>::descr);
@@ -95,9 +95,12 @@ std::string dict_value(const std::string& header, const std::string& key, const 
   while (i < header.size() && header[i] == ' ') ++i;
   if (i >= header.size()) throw std::runtime_error(path + ": npy header field '" + key + "' has no value");
   std::size_t end = std::string::npos;
-  if (header[i] == '(') end = header.find(')', i);
-  else if (header[i] == '\'') end = header.find('\'', i + 1);
-  else end = header.find_first_of(",}", i);
+  if (header[i] == '(')
+    end = header.find(')', i);
+  else if (header[i] == '\'')
+    end = header.find('\'', i + 1);
+  else
+    end = header.find_first_of(",}", i);
   if (end == std::string::npos) throw std::runtime_error(path + ": npy header field '" + key + "' is not terminated");
   if (header[i] == '(' || header[i] == '\'') ++end;  // keep the closing bracket or quote
   if (end <= i) throw std::runtime_error(path + ": npy header field '" + key + "' is empty");
@@ -128,11 +131,13 @@ std::vector<std::size_t> parse_shape(const std::string& text, const std::string&
     const char* b = body.data() + i;
     const auto [ptr, ec] = std::from_chars(b, body.data() + body.size(), v);
     if (ec == std::errc::result_out_of_range) throw bad("dimension " + std::to_string(shape.size()) + " overflows");
-    if (ec != std::errc() || ptr == b) throw bad("dimension " + std::to_string(shape.size()) + " is not a non-negative integer");
+    if (ec != std::errc() || ptr == b)
+      throw bad("dimension " + std::to_string(shape.size()) + " is not a non-negative integer");
     shape.push_back(v);
     i = static_cast<std::size_t>(ptr - body.data());
     while (i < body.size() && body[i] == ' ') ++i;
-    if (i < body.size() && body[i] != ',') throw bad("expected ',' after dimension " + std::to_string(shape.size() - 1));
+    if (i < body.size() && body[i] != ',')
+      throw bad("expected ',' after dimension " + std::to_string(shape.size() - 1));
     ++i;
   }
   if (shape.size() > 32) throw bad("more than 32 dimensions");
@@ -172,7 +177,8 @@ NpyArray read_npy(const std::string& path) {
     header_len = l[0] | (l[1] << 8) | (l[2] << 16) | (static_cast<std::size_t>(l[3]) << 24);
     prefix = 12;
   } else {
-    throw std::runtime_error(path + ": unsupported npy format version " + std::to_string(static_cast<unsigned char>(magic[6])));
+    throw std::runtime_error(path + ": unsupported npy format version " +
+                             std::to_string(static_cast<unsigned char>(magic[6])));
   }
   if (header_len > kMaxHeader || prefix + header_len > file_size)
     throw std::runtime_error(path + ": npy header length " + std::to_string(header_len) + " exceeds the file (" +
@@ -190,8 +196,7 @@ NpyArray read_npy(const std::string& path) {
     throw std::runtime_error(path + ": Fortran-ordered arrays are not supported (save with C order)");
   const std::size_t es = element_size(a.descr);
   if (es == 0)
-    throw std::runtime_error(path + ": unsupported dtype '" + a.descr +
-                             "' (supported: <f4, <f8, <c8, <i4, |u1, <u2)");
+    throw std::runtime_error(path + ": unsupported dtype '" + a.descr + "' (supported: <f4, <f8, <c8, <i4, |u1, <u2)");
   a.shape = parse_shape(dict_value(header, "shape", path), path);
   // Checked product: the byte count must not overflow and must be what the file holds.
   const std::size_t data_size = file_size - prefix - header_len;
@@ -205,8 +210,9 @@ NpyArray read_npy(const std::string& path) {
   }
   if (bytes == std::numeric_limits<std::size_t>::max() || bytes > data_size)
     throw std::runtime_error(path + ": npy header field 'shape' asks for " +
-                             (bytes == std::numeric_limits<std::size_t>::max() ? std::string("more bytes than addressable")
-                                                                                 : std::to_string(bytes) + " bytes") +
+                             (bytes == std::numeric_limits<std::size_t>::max()
+                                  ? std::string("more bytes than addressable")
+                                  : std::to_string(bytes) + " bytes") +
                              " but the file holds " + std::to_string(data_size) + " bytes of data (truncated data)");
   a.bytes.resize(bytes);
   if (!read_exact(f.fd, a.bytes.data(), bytes))

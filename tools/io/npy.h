@@ -11,13 +11,32 @@
 namespace tof::io {
 
 // numpy dtype descriptors of the supported element types.
-template <class T> struct NpyDtype;
-template <> struct NpyDtype<float> { static constexpr const char* descr = "<f4"; };
-template <> struct NpyDtype<double> { static constexpr const char* descr = "<f8"; };
-template <> struct NpyDtype<std::complex<float>> { static constexpr const char* descr = "<c8"; };
-template <> struct NpyDtype<std::int32_t> { static constexpr const char* descr = "<i4"; };
-template <> struct NpyDtype<std::uint8_t> { static constexpr const char* descr = "|u1"; };
-template <> struct NpyDtype<std::uint16_t> { static constexpr const char* descr = "<u2"; };
+template <class T>
+struct NpyDtype;
+template <>
+struct NpyDtype<float> {
+  static constexpr const char* descr = "<f4";
+};
+template <>
+struct NpyDtype<double> {
+  static constexpr const char* descr = "<f8";
+};
+template <>
+struct NpyDtype<std::complex<float>> {
+  static constexpr const char* descr = "<c8";
+};
+template <>
+struct NpyDtype<std::int32_t> {
+  static constexpr const char* descr = "<i4";
+};
+template <>
+struct NpyDtype<std::uint8_t> {
+  static constexpr const char* descr = "|u1";
+};
+template <>
+struct NpyDtype<std::uint16_t> {
+  static constexpr const char* descr = "<u2";
+};
 
 // Serialises the .npy header + data (the whole file) to a byte string.
 std::string encode_npy(const char* descr, const std::vector<std::size_t>& shape, const void* data,
@@ -30,13 +49,14 @@ void write_npy(const std::string& path, const std::vector<std::size_t>& shape, c
 
 // A .npy file read into memory: dtype descriptor, shape and raw little-endian bytes.
 struct NpyArray {
-  std::string path;                // the file read, named in as()'s errors
+  std::string path;  // the file read, named in as()'s errors
   std::string descr;
   std::vector<std::size_t> shape;
   std::vector<char> bytes;
   std::size_t count() const;
   // Copies the data converted to T; throws when the dtype is not exactly NpyDtype<T>.
-  template <class T> std::vector<T> as() const;
+  template <class T>
+  std::vector<T> as() const;
 };
 
 // Reads a .npy file. Throws std::runtime_error "file: what" (naming the header field at fault)

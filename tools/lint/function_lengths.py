@@ -13,7 +13,7 @@ it errs towards reporting a block (an initializer of a struct with a ')' before 
 
 Prints the top N (default 10) as "lines  file:line  name"; with --max-lines, exits 1 when a
 function is longer; with --max-file-lines, also exits 1 when a file has more lines.
-Default paths: common sim solvers camera tools tests fuzz (the ones that exist).
+Default paths: common sim solvers camera bench tools tests fuzz (the ones that exist).
 """
 import argparse
 import os
@@ -161,7 +161,7 @@ def main():
     ap.add_argument("--max-lines", type=int)
     ap.add_argument("--max-file-lines", type=int)
     a = ap.parse_args()
-    paths = a.paths or [p for p in ("common", "sim", "solvers", "camera", "tools", "tests", "fuzz")
+    paths = a.paths or [p for p in ("common", "sim", "solvers", "camera", "bench", "tools", "tests", "fuzz")
                         if os.path.isdir(p)]
     files = []
     for p in paths:

@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <CLI/CLI.hpp>
 
 #include "tools/app/commands.h"
 
@@ -24,8 +24,10 @@ int main(int argc, char** argv) {
     // Sizes are checked before allocating (docs/formats.md, "Limits"); what still runs out is
     // named by the command, not by the exception's bare type.
     std::fflush(stdout);
-    std::fprintf(stderr, "tof: error: %s: out of memory (the machine could not give what the run asked for; "
-                         "reduce the size options, docs/formats.md \"Limits\")\n", argc > 1 ? argv[1] : "tof");
+    std::fprintf(stderr,
+                 "tof: error: %s: out of memory (the machine could not give what the run asked for; "
+                 "reduce the size options, docs/formats.md \"Limits\")\n",
+                 argc > 1 ? argv[1] : "tof");
     return 1;
   } catch (const std::exception& e) {
     std::fflush(stdout);

@@ -66,8 +66,8 @@ void draw_text(Rgb8Image& img, int x, int y, const std::string& text) {
   OIIO::ImageSpec spec(img.width, img.height, 3, OIIO::TypeDesc::UINT8);
   OIIO::ImageBuf buf(spec, img.rgb.data());
   const float white[3] = {1, 1, 1};
-  if (!OIIO::ImageBufAlgo::render_text(buf, x, y, text, kFontSize, font_path(), white, OIIO::ImageBufAlgo::TextAlignX::Left,
-                                       OIIO::ImageBufAlgo::TextAlignY::Top))
+  if (!OIIO::ImageBufAlgo::render_text(buf, x, y, text, kFontSize, font_path(), white,
+                                       OIIO::ImageBufAlgo::TextAlignX::Left, OIIO::ImageBufAlgo::TextAlignY::Top))
     throw std::runtime_error("cannot draw text \"" + text + "\" (" + buf.geterror() +
                              "); install Debian's fonts-dejavu-core (tools/setup.sh --plot)");
 }
@@ -106,8 +106,10 @@ bool on_path(const std::string& exe) {
 
 std::string time_label(double t_s, double span_s, bool unwarped) {
   char buf[64];
-  if (span_s < 2e-9) std::snprintf(buf, sizeof buf, "t = %.1f ps", t_s * 1e12);
-  else std::snprintf(buf, sizeof buf, "t = %.3f ns", t_s * 1e9);
+  if (span_s < 2e-9)
+    std::snprintf(buf, sizeof buf, "t = %.1f ps", t_s * 1e12);
+  else
+    std::snprintf(buf, sizeof buf, "t = %.3f ns", t_s * 1e9);
   return std::string(buf) + (unwarped ? " (unwarped)" : "");
 }
 
@@ -131,8 +133,7 @@ TransientVolume read_transient(const std::string& dir) {
   m.require("channels", v.channels);
   auto t = m.object("transient");
   if (!t)
-    throw json::JsonError(meta_path, "/transient",
-                          "the render kept no transient: rerun `tof render` with --transient");
+    throw json::JsonError(meta_path, "/transient", "the render kept no transient: rerun `tof render` with --transient");
   int bins = 0;
   t->require("start_m", v.start_m);
   t->require("bin_width_m", v.bin_width_m);
@@ -145,13 +146,14 @@ TransientVolume read_transient(const std::string& dir) {
   const io::NpyArray a = io::read_npy(tp);
   const std::vector<std::size_t> want{v.channels.size(), v.H, v.W, v.T};
   if (a.shape != want)
-    throw std::runtime_error(tp + ": expected shape (" + std::to_string(want[0]) + ", " + std::to_string(want[1]) + ", " +
-                             std::to_string(want[2]) + ", " + std::to_string(want[3]) + ") as meta.json says");
+    throw std::runtime_error(tp + ": expected shape (" + std::to_string(want[0]) + ", " + std::to_string(want[1]) +
+                             ", " + std::to_string(want[2]) + ", " + std::to_string(want[3]) + ") as meta.json says");
   v.data = a.as<float>();
   const fs::path dp = fs::path(dir) / "distance_gt.npy";
   if (fs::exists(dp)) {
     v.distance_gt = io::read_npy(dp.string()).as<float>();
-    if (v.distance_gt.size() != v.H * v.W) throw std::runtime_error(dp.string() + ": expected (H, W) as meta.json says");
+    if (v.distance_gt.size() != v.H * v.W)
+      throw std::runtime_error(dp.string() + ": expected (H, W) as meta.json says");
   }
   return v;
 }
@@ -245,7 +247,9 @@ VideoRenderer::VideoRenderer(const TransientVolume& vol, const VideoSettings& s)
   exposure_ = percentile_of_positive(std::move(vals), s_.exposure_percentile);
 }
 
-double VideoRenderer::frame_time_s(int i) const { return (L_start_ + i * s_.bins_per_frame * vol_.bin_width_m) / kSpeedOfLight; }
+double VideoRenderer::frame_time_s(int i) const {
+  return (L_start_ + i * s_.bins_per_frame * vol_.bin_width_m) / kSpeedOfLight;
+}
 
 float VideoRenderer::value(int panel, std::size_t y, std::size_t x, double L0, double L1) const {
   const double d = s_.unwarp ? vol_.distance_gt[y * vol_.W + x] : 0.0;
@@ -273,8 +277,10 @@ Rgb8Image VideoRenderer::frame(int i) const {
         colormap(s_.colormap, tone(value(p, y, x, L0, L1), exposure_, s_.gamma), c);
         for (int dy = 0; dy < s_.scale; ++dy)
           for (int dx = 0; dx < s_.scale; ++dx) {
-            const std::size_t o = (static_cast<std::size_t>(kLabelBar + static_cast<int>(y) * s_.scale + dy) * img.width +
-                                   x0 + static_cast<int>(x) * s_.scale + dx) * 3;
+            const std::size_t o =
+                (static_cast<std::size_t>(kLabelBar + static_cast<int>(y) * s_.scale + dy) * img.width + x0 +
+                 static_cast<int>(x) * s_.scale + dx) *
+                3;
             img.rgb[o] = c[0];
             img.rgb[o + 1] = c[1];
             img.rgb[o + 2] = c[2];
@@ -287,7 +293,8 @@ Rgb8Image VideoRenderer::frame(int i) const {
   return img;
 }
 
-void write_video(const VideoRenderer& r, const std::string& out_mp4, const std::string& png_dir, const ProgressFn& progress) {
+void write_video(const VideoRenderer& r, const std::string& out_mp4, const std::string& png_dir,
+                 const ProgressFn& progress) {
   if (!on_path("ffmpeg"))
     throw std::runtime_error(out_mp4 + ": ffmpeg not found on PATH; install Debian's ffmpeg (tools/setup.sh --plot)");
   if (!png_dir.empty()) io::ensure_directory(png_dir);
@@ -321,7 +328,8 @@ void write_video(const VideoRenderer& r, const std::string& out_mp4, const std::
   std::signal(SIGPIPE, old);
   if (!ok || status != 0) {
     std::remove(tmp.c_str());
-    throw std::runtime_error(out_mp4 + ": ffmpeg failed (exit status " + std::to_string(status) + ") running: " + command);
+    throw std::runtime_error(out_mp4 + ": ffmpeg failed (exit status " + std::to_string(status) +
+                             ") running: " + command);
   }
   io::commit_temporary(tmp, out_mp4);
 }
@@ -346,7 +354,8 @@ void write_streak(const TransientVolume& vol, const StreakSettings& s, const std
   for (int t = 0; t < T; ++t)
     for (int x = 0; x < W; ++x) {
       const double L0 = r.frame_time_s(t) * kSpeedOfLight;
-      xt[static_cast<std::size_t>(t) * W + x] = r.value_at(static_cast<std::size_t>(y), static_cast<std::size_t>(x), L0, L0 + w);
+      xt[static_cast<std::size_t>(t) * W + x] =
+          r.value_at(static_cast<std::size_t>(y), static_cast<std::size_t>(x), L0, L0 + w);
     }
   if (fs::path(out).extension() == ".exr") {
     io::write_exr(out, W, T, {"Y"}, xt);

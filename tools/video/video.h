@@ -73,7 +73,7 @@ class VideoRenderer {
   VideoSettings s_;
   std::vector<int> panels_;  // channel indices
   std::vector<std::string> names_;
-  double L_start_ = 0;       // path length of frame 0, m
+  double L_start_ = 0;  // path length of frame 0, m
   int frames_ = 0;
   double exposure_ = 1;
 };
@@ -86,7 +86,7 @@ void write_video(const VideoRenderer& r, const std::string& out_mp4, const std::
                  const ProgressFn& progress = {});
 
 struct StreakSettings {
-  int row = -1;                 // image row; < 0: the middle row
+  int row = -1;  // image row; < 0: the middle row
   std::string channel = "total";
   Colormap colormap = Colormap::Gray;
   bool unwarp = false;

@@ -61,15 +61,13 @@ std::string check_operands(const char* expr, const A& a, const B& b) {
 }  // namespace detail
 }  // namespace tof
 
-#define TOF_CHECK(cond)                     \
-  (cond) ? (void)0                          \
-         : ::tof::detail::CheckVoidify() &  \
-               ::tof::detail::CheckMessage(__FILE__, __LINE__, #cond)
+#define TOF_CHECK(cond) \
+  (cond) ? (void)0 : ::tof::detail::CheckVoidify() & ::tof::detail::CheckMessage(__FILE__, __LINE__, #cond)
 
-#define TOF_CHECK_OP(a, op, b)                                                              \
-  ((a)op(b)) ? (void)0                                                                      \
-             : ::tof::detail::CheckVoidify() &                                              \
-                   ::tof::detail::CheckMessage(__FILE__, __LINE__,                          \
+#define TOF_CHECK_OP(a, op, b)                                     \
+  ((a)op(b)) ? (void)0                                             \
+             : ::tof::detail::CheckVoidify() &                     \
+                   ::tof::detail::CheckMessage(__FILE__, __LINE__, \
                                                ::tof::detail::check_operands(#a " " #op " " #b, (a), (b)))
 
 #define TOF_CHECK_EQ(a, b) TOF_CHECK_OP(a, ==, b)
@@ -81,8 +79,10 @@ std::string check_operands(const char* expr, const A& a, const B& b) {
 
 #ifdef NDEBUG
 // Compiled (so the operands stay valid code) but never evaluated.
-#define TOF_DCHECK(cond) while (false) TOF_CHECK(cond)
-#define TOF_DCHECK_OP(a, op, b) while (false) TOF_CHECK_OP(a, op, b)
+#define TOF_DCHECK(cond) \
+  while (false) TOF_CHECK(cond)
+#define TOF_DCHECK_OP(a, op, b) \
+  while (false) TOF_CHECK_OP(a, op, b)
 #else
 #define TOF_DCHECK(cond) TOF_CHECK(cond)
 #define TOF_DCHECK_OP(a, op, b) TOF_CHECK_OP(a, op, b)

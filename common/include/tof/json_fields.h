@@ -12,10 +12,10 @@
 
 #include <cmath>
 #include <fstream>
-#include <sstream>
 #include <limits>
 #include <optional>
 #include <set>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
@@ -42,9 +42,12 @@ class JsonError : public std::invalid_argument {
 inline std::string escape_token(const std::string& key) {
   std::string out;
   for (char c : key) {
-    if (c == '~') out += "~0";
-    else if (c == '/') out += "~1";
-    else out += c;
+    if (c == '~')
+      out += "~0";
+    else if (c == '/')
+      out += "~1";
+    else
+      out += c;
   }
   return out;
 }
@@ -69,14 +72,17 @@ void convert(const nlohmann::json& j, T& out, const std::string& file, const std
     // Out of T's range is an error, never a wrapped or undefined conversion (1e300 -> int).
     const double lo = std::is_signed_v<T> ? -std::ldexp(1.0, std::numeric_limits<T>::digits) : 0.0;
     const double hi = std::ldexp(1.0, std::numeric_limits<T>::digits);  // exclusive
-    const bool in_range = j.is_number_float()      ? j.get<double>() >= lo && j.get<double>() < hi
-                          : j.is_number_unsigned() ? j.get<unsigned long long>() <= static_cast<unsigned long long>(std::numeric_limits<T>::max())
-                                                   : j.get<long long>() >= static_cast<long long>(std::numeric_limits<T>::min()) &&
-                                                         (j.get<long long>() < 0 || static_cast<unsigned long long>(j.get<long long>()) <=
-                                                                                        static_cast<unsigned long long>(std::numeric_limits<T>::max()));
+    const bool in_range =
+        j.is_number_float() ? j.get<double>() >= lo && j.get<double>() < hi
+        : j.is_number_unsigned()
+            ? j.get<unsigned long long>() <= static_cast<unsigned long long>(std::numeric_limits<T>::max())
+            : j.get<long long>() >= static_cast<long long>(std::numeric_limits<T>::min()) &&
+                  (j.get<long long>() < 0 || static_cast<unsigned long long>(j.get<long long>()) <=
+                                                 static_cast<unsigned long long>(std::numeric_limits<T>::max()));
     if (!in_range)
-      throw JsonError(file, pointer, "expected an integer in " + std::to_string(std::numeric_limits<T>::min()) + ".." +
-                                         std::to_string(std::numeric_limits<T>::max()) + ", got " + j.dump());
+      throw JsonError(file, pointer,
+                      "expected an integer in " + std::to_string(std::numeric_limits<T>::min()) + ".." +
+                          std::to_string(std::numeric_limits<T>::max()) + ", got " + j.dump());
     out = j.is_number_float() ? static_cast<T>(j.get<double>()) : j.get<T>();
   } else if constexpr (std::is_floating_point_v<T>) {
     if (!j.is_number()) throw JsonError(file, pointer, "expected a number, got " + type_name(j));
@@ -211,7 +217,8 @@ inline nlohmann::json parse(const std::string& text, const std::string& file) {
 // files::kMaxFileBytes (a FIFO would block), or bad syntax is a JsonError naming the file.
 inline nlohmann::json read_file(const std::string& path) {
   std::string text, why;
-  if (!files::read_regular(path, &text, &why)) throw JsonError(path, "", why.substr(path.size() + 2));  // why = "path: reason"
+  if (!files::read_regular(path, &text, &why))
+    throw JsonError(path, "", why.substr(path.size() + 2));  // why = "path: reason"
   return parse(text, path);
 }
 

@@ -44,7 +44,7 @@ struct Measurement {
   // Noise std of one measurement value (phasor: E|e|^2 = sigma^2; samples: real std), < 0 unknown;
   // per pixel when known (render folders with a sensor), and a scalar summary (the median).
   double noise_sigma = -1;
-  std::vector<float> noise_sigma_map;        // (H,W) or empty
+  std::vector<float> noise_sigma_map;  // (H,W) or empty
   std::string units;
   // (H,W) 1 = unusable pixel (a saturated sample, or the pair's `invalid_npy`); solvers report
   // such pixels as invalid input with zeros. Empty: none.

@@ -188,16 +188,14 @@ TEST_P(BsdfSampling, ChiSquareAgainstPdf) {
   std::printf("[measured] chi2 %.1f dof %d limit %.1f\n", chi2, dof, limit);
 }
 
-const Case kDiffuseCases[] = {
-    {{{0.5, 0.5, 0.5}, 0.0, 1.0, true}, 0.5, "lambertian"},
-    {{{0.8, 0.4, 0.2}, 0.0, 1.0, false}, 0.3, "dielectric_rough"},
-    {{{0.8, 0.4, 0.2}, 0.0, 0.5, false}, 1.2, "dielectric_grazing"},
-    {{{0.9, 0.6, 0.3}, 0.5, 0.4, false}, 0.8, "half_metal"}};
+const Case kDiffuseCases[] = {{{{0.5, 0.5, 0.5}, 0.0, 1.0, true}, 0.5, "lambertian"},
+                              {{{0.8, 0.4, 0.2}, 0.0, 1.0, false}, 0.3, "dielectric_rough"},
+                              {{{0.8, 0.4, 0.2}, 0.0, 0.5, false}, 1.2, "dielectric_grazing"},
+                              {{{0.9, 0.6, 0.3}, 0.5, 0.4, false}, 0.8, "half_metal"}};
 const Case kMetalCases[] = {{{{0.95, 0.64, 0.54}, 1.0, 0.5, false}, 0.6, "metal_r05"},
                             {{{0.95, 0.64, 0.54}, 1.0, 0.3, false}, 1.0, "metal_r03"}};
 
-INSTANTIATE_TEST_SUITE_P(Materials, BsdfSamplingWithDiffuse, ::testing::ValuesIn(kDiffuseCases),
-                         case_name);
+INSTANTIATE_TEST_SUITE_P(Materials, BsdfSamplingWithDiffuse, ::testing::ValuesIn(kDiffuseCases), case_name);
 INSTANTIATE_TEST_SUITE_P(Materials, BsdfSampling, ::testing::ValuesIn(kDiffuseCases), case_name);
 INSTANTIATE_TEST_SUITE_P(Metals, BsdfSampling, ::testing::ValuesIn(kMetalCases), case_name);
 

@@ -45,8 +45,7 @@ double chi2_survival(double chi2, int dof) { return gamma_q(0.5 * dof, 0.5 * chi
 
 double sidak_level(double alpha, int m) { return 1.0 - std::pow(1.0 - alpha, 1.0 / m); }
 
-Chi2Result chi2_sphere(const DirectionSampler& s, int n, std::uint64_t seed, int n_theta,
-                       int n_phi, int sub) {
+Chi2Result chi2_sphere(const DirectionSampler& s, int n, std::uint64_t seed, int n_theta, int n_phi, int sub) {
   const int cells = n_theta * n_phi;
   std::vector<double> observed(cells, 0.0), expected(cells, 0.0);
   int valid = 0;

@@ -34,15 +34,15 @@ struct Chi2Result {
   double chi2 = 0;
   int dof = 0;
   double p_value = 0;
-  double pdf_integral = 0;   // numerical integral of pdf over the sphere
-  double valid_fraction = 0; // fraction of valid samples
-  int pooled = 0;            // cells pooled (expected < 5)
+  double pdf_integral = 0;    // numerical integral of pdf over the sphere
+  double valid_fraction = 0;  // fraction of valid samples
+  int pooled = 0;             // cells pooled (expected < 5)
 };
 
 // n samples with the uniforms of SampleStream(seed, i, 0) dims 0..2; grid of n_theta x n_phi
 // cells uniform in theta in [0, pi] and phi in [0, 2 pi) (z = cos theta), each integrated by a
 // sub x sub midpoint rule of pdf(w) sin(theta).
-Chi2Result chi2_sphere(const DirectionSampler& s, int n, std::uint64_t seed, int n_theta = 32,
-                       int n_phi = 64, int sub = 24);
+Chi2Result chi2_sphere(const DirectionSampler& s, int n, std::uint64_t seed, int n_theta = 32, int n_phi = 64,
+                       int sub = 24);
 
 }  // namespace tof::render::test

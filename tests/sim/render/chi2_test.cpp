@@ -28,13 +28,12 @@ glm::dvec3 dir_from_angles(double theta, double phi) {
 
 // Runs the test of one case; `weight_err` is the largest relative |weight - f|cos|/pdf| seen by
 // the sampler (0 for samplers without a weight).
-void check(const std::string& name, const DirectionSampler& s, std::uint64_t seed,
-           const double* weight_err = nullptr) {
+void check(const std::string& name, const DirectionSampler& s, std::uint64_t seed, const double* weight_err = nullptr) {
   const Chi2Result r = chi2_sphere(s, kSamples, seed);
   const double level = sidak_level(0.01, kCases);
   const double v = r.valid_fraction;
-  std::printf("[measured] chi2 %-28s chi2 %8.1f dof %4d p %.4f | int pdf %.5f valid %.5f | pooled %d%s\n",
-              name.c_str(), r.chi2, r.dof, r.p_value, r.pdf_integral, v, r.pooled,
+  std::printf("[measured] chi2 %-28s chi2 %8.1f dof %4d p %.4f | int pdf %.5f valid %.5f | pooled %d%s\n", name.c_str(),
+              r.chi2, r.dof, r.p_value, r.pdf_integral, v, r.pooled,
               weight_err ? (" | max weight error " + std::to_string(*weight_err)).c_str() : "");
   EXPECT_GT(r.dof, 30) << name;
   EXPECT_GT(r.p_value, level) << name << ": chi2 " << r.chi2 << " dof " << r.dof;

@@ -67,15 +67,14 @@ TEST(Dielectric, InterfaceReflectsFresnelFraction) {
     s.brdf = BrdfModel::Lambertian;
     s.path_classes = true;
     s.frequencies_hz = {20e6};
-    const RenderResult res =
-        render(sc, look_at(eye, {0, 0, 0}, 0.002), point_emitter(0.75 * r, 1.0), s);
+    const RenderResult res = render(sc, look_at(eye, {0, 0, 0}, 0.002), point_emitter(0.75 * r, 1.0), s);
     const double F = fresnel_reference(th, n);
     const double a = F * rho / kPi / (0.75 * 0.75);
     const double spec = res.steady[static_cast<int>(Channel::Specular)];
     // Bernoulli choice of the reflection with probability F: relative sigma sqrt((1-F)/(F spp)).
     const double sigma = std::sqrt((1 - F) / (F * s.spp));
-    std::printf("[measured] interface %g deg: F %.5f, GT amp / closed form %.6f, rendered %.4f (sigma %.4f)\n",
-                deg, F, res.gt.returns[1] / a, spec / a, sigma);
+    std::printf("[measured] interface %g deg: F %.5f, GT amp / closed form %.6f, rendered %.4f (sigma %.4f)\n", deg, F,
+                res.gt.returns[1] / a, spec / a, sigma);
     ASSERT_EQ(res.gt.returns_count[0], 1);
     EXPECT_NEAR(res.gt.returns[1] / a, 1.0, 1e-3);  // deterministic tree: exact Fresnel
     EXPECT_NEAR(res.gt.returns[0], 0.5 * (2 + 1.5 + 0.75), 1e-5);
@@ -176,8 +175,7 @@ TEST(Dielectric, PlateTransmitsFresnelFractionAndRefracts) {
     s.brdf = BrdfModel::Lambertian;
     s.path_classes = true;
     const glm::dvec3 eye(2 * std::sin(th), 2 * std::cos(th), 0);
-    const RenderResult r = render(sc, look_at(eye, {0, 0, 0}, 0.002),
-                                  point_emitter({x_floor, -1.0, 0}, 1.0), s);
+    const RenderResult r = render(sc, look_at(eye, {0, 0, 0}, 0.002), point_emitter({x_floor, -1.0, 0}, 1.0), s);
     const double F = fresnel_reference(th, n);
     const double a = (1 - F) * (1 - F) * rho / kPi / 0.25;
     const double range = 0.5 * (2 + n * d / std::cos(tt) + 1 / std::cos(th) + 0.5);
@@ -185,9 +183,10 @@ TEST(Dielectric, PlateTransmitsFresnelFractionAndRefracts) {
     for (int q = 0; q < r.gt.returns_count[0]; ++q)
       if (r.gt.returns[2 * q + 1] > r.gt.returns[2 * best + 1]) best = q;
     const double spec = r.steady[static_cast<int>(Channel::Specular)];
-    std::printf("[measured] plate %g deg: 1-F %.5f, GT amp / closed form %.6f, range error %.2e m, "
-                "rendered / closed form %.4f\n", deg, 1 - F, r.gt.returns[2 * best + 1] / a,
-                r.gt.returns[2 * best] - range, spec / a);
+    std::printf(
+        "[measured] plate %g deg: 1-F %.5f, GT amp / closed form %.6f, range error %.2e m, "
+        "rendered / closed form %.4f\n",
+        deg, 1 - F, r.gt.returns[2 * best + 1] / a, r.gt.returns[2 * best] - range, spec / a);
     EXPECT_NEAR(r.gt.returns[2 * best + 1] / a, 1.0, 1e-3);
     // Ray spawning offsets the origin by integer ulps (Waechter & Binder), which at oblique
     // refraction moves the path by up to ~3e-5 m here: 0.1 mm tolerance (0.3 ps).
@@ -212,7 +211,6 @@ TEST(Dielectric, StraightLineNeeBiasAgainstParaxialSlab) {
   std::printf("[measured] straight-line NEE through slab (n 1.5, d 0.5, z 3): bias %.4f\n", bias);
   EXPECT_NEAR(bias, std::pow((z - d * (1 - 1 / n)) / z, 2) - 1, 1e-4);
 }
-
 
 // KHR_materials_diffuse_transmission (Lambertian translucent sheet, docs/materials.md): a point
 // emitter 1 m behind the sheet gives radiance dt mean(colour) / pi I cos / r^2 on the camera

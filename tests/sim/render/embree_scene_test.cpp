@@ -35,7 +35,7 @@ TEST(EmbreeScene, HitRecord) {
   EXPECT_NEAR(h.u, 0.25f, 1e-6f);
   EXPECT_NEAR(h.v, 0.125f, 1e-6f);
   EXPECT_NEAR(h.ng.z, 1.0f, 1e-6f);
-  EXPECT_FALSE(es.intersect({0, 0, 0}, {-1, 0, -1}).valid());  // misses
+  EXPECT_FALSE(es.intersect({0, 0, 0}, {-1, 0, -1}).valid());                        // misses
   EXPECT_FALSE(es.intersect({0, 0, 0}, {0.5f, 0.25f, -2.0f}, 0.0f, 0.99f).valid());  // tfar
   EXPECT_TRUE(es.occluded({0, 0, 0}, {0.5f, 0.25f, -2.0f}, 1.01f));
   EXPECT_FALSE(es.occluded({0, 0, 0}, {0.5f, 0.25f, -2.0f}, 0.99f));
@@ -57,7 +57,10 @@ TEST(EmbreeScene, OffsetAvoidsSelfIntersection) {
     for (int i = 0; i < 2000; ++i) {
       const SampleStream r(3, static_cast<std::uint64_t>(i), 0);
       double u = r.get(0), v = r.get(1);
-      if (u + v > 1) { u = 1 - u; v = 1 - v; }
+      if (u + v > 1) {
+        u = 1 - u;
+        v = 1 - v;
+      }
       const glm::vec3 p = c + static_cast<float>(u) * a + static_cast<float>(v) * b;
       glm::vec3 d(static_cast<float>(r.get(2) - 0.5), static_cast<float>(r.get(3) - 0.5),
                   static_cast<float>(r.get(4) - 0.5));

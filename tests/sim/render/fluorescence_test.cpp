@@ -60,8 +60,8 @@ TEST(Fluorescence, PhasorLagsByAtanOmegaTau) {
       // |M| = a / sqrt(1 + (omega tau)^2) (narrow field: cos and r within 1e-4 of the centre).
       EXPECT_NEAR(std::abs(m) * std::sqrt(1 + wt * wt) / a_fl, 1.0, 2e-3);
     }
-    std::printf("[measured] fluorescence %g MHz: atan(w tau) %.4f rad, worst relative lag error %.2e\n",
-                fr * 1e-6, std::atan(wt), worst);
+    std::printf("[measured] fluorescence %g MHz: atan(w tau) %.4f rad, worst relative lag error %.2e\n", fr * 1e-6,
+                std::atan(wt), worst);
   }
   // Elastic part in the direct channel: base / pi I / r^2; channels partition the total.
   for (std::size_t p = 0; p < npix; ++p) {
@@ -105,8 +105,8 @@ TEST(Fluorescence, HistogramIsExponential) {
   }
   // Tail beyond 5 tau counted out of range: fraction exp(-160/32) = 6.7e-3.
   const double tail = r.stats.transient_out_of_range / N;
-  std::printf("[measured] fluorescence histogram: chi2 %.1f (dof %d), tail %.4f (expected %.4f)\n",
-              chi2, bins - 1, tail, std::exp(-160e-9 / kTau));
+  std::printf("[measured] fluorescence histogram: chi2 %.1f (dof %d), tail %.4f (expected %.4f)\n", chi2, bins - 1,
+              tail, std::exp(-160e-9 / kTau));
   EXPECT_LT(chi2, (bins - 1) + 5 * std::sqrt(2.0 * (bins - 1)));
   EXPECT_NEAR(tail, std::exp(-160e-9 / kTau), 4 * std::sqrt(std::exp(-5.0) / N));
 }

@@ -8,12 +8,12 @@
 #include <cmath>
 #include <functional>
 
+#include "chi2.h"
 #include "sim/render/fluorescence.h"
 #include "sim/render/lobes.h"
 #include "sim/render/rng.h"
 #include "sim/render/sampler.h"
 #include "sim/render/surface_bsdf.h"
-#include "chi2.h"
 #include "tof/conventions.h"
 
 namespace tof::render {
@@ -27,8 +27,7 @@ glm::dvec3 dir(double theta, double phi) {
 }
 
 // Midpoint quadrature of g(w) over the sphere in (theta, phi).
-glm::dvec3 sphere_integral(const std::function<glm::dvec3(const glm::dvec3&)>& g, int nt = 360,
-                           int np = 720) {
+glm::dvec3 sphere_integral(const std::function<glm::dvec3(const glm::dvec3&)>& g, int nt = 360, int np = 720) {
   glm::dvec3 sum(0.0);
   const double dt = kPi / nt, dp = kTwoPi / np;
   for (int i = 0; i < nt; ++i) {
@@ -44,8 +43,7 @@ constexpr double kLevel = 1e-3;  // per-test chi-square significance
 // The checks shared by every sampled lobe: sample -> (wi, weight, pdf) agrees with eval and
 // pdf; the pdf integrates to the fraction of valid samples; chi-square fit.
 template <class Lobe, class Sample>
-void check_sampled_lobe(const Lobe& lobe, const glm::dvec3& wo, const Sample& sample,
-                        const char* what) {
+void check_sampled_lobe(const Lobe& lobe, const glm::dvec3& wo, const Sample& sample, const char* what) {
   int checked = 0;
   for (int i = 0; i < 2000; ++i) {
     const SampleStream r(3, static_cast<std::uint64_t>(i), 0);
@@ -74,8 +72,8 @@ TEST(Lobes, DiffuseTransmissionIsALambertianBackLobe) {
   DiffuseTransmissionLobe l;
   l.rgb = {0.3, 0.5, 0.7};
   const glm::dvec3 wo = glm::normalize(glm::dvec3(0.3, -0.2, 0.9));
-  check_sampled_lobe(l, wo, [&](double, double u1, double u2) { return l.sample(wo, u1, u2); },
-                     "diffuse transmission");
+  check_sampled_lobe(
+      l, wo, [&](double, double u1, double u2) { return l.sample(wo, u1, u2); }, "diffuse transmission");
   // Albedo int f |cos| = rgb, all of it on the back side; pdf integrates to 1.
   const glm::dvec3 a = sphere_integral([&](const glm::dvec3& w) { return l.eval(wo, w) * std::abs(w.z); });
   for (int c = 0; c < 3; ++c) EXPECT_NEAR(a[c], l.rgb[c], 1e-4);
@@ -94,8 +92,8 @@ TEST(Lobes, FluorescentLobeReemitsItsAlbedo) {
   EXPECT_NEAR(l.albedo, 0.8 * (1.0 - 0.3), 1e-15);  // quantum yield x absorbed share 1 - mean(base)
   EXPECT_EQ(l.tau, 2e-9);
   const glm::dvec3 wo = glm::normalize(glm::dvec3(-0.4, 0.3, 0.5));
-  check_sampled_lobe(l, wo, [&](double, double u1, double u2) { return l.sample(wo, u1, u2); },
-                     "fluorescent");
+  check_sampled_lobe(
+      l, wo, [&](double, double u1, double u2) { return l.sample(wo, u1, u2); }, "fluorescent");
   const glm::dvec3 a = sphere_integral([&](const glm::dvec3& w) { return glm::dvec3(l.eval(wo, w) * std::abs(w.z)); });
   EXPECT_NEAR(a.x, l.albedo, 1e-4);
   EXPECT_FALSE(l.sample(glm::dvec3(0, 0, -1), 0.3, 0.4).valid);  // no emission from behind
@@ -108,15 +106,17 @@ TEST(Lobes, FluorescentLobeReemitsItsAlbedo) {
 }
 
 TEST(Lobes, MetallicRoughnessSamplesAgreeConservesEnergyAndIsReciprocal) {
-  struct Case { double metallic, roughness; };
+  struct Case {
+    double metallic, roughness;
+  };
   for (const Case& k : {Case{0.0, 0.5}, Case{0.5, 0.3}, Case{1.0, 0.7}}) {
     MetallicRoughnessLobe l;
     l.p.base_color = glm::dvec3(1.0);  // white: the albedo bounds energy conservation
     l.p.metallic = k.metallic;
     l.p.roughness = k.roughness;
     const glm::dvec3 wo = glm::normalize(glm::dvec3(0.5, 0.1, 0.7));
-    check_sampled_lobe(l, wo, [&](double u0, double u1, double u2) { return l.sample(wo, u0, u1, u2); },
-                       "metallic-roughness");
+    check_sampled_lobe(
+        l, wo, [&](double u0, double u1, double u2) { return l.sample(wo, u0, u1, u2); }, "metallic-roughness");
     const glm::dvec3 a = sphere_integral([&](const glm::dvec3& w) { return l.eval(wo, w) * std::abs(w.z); });
     for (int c = 0; c < 3; ++c) EXPECT_LE(a[c], 1.0 + 1e-3) << k.metallic << " " << k.roughness;
     EXPECT_GT(a.x, 0.5);
@@ -137,8 +137,9 @@ TEST(Lobes, RoughDielectricSamplesAgreeWithEvalAndPdf) {
     l.eta = 1.5;
     l.thin = thin;
     const glm::dvec3 wo = glm::normalize(glm::dvec3(0.4, 0.0, 0.8));
-    check_sampled_lobe(l, wo, [&](double u0, double u1, double u2) { return l.sample(wo, u0, u1, u2); },
-                       thin ? "rough sheet" : "rough interface");
+    check_sampled_lobe(
+        l, wo, [&](double u0, double u1, double u2) { return l.sample(wo, u0, u1, u2); },
+        thin ? "rough sheet" : "rough interface");
   }
 }
 

@@ -37,8 +37,8 @@ RenderSettings tiny(int w = 8, int h = 6) {
 }
 
 // Expects render() to throw std::invalid_argument whose message holds both fragments.
-void expect_refused(const scene::Scene& sc, const scene::Camera& cam, const scene::Emitter& em,
-                    const std::string& a, const std::string& b) {
+void expect_refused(const scene::Scene& sc, const scene::Camera& cam, const scene::Emitter& em, const std::string& a,
+                    const std::string& b) {
   try {
     (void)render(sc, cam, em, tiny());
     ADD_FAILURE() << "rendered; expected an error with '" << a << "'";

@@ -2,8 +2,8 @@
 // render_detail.h), split from render_test.cpp.
 #include <gtest/gtest.h>
 
-#include <cmath>
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <stdexcept>
 #include <string>

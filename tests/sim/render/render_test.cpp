@@ -2,16 +2,16 @@
 // (test_scenes.h). Every expected value states its source.
 #include <gtest/gtest.h>
 
-#include <cmath>
 #include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <complex>
 #include <cstdio>
 #include <cstring>
 #include <numeric>
 #include <ostream>
-#include <string>
 #include <stdexcept>
+#include <string>
 
 #include "sim/render/render.h"
 #include "sim/render/render_detail.h"
@@ -53,9 +53,7 @@ RenderSettings small(int w, int h, int spp) {
   return s;
 }
 
-std::size_t px(const RenderResult& r, int row, int col) {
-  return static_cast<std::size_t>(row) * r.width + col;
-}
+std::size_t px(const RenderResult& r, int row, int col) { return static_cast<std::size_t>(row) * r.width + col; }
 
 // The emitter's offset from the camera centre (camera frame), named for test output.
 struct Baseline {
@@ -128,7 +126,6 @@ TEST_P(PlaneRange, PhasorPhaseGivesRange) {
   std::printf("[measured] phasor range: max |error| %.3g m\n", worst);
 }
 
-
 INSTANTIATE_TEST_SUITE_P(Emitter, PlaneRange,
                          ::testing::Values(Baseline{glm::dvec3(0.0), "at_camera"},
                                            Baseline{glm::dvec3(0.1, 0.05, 0.0), "with_baseline"}),
@@ -141,8 +138,8 @@ INSTANTIATE_TEST_SUITE_P(Emitter, PlaneRange,
 // f = rho / pi (Lambertian). The footprint mean is taken by a 32 x 32 midpoint rule.
 // intensity(d) is the emitter's radiant intensity towards unit direction d (from the emitter).
 template <class Intensity, class Brdf>
-double expected_pixel_i(int row, int col, int W, int H, double yfov, const glm::dvec3& e,
-                        Intensity intensity, Brdf brdf) {
+double expected_pixel_i(int row, int col, int W, int H, double yfov, const glm::dvec3& e, Intensity intensity,
+                        Brdf brdf) {
   double sum = 0;
   const int n = 32;
   for (int i = 0; i < n; ++i)
@@ -158,9 +155,9 @@ double expected_pixel_i(int row, int col, int W, int H, double yfov, const glm::
 }
 
 template <class Brdf>
-double expected_pixel(int row, int col, int W, int H, double yfov, const glm::dvec3& e,
-                      double I, Brdf brdf) {
-  return expected_pixel_i(row, col, W, H, yfov, e, [I](const glm::dvec3&) { return I; }, brdf);
+double expected_pixel(int row, int col, int W, int H, double yfov, const glm::dvec3& e, double I, Brdf brdf) {
+  return expected_pixel_i(
+      row, col, W, H, yfov, e, [I](const glm::dvec3&) { return I; }, brdf);
 }
 
 class PlaneRadiance : public ::testing::TestWithParam<Baseline> {};
@@ -230,7 +227,6 @@ INSTANTIATE_TEST_SUITE_P(Emitter, PlaneRadiance,
                                            Baseline{glm::dvec3(0.3, -0.1, 0.0), "with_baseline"}),
                          baseline_name);
 
-
 // --- Histogram against steady image and exact phasors ------------------------------------
 
 // The plane plus a perpendicular side wall, so that both channels are populated.
@@ -281,8 +277,7 @@ TEST(Transient, HistogramMatchesSteadyAndPhasors) {
       }
     }
   EXPECT_GT(checked_indirect, 0.0);  // the wall does inter-reflect
-  std::printf("[measured] histogram phasor: max |M_hist - M| / bound = %.3f (bin %.4f m)\n", worst,
-              r.axis.bin_width_m);
+  std::printf("[measured] histogram phasor: max |M_hist - M| / bound = %.3f (bin %.4f m)\n", worst, r.axis.bin_width_m);
 }
 
 // --- Corner of two walls --------------------------------------------------------------------
@@ -390,8 +385,7 @@ TEST(Determinism, BitIdenticalAcrossThreadCounts) {
     ASSERT_EQ(a.steady.size(), o->steady.size());
     EXPECT_EQ(0, std::memcmp(a.steady.data(), o->steady.data(), a.steady.size() * sizeof(float)));
     ASSERT_EQ(a.phasors.size(), o->phasors.size());
-    EXPECT_EQ(0, std::memcmp(a.phasors.data(), o->phasors.data(),
-                             a.phasors.size() * sizeof(std::complex<float>)));
+    EXPECT_EQ(0, std::memcmp(a.phasors.data(), o->phasors.data(), a.phasors.size() * sizeof(std::complex<float>)));
     ASSERT_EQ(a.transient.size(), o->transient.size());
     EXPECT_EQ(0, std::memcmp(a.transient.data(), o->transient.data(), a.transient.size() * sizeof(float)));
     EXPECT_EQ(a.stats.shadow_rays, o->stats.shadow_rays);
@@ -415,7 +409,8 @@ TEST(Progress, ReportsEveryTile) {
     ++calls;
     EXPECT_EQ(total, 70);
     std::int64_t prev = last.load();
-    while (done > prev && !last.compare_exchange_weak(prev, done)) {}
+    while (done > prev && !last.compare_exchange_weak(prev, done)) {
+    }
   });
   EXPECT_EQ(calls.load(), 6);
   EXPECT_EQ(last.load(), 70);
@@ -492,8 +487,8 @@ TEST_P(SpotProfile, ConeAndProfile) {
     }
   EXPECT_GT(inside, 0);
   EXPECT_GT(outside, 0);
-  std::printf("[measured] spot %s: %d pixels inside, max relative error %.4f; %d outside\n",
-              GetParam().name, inside, worst, outside);
+  std::printf("[measured] spot %s: %d pixels inside, max relative error %.4f; %d outside\n", GetParam().name, inside,
+              worst, outside);
 }
 
 INSTANTIATE_TEST_SUITE_P(Emitter, SpotProfile,
@@ -528,8 +523,8 @@ TEST(GroundTruth, ObliqueCameraAndAspect) {
     cam.aspect_ratio = aspect;
     RenderSettings st = small(8, 4, 1);
     const RenderResult r = render(s, cam, make_camera_emitter(cam, {}), st);
-    const glm::dvec3 o(cam.camera_to_world[3]), right(cam.camera_to_world[0]),
-        up(cam.camera_to_world[1]), view = -glm::dvec3(cam.camera_to_world[2]);
+    const glm::dvec3 o(cam.camera_to_world[3]), right(cam.camera_to_world[0]), up(cam.camera_to_world[1]),
+        view = -glm::dvec3(cam.camera_to_world[2]);
     const double a = 8.0 / 4.0, ty = std::tan(0.35);
     EXPECT_EQ(r.warnings.size(), aspect > 0 ? 1u : 0u);
     for (int row = 0; row < 4; ++row)
@@ -605,7 +600,6 @@ TEST(GroundTruth, MissIsZeroAndMinusOne) {
   }
 }
 
-
 // --- Shadows ----------------------------------------------------------------------------------
 
 // An occluder square at z = -1 (x in [0, 0.4], y in [-0.3, 0.3]) between the plane and an
@@ -625,9 +619,7 @@ TEST(Shadows, OccluderCastsExactShadow) {
   st.max_bounces = 2;
   st.brdf = BrdfModel::Lambertian;
   const RenderResult r = render(s, cam, em, st);
-  auto in_rect = [](const glm::dvec3& p) {
-    return p.x >= 0.0 && p.x <= 0.4 && p.y >= -0.3 && p.y <= 0.3;
-  };
+  auto in_rect = [](const glm::dvec3& p) { return p.x >= 0.0 && p.x <= 0.4 && p.y >= -0.3 && p.y <= 0.3; };
   int shadowed = 0, lit = 0;
   for (int row = 0; row < 16; ++row)
     for (int col = 0; col < 16; ++col) {
@@ -655,7 +647,6 @@ TEST(Shadows, OccluderCastsExactShadow) {
   EXPECT_GT(shadowed, 5);
   EXPECT_GT(lit, 5);
 }
-
 
 // A closed cube [-1, 1]^3 of Lambertian albedo rho, inward faces, an isotropic point source
 // inside: all emitted power Phi = 4 pi I lands on the walls, and the power leaving the walls
@@ -686,9 +677,8 @@ TEST(Enclosure, BoxConservesEnergyPerBounce) {
   // Pixel solid angle of a pinhole with tan(fov/2) = 1: rectangle [x1,x2]x[y1,y2] on the
   // plane at unit distance, Omega = sum of +-atan(x y / sqrt(1 + x^2 + y^2)) over corners.
   auto F = [](double x, double y) { return std::atan(x * y / std::sqrt(1 + x * x + y * y)); };
-  const glm::dvec3 axes[6][2] = {{{0, 0, -1}, {0, 1, 0}}, {{0, 0, 1}, {0, 1, 0}},
-                                 {{1, 0, 0}, {0, 1, 0}},  {{-1, 0, 0}, {0, 1, 0}},
-                                 {{0, 1, 0}, {0, 0, 1}},  {{0, -1, 0}, {0, 0, -1}}};
+  const glm::dvec3 axes[6][2] = {{{0, 0, -1}, {0, 1, 0}}, {{0, 0, 1}, {0, 1, 0}}, {{1, 0, 0}, {0, 1, 0}},
+                                 {{-1, 0, 0}, {0, 1, 0}}, {{0, 1, 0}, {0, 0, 1}}, {{0, -1, 0}, {0, 0, -1}}};
   double direct = 0, indirect = 0, omega_total = 0;
   for (const auto& ax : axes) {
     const glm::dvec3 f = ax[0], u = ax[1], r = glm::cross(f, u);

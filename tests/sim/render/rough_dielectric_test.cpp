@@ -52,8 +52,8 @@ double slab_reference(double ti, double n) {
 // int f(wo, wi) |cos_i| dwi over the hemisphere sign(wi.z) = side, by a log-polar midpoint rule
 // around the unit direction c (the lobe's peak): wi = cos r c + sin r (cos psi t1 + sin psi t2),
 // r = r0 (e^s - 1) for s uniform in [0, ln(1 + pi / r0)] (dense near c, covering the sphere).
-glm::dvec3 lobe_integral(const std::function<glm::dvec3(const glm::dvec3&)>& f, double alpha,
-                         const glm::dvec3& c, int side) {
+glm::dvec3 lobe_integral(const std::function<glm::dvec3(const glm::dvec3&)>& f, double alpha, const glm::dvec3& c,
+                         int side) {
   const double r0 = alpha / 20;
   const int ns = 3000, npsi = 192;
   const double smax = std::log(1 + kPi / r0);
@@ -111,7 +111,8 @@ TEST(RoughDielectric, SmoothLimitMatchesFresnel) {
     const double th = deg * kPi / 180;
     const Split s = split(solid, dir_from_angles(kPi - th, 0.3));  // inside the glass
     const double F = fresnel_reference(th, 1 / n);
-    std::printf("[measured] rough 0.02 leaving  %2.0f deg: R %.6f (F %.6f) T %.6f (1-F %.6f)\n", deg, s.R, F, s.T, 1 - F);
+    std::printf("[measured] rough 0.02 leaving  %2.0f deg: R %.6f (F %.6f) T %.6f (1-F %.6f)\n", deg, s.R, F, s.T,
+                1 - F);
     EXPECT_NEAR(s.R / F, 1.0, 0.01) << deg;
     if (F < 1) {
       EXPECT_NEAR(s.T / (1 - F), 1.0, 0.01) << deg;
@@ -185,11 +186,12 @@ TEST(RoughDielectric, WhiteFurnaceNeverGainsEnergy) {
       metal.base_color = glm::dvec3(1.0);
       metal.metallic = 1.0;
       metal.roughness = std::sqrt(alpha);
-      const glm::dvec3 ec = lobe_integral([&](const glm::dvec3& wi) { return bsdf_eval(metal, wo, wi); },
-                                          alpha, {-wo.x, -wo.y, wo.z}, 1);
-      std::printf("[measured] furnace alpha %.2f %2.0f deg: loss entering %.4f, leaving %.4f, sheet %.4f "
-                  "(glTF conductor %.4f)\n", alpha, deg, 1 - in.R - in.T, 1 - out.R - out.T,
-                  1 - sh.R - sh.T, 1 - ec.x);
+      const glm::dvec3 ec =
+          lobe_integral([&](const glm::dvec3& wi) { return bsdf_eval(metal, wo, wi); }, alpha, {-wo.x, -wo.y, wo.z}, 1);
+      std::printf(
+          "[measured] furnace alpha %.2f %2.0f deg: loss entering %.4f, leaving %.4f, sheet %.4f "
+          "(glTF conductor %.4f)\n",
+          alpha, deg, 1 - in.R - in.T, 1 - out.R - out.T, 1 - sh.R - sh.T, 1 - ec.x);
       EXPECT_LE(in.R + in.T, 1.0 + 1e-3);
       EXPECT_LE(out.R + out.T, 1.0 + 1e-3);
       EXPECT_LE(sh.R + sh.T, 1.0 + 1e-3);
@@ -229,8 +231,10 @@ int add_sheet(scene::Scene& sc, double roughness, bool solid) {
 RenderResult render_through(double roughness, bool solid, int max_bounces) {
   scene::Scene sc;
   const int ms = add_sheet(sc, roughness, solid);
-  if (solid) add_box(sc, {-2, -2, -1.5f}, {2, 2, -1.0f}, ms);
-  else add_quad(sc, {-2, -2, -1}, {4, 0, 0}, {0, 4, 0}, ms);
+  if (solid)
+    add_box(sc, {-2, -2, -1.5f}, {2, 2, -1.0f}, ms);
+  else
+    add_quad(sc, {-2, -2, -1}, {4, 0, 0}, {0, 4, 0}, ms);
   add_quad(sc, {-4, -4, -3}, {8, 0, 0}, {0, 8, 0}, add_material(sc, glm::vec3(0.7f), 0.0f, 1.0f));
   scene::Emitter em;
   em.type = scene::Emitter::Type::Spot;

@@ -40,8 +40,10 @@ TEST(SettingsJson, RoundTrip) {
   s.bounce_classes = {2, 5, 9};
   const RenderSettings r = settings_from_json(json::parse(settings_to_json(s).dump()));
   EXPECT_EQ(r.bounce_classes, (std::vector<int>{2, 5, 9}));
-  EXPECT_NE(error_of(json{{"bounce_classes", {2, 2}}}).find("/render: render settings: bounce_classes must be strictly ascending"),
-            std::string::npos) << error_of(json{{"bounce_classes", {2, 2}}});
+  EXPECT_NE(error_of(json{{"bounce_classes", {2, 2}}})
+                .find("/render: render settings: bounce_classes must be strictly ascending"),
+            std::string::npos)
+      << error_of(json{{"bounce_classes", {2, 2}}});
   EXPECT_EQ(r.max_returns, 7);
   EXPECT_EQ(r.return_depth, 2);
   EXPECT_TRUE(r.path_classes);
@@ -82,8 +84,7 @@ TEST(SettingsJson, ErrorsNameThePointer) {
   EXPECT_NE(error_of(json{{"transient", {{"bin_width", 1}}}}).find("/render/transient/bin_width: unknown key"),
             std::string::npos);
   EXPECT_NE(error_of(json{{"spp", 0}}).find("/render/spp: expected an integer >= 1"), std::string::npos);
-  EXPECT_NE(error_of(json{{"frequencies_hz", {20e6, -1}}}).find("/render/frequencies_hz/1"),
-            std::string::npos);
+  EXPECT_NE(error_of(json{{"frequencies_hz", {20e6, -1}}}).find("/render/frequencies_hz/1"), std::string::npos);
   EXPECT_NE(error_of(json{{"brdf", "phong"}}).find("/render/brdf: expected one of gltf, lambertian"),
             std::string::npos);
   EXPECT_NE(error_of(json{{"steady", 1}}).find("/render/steady: expected true or false"), std::string::npos);
@@ -125,7 +126,7 @@ TEST(SettingsJson, AbsurdValuesAreRefusedAtTheirPointer) {
 TEST(SettingsJson, TinyBinWidthOverflowIsRefusedNotWrapped) {
   RenderSettings s;
   s.transient.enabled = true;
-  s.transient.bin_width_m = kMinBinWidthM;  // valid on its own
+  s.transient.bin_width_m = kMinBinWidthM;                     // valid on its own
   const scene::Bounds box{glm::dvec3(-1e3), glm::dvec3(1e3)};  // ~7 km of path: 7e9 bins of 1 um
   EXPECT_THROW(transient_axis(box, glm::dvec3(0, 0, 5e3), glm::dvec3(0, 0, 5e3), s, 0), std::invalid_argument);
   // A span that fits: bins = ceil(span / width) (+1 guard bin), computed here independently.

@@ -106,11 +106,9 @@ void expect_partition(const RenderResult& r) {
   auto st = [&](Channel c, std::size_t p) { return static_cast<double>(r.steady[static_cast<int>(c) * npix + p]); };
   for (std::size_t p = 0; p < npix; ++p) {
     const double tot = st(Channel::Total, p);
-    EXPECT_NEAR(tot, st(Channel::Direct, p) + st(Channel::Indirect, p) + st(Channel::Specular, p),
-                1e-6 * tot + 1e-30);
+    EXPECT_NEAR(tot, st(Channel::Direct, p) + st(Channel::Indirect, p) + st(Channel::Specular, p), 1e-6 * tot + 1e-30);
     EXPECT_NEAR(st(Channel::Indirect, p),
-                st(Channel::Bounce2, p) + st(Channel::Bounce3, p) + st(Channel::Bounce4Plus, p),
-                1e-6 * tot + 1e-30);
+                st(Channel::Bounce2, p) + st(Channel::Bounce3, p) + st(Channel::Bounce4Plus, p), 1e-6 * tot + 1e-30);
   }
 }
 
@@ -207,8 +205,7 @@ void periscope(bool mirror) {
     scene::Scene virt;
     const int mv = add_material(virt, glm::vec3(rho_w), 0.0f, 1.0f);
     add_quad(virt, {2, -2, -3}, {0, 4, 0}, {0, 0, 4}, mv);
-    const RenderResult rv = render(virt, look_at({-1, 0, -1}, {2, 0, -1}, 0.02),
-                                   point_emitter({0, 0, 0}, 1.0), s);
+    const RenderResult rv = render(virt, look_at({-1, 0, -1}, {2, 0, -1}, 0.02), point_emitter({0, 0, 0}, 1.0), s);
     wall = channel_mean(rv, Channel::Direct);
   }
   const double a = W * wall;
@@ -218,8 +215,10 @@ void periscope(bool mirror) {
               channel_mean(r, Channel::Specular) / a);
   EXPECT_NEAR(channel_mean(r, Channel::Specular) / a, 1.0, tol);
   EXPECT_LT(std::abs(phasor_mean(r, Channel::Specular) - ret(a, 0.5 * (3 + std::sqrt(5.0)), f)), tol * a);
-  if (mirror) EXPECT_EQ(channel_mean(r, Channel::Direct), 0.0);  // a mirror has no diffuse part
-  else EXPECT_NEAR(channel_mean(r, Channel::Direct) / ((1 - t) * base / kPi * c45), 1.0, 1e-3);
+  if (mirror)
+    EXPECT_EQ(channel_mean(r, Channel::Direct), 0.0);  // a mirror has no diffuse part
+  else
+    EXPECT_NEAR(channel_mean(r, Channel::Direct) / ((1 - t) * base / kPi * c45), 1.0, 1e-3);
   expect_partition(r);
   // Ground truth of the centre pixels: the wall return at (3 + sqrt 5) / 2 with amplitude a.
   const int K = r.gt.max_returns;
@@ -306,11 +305,11 @@ TEST(Specular, AllClassesPartitionAndDeterminism) {
   sc.materials[mm].subsurface = scene::Subsurface{50.0, 1.0, 0.5};
   const int mf = add_material(sc, glm::vec3(0.3f), 0.0f, 1.0f);
   sc.materials[mf].fluorescence = scene::Fluorescence{10e-9, 0.8};
-  add_quad(sc, {-2, -2, -1}, {2, 0, 0}, {0, 4, 0}, ms);       // sheet over the left half
-  add_box(sc, {0.1f, -0.5f, -2.0f}, {0.6f, 0.0f, -1.5f}, mg);  // glass block
-  add_box(sc, {-0.6f, 0.1f, -2.2f}, {-0.1f, 0.6f, -1.7f}, mm); // scattering block
-  add_quad(sc, {-4, -4, -3}, {8, 0, 0}, {0, 8, 0}, mf);        // fluorescent wall
-  add_quad(sc, {-4, -1, -3}, {8, 0, 0}, {0, 0, 3}, mf);  // floor
+  add_quad(sc, {-2, -2, -1}, {2, 0, 0}, {0, 4, 0}, ms);         // sheet over the left half
+  add_box(sc, {0.1f, -0.5f, -2.0f}, {0.6f, 0.0f, -1.5f}, mg);   // glass block
+  add_box(sc, {-0.6f, 0.1f, -2.2f}, {-0.1f, 0.6f, -1.7f}, mm);  // scattering block
+  add_quad(sc, {-4, -4, -3}, {8, 0, 0}, {0, 8, 0}, mf);         // fluorescent wall
+  add_quad(sc, {-4, -1, -3}, {8, 0, 0}, {0, 0, 3}, mf);         // floor
   const scene::Camera cam = look_at({0, 0, 0}, {0, 0, -2}, 0.9);
   const scene::Emitter em = point_emitter({0.05, 0, 0}, 1.0);
   RenderSettings s = narrow_settings(16);
@@ -322,8 +321,7 @@ TEST(Specular, AllClassesPartitionAndDeterminism) {
   const RenderResult a = render_thread_invariant(sc, cam, em, s);
   EXPECT_GT(a.stats.medium_events, 0u);
   EXPECT_GT(a.stats.fluorescence_events, 0u);
-  for (Channel c : {Channel::Direct, Channel::Specular, Channel::Indirect, Channel::Subsurface,
-                    Channel::Fluorescence})
+  for (Channel c : {Channel::Direct, Channel::Specular, Channel::Indirect, Channel::Subsurface, Channel::Fluorescence})
     EXPECT_GT(channel_mean(a, c), 0.0) << channel_name(c);
   test::expect_channels_partition(a, 7);
 }
@@ -343,9 +341,8 @@ TEST(Specular, ConfigurableBounceClasses) {
   const RenderResult a = render(sc, cam, point_emitter({0.2, 0.2, 0}, 1.0), s);
   s.bounce_classes = {2, 4};
   const RenderResult b = render(sc, cam, point_emitter({0.2, 0.2, 0}, 1.0), s);
-  ASSERT_EQ(b.channels, (std::vector<std::string>{"total", "direct", "inter_reflection", "specular",
-                                                  "bounce_2to3", "bounce_4plus", "subsurface",
-                                                  "fluorescence"}));
+  ASSERT_EQ(b.channels, (std::vector<std::string>{"total", "direct", "inter_reflection", "specular", "bounce_2to3",
+                                                  "bounce_4plus", "subsurface", "fluorescence"}));
   EXPECT_EQ(channel_index(s, Channel::Subsurface), 6);
   EXPECT_EQ(channel_index(s, Channel::Bounce4Plus), -1);
   const std::size_t n = 64;

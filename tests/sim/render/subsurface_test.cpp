@@ -119,8 +119,10 @@ TEST(Subsurface, SemiInfiniteAlbedoMatchesChandrasekhar) {
       Rq += kTwoPi * wq[i] * mu[i] * a / (4 * kPi) * chandrasekhar_h(a, mu[i]) * h1 / (mu[i] + 1);
     }
     const double expected = 1 - h1 * std::sqrt(1 - a);
-    std::printf("[measured] semi-infinite albedo %.2f: R rendered %.4f, Chandrasekhar %.4f (ratio %.4f); "
-                "quadrature of the exact law %.4f\n", a, R, expected, R / expected, Rq);
+    std::printf(
+        "[measured] semi-infinite albedo %.2f: R rendered %.4f, Chandrasekhar %.4f (ratio %.4f); "
+        "quadrature of the exact law %.4f\n",
+        a, R, expected, R / expected, Rq);
     EXPECT_NEAR(Rq / expected, 1.0, 2e-3);  // the 6-point rule itself
     EXPECT_NEAR(R / expected, 1.0, 0.02);
   }

@@ -32,16 +32,12 @@ struct GltfBuilder {
     return static_cast<int>(doc["bufferViews"].size()) - 1;
   }
   int accessor(int view_index, int component_type, std::size_t count, const char* type) {
-    doc["accessors"].push_back({{"bufferView", view_index}, {"componentType", component_type},
-                                {"count", count}, {"type", type}});
+    doc["accessors"].push_back(
+        {{"bufferView", view_index}, {"componentType", component_type}, {"count", count}, {"type", type}});
     return static_cast<int>(doc["accessors"].size()) - 1;
   }
-  int vec3(const std::vector<glm::vec3>& v) {
-    return accessor(view(v.data(), v.size() * 12), 5126, v.size(), "VEC3");
-  }
-  int vec2(const std::vector<glm::vec2>& v) {
-    return accessor(view(v.data(), v.size() * 8), 5126, v.size(), "VEC2");
-  }
+  int vec3(const std::vector<glm::vec3>& v) { return accessor(view(v.data(), v.size() * 12), 5126, v.size(), "VEC3"); }
+  int vec2(const std::vector<glm::vec2>& v) { return accessor(view(v.data(), v.size() * 8), 5126, v.size(), "VEC2"); }
   template <typename T>
   int indices(const std::vector<T>& v) {
     const int ct = sizeof(T) == 1 ? 5121 : sizeof(T) == 2 ? 5123 : 5125;

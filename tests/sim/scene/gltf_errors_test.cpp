@@ -13,8 +13,8 @@ namespace {
 const std::string kPlane = "AssetGenerator_PrimitiveMode_indices/Mesh_PrimitiveMode_13.gltf";  // uint32 indices
 
 // Copies the sample's .gltf (edited by `edit`) and, unless `copy_bin` is false, its .bin.
-std::string broken_copy(const TempDir& dir, const std::function<void(json&)>& edit,
-                        bool copy_bin = true, std::vector<unsigned char>* bin_override = nullptr) {
+std::string broken_copy(const TempDir& dir, const std::function<void(json&)>& edit, bool copy_bin = true,
+                        std::vector<unsigned char>* bin_override = nullptr) {
   const std::string src = data_dir() + kPlane;
   json doc = read_json(src);
   edit(doc);
@@ -39,28 +39,35 @@ TEST(GltfErrors, UnbrokenCopyLoads) {
 
 TEST(GltfErrors, MissingBufferFile) {
   TempDir dir;
-  expect_error(broken_copy(dir, [](json&) {}, false), "/buffers/0", "not found");
+  expect_error(broken_copy(
+                   dir, [](json&) {}, false),
+               "/buffers/0", "not found");
 }
 
 TEST(GltfErrors, TruncatedBuffer) {
   TempDir dir;
   auto bin = plane_bin();
   bin.resize(bin.size() - 8);
-  expect_error(broken_copy(dir, [](json&) {}, true, &bin), "/buffers/0", "short buffer");
+  expect_error(broken_copy(
+                   dir, [](json&) {}, true, &bin),
+               "/buffers/0", "short buffer");
 }
 
 TEST(GltfErrors, BufferLongerThanByteLength) {
   TempDir dir;
   auto bin = plane_bin();
   bin.resize(bin.size() + 16, 0);
-  expect_error(broken_copy(dir, [](json&) {}, true, &bin), "/buffers/0", "byteLength");
+  expect_error(broken_copy(
+                   dir, [](json&) {}, true, &bin),
+               "/buffers/0", "byteLength");
 }
 
 TEST(GltfErrors, AccessorOutOfRange) {
   TempDir dir;
   // Accessor 0 (POSITION, VEC3 float) reads 12 bytes more than its bufferView holds.
-  expect_error(broken_copy(dir, [](json& d) { d["accessors"][0]["count"] = d["accessors"][0]["count"].get<int>() + 1; }),
-               "/accessors/0", "byteLength");
+  expect_error(
+      broken_copy(dir, [](json& d) { d["accessors"][0]["count"] = d["accessors"][0]["count"].get<int>() + 1; }),
+      "/accessors/0", "byteLength");
   expect_error(broken_copy(dir, [](json& d) { d["accessors"][0]["byteOffset"] = 4; }), "/accessors/0");
 }
 
@@ -80,7 +87,9 @@ TEST(GltfErrors, IndexOutOfRange) {
                           doc["accessors"][1].value("byteOffset", 0) + 2 * 4;
   const std::uint32_t bad = 99;
   std::memcpy(&bin[off], &bad, 4);
-  expect_error(broken_copy(dir, [](json&) {}, true, &bin), "/accessors/1", "index 99");
+  expect_error(broken_copy(
+                   dir, [](json&) {}, true, &bin),
+               "/accessors/1", "index 99");
 }
 
 TEST(GltfErrors, NanPosition) {
@@ -90,18 +99,23 @@ TEST(GltfErrors, NanPosition) {
   const std::size_t off = doc["bufferViews"][doc["accessors"][0]["bufferView"].get<int>()].value("byteOffset", 0) + 4;
   const float nan = std::numeric_limits<float>::quiet_NaN();
   std::memcpy(&bin[off], &nan, 4);
-  expect_error(broken_copy(dir, [](json&) {}, true, &bin), "/accessors/0", "non-finite");
+  expect_error(broken_copy(
+                   dir, [](json&) {}, true, &bin),
+               "/accessors/0", "non-finite");
   const float inf = std::numeric_limits<float>::infinity();
   std::memcpy(&bin[off], &inf, 4);
-  expect_error(broken_copy(dir, [](json&) {}, true, &bin), "/accessors/0", "non-finite");
+  expect_error(broken_copy(
+                   dir, [](json&) {}, true, &bin),
+               "/accessors/0", "non-finite");
 }
 
 TEST(GltfErrors, UnsupportedRequiredExtension) {
   TempDir dir;
-  expect_error(broken_copy(dir, [](json& d) {
-                 d["extensionsUsed"] = {"KHR_lights_punctual", "KHR_texture_transform"};
-                 d["extensionsRequired"] = {"KHR_lights_punctual", "KHR_texture_transform"};
-               }),
+  expect_error(broken_copy(dir,
+                           [](json& d) {
+                             d["extensionsUsed"] = {"KHR_lights_punctual", "KHR_texture_transform"};
+                             d["extensionsRequired"] = {"KHR_lights_punctual", "KHR_texture_transform"};
+                           }),
                "/extensionsRequired/1", "KHR_texture_transform");
   expect_error(broken_copy(dir, [](json& d) { d["extensionsRequired"] = {"KHR_draco_mesh_compression"}; }),
                "/extensionsRequired/0", "KHR_draco_mesh_compression");
@@ -123,7 +137,8 @@ TEST(GltfErrors, NoGeometry) {
 TEST(GltfErrors, MalformedJson) {
   TempDir dir;
   const auto text = read_bytes(data_dir() + kPlane);
-  write_bytes(dir.file("bad.gltf"), std::vector<unsigned char>(text.begin(), text.begin() + static_cast<long>(text.size() / 2)));
+  write_bytes(dir.file("bad.gltf"),
+              std::vector<unsigned char>(text.begin(), text.begin() + static_cast<long>(text.size() / 2)));
   expect_error(dir.file("bad.gltf"), "", "tinygltf");
   write_text(dir.file("empty.gltf"), "");
   expect_error(dir.file("empty.gltf"), "", "tinygltf");
@@ -144,9 +159,10 @@ TEST(GltfErrors, StructuralErrorsNamePointers) {
   expect_error(broken_copy(dir, [](json& d) { d["nodes"][0]["children"] = {0}; }), "/nodes/0/children/0",
                "node cycle 0 -> 0");
   expect_error(broken_copy(dir, [](json& d) { d["scene"] = 4; }), "/scene");
-  expect_error(broken_copy(dir, [](json& d) {
-                 d["materials"] = {{{"pbrMetallicRoughness", {{"roughnessFactor", 2}}}}};
-               }),
+  expect_error(broken_copy(dir,
+                           [](json& d) {
+                             d["materials"] = {{{"pbrMetallicRoughness", {{"roughnessFactor", 2}}}}};
+                           }),
                "/materials/0/pbrMetallicRoughness/roughnessFactor", "[0, 1]");
   expect_error(broken_copy(dir, [](json& d) { d["nodes"][0]["rotation"] = {0, 0, 0, 0}; }), "/nodes/0/rotation");
 }
@@ -244,7 +260,8 @@ TEST(GltfErrors, TruncationAndCorruptionNeverCrash) {
     const std::string name = std::string("fuzz") + (src[0] == 'g' ? ".glb" : ".gltf");
     const std::size_t step = std::max<std::size_t>(1, src.size() / 150);
     for (std::size_t cut = 0; cut < src.size(); cut += step, ++loads)
-      load_or_scene_error(dir, name, std::vector<unsigned char>(src.begin(), src.begin() + static_cast<long>(cut)), &errors);
+      load_or_scene_error(dir, name, std::vector<unsigned char>(src.begin(), src.begin() + static_cast<long>(cut)),
+                          &errors);
     for (std::size_t off = 0, k = 0; off < src.size(); off += step / 2 + 1, ++k, ++loads) {
       auto bytes = src;
       bytes[off] = static_cast<unsigned char>(values[k % 10]);

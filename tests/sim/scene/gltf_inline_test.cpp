@@ -141,9 +141,8 @@ TEST(GltfInline, SparseAccessorSubstitutes) {
   const std::vector<glm::vec3> sv = {{5, 0, 0}};
   const int iv = b.view(si.data(), 4);
   const int vv = b.view(sv.data(), 12);
-  b.doc["accessors"][pos]["sparse"] = {{"count", 1},
-                                       {"indices", {{"bufferView", iv}, {"componentType", 5123}}},
-                                       {"values", {{"bufferView", vv}}}};
+  b.doc["accessors"][pos]["sparse"] = {
+      {"count", 1}, {"indices", {{"bufferView", iv}, {"componentType", 5123}}}, {"values", {{"bufferView", vv}}}};
   b.node({{"mesh", b.mesh(pos)}});
   const Scene s = load_gltf(b.write(dir, "sparse"));
   expect_vec(s.meshes[0].positions[0], {0, 0, 0});
@@ -234,7 +233,8 @@ TEST(GltfInline, CameraFirstPerspectiveScaleRemoved) {
        json{{"type", "perspective"}, {"perspective", {{"yfov", 0.5}, {"aspectRatio", 1.5}, {"znear", 0.1}}}},
        json{{"type", "perspective"}, {"perspective", {{"yfov", 0.9}, {"znear", 0.2}}}}});
   b.node({{"camera", 0}});
-  const int cam = b.node({{"camera", 1}, {"translation", {1, 2, 3}}, {"rotation", {0, kS45, 0, kS45}}, {"scale", {3, 3, 3}}});
+  const int cam =
+      b.node({{"camera", 1}, {"translation", {1, 2, 3}}, {"rotation", {0, kS45, 0, kS45}}, {"scale", {3, 3, 3}}});
   b.node({{"camera", 2}});
   const Scene s = load_gltf(b.write(dir, "cam"));
   ASSERT_TRUE(s.camera.has_value());
@@ -258,12 +258,15 @@ TEST(GltfInline, SpotEmitterFromLightExtras) {
   GltfBuilder b;
   b.node({{"mesh", b.mesh(b.vec3(unit_triangle()))}});
   b.doc["extensionsUsed"] = {"KHR_lights_punctual"};
-  b.doc["extensions"] = lights_ext(json::array(
-      {json{{"type", "point"}, {"intensity", 9}},  // unflagged: ignored
-       json{{"type", "spot"}, {"intensity", 5}, {"color", {1, 0.5, 0.25}},
-            {"spot", {{"innerConeAngle", 0.2}, {"outerConeAngle", 0.6}}}, {"extras", {{"tof_emitter", true}}}}}));
+  b.doc["extensions"] = lights_ext(json::array({json{{"type", "point"}, {"intensity", 9}},  // unflagged: ignored
+                                                json{{"type", "spot"},
+                                                     {"intensity", 5},
+                                                     {"color", {1, 0.5, 0.25}},
+                                                     {"spot", {{"innerConeAngle", 0.2}, {"outerConeAngle", 0.6}}},
+                                                     {"extras", {{"tof_emitter", true}}}}}));
   b.node({{"extensions", {{"KHR_lights_punctual", {{"light", 0}}}}}});
-  const int ln = b.node({{"translation", {0, 1, 0}}, {"rotation", {-kS45, 0, 0, kS45}},
+  const int ln = b.node({{"translation", {0, 1, 0}},
+                         {"rotation", {-kS45, 0, 0, kS45}},
                          {"extensions", {{"KHR_lights_punctual", {{"light", 1}}}}}});
   const Scene s = load_gltf(b.write(dir, "spot"));
   ASSERT_TRUE(s.emitter.has_value());
@@ -286,7 +289,8 @@ TEST(GltfInline, PointEmitterFromNodeExtrasAndUnflaggedIgnored) {
   GltfBuilder b;
   b.node({{"mesh", b.mesh(b.vec3(unit_triangle()))}});
   b.doc["extensions"] = lights_ext(json::array({json{{"type", "point"}, {"intensity", 2.5}}}));
-  b.node({{"translation", {0, 0, 4}}, {"extensions", {{"KHR_lights_punctual", {{"light", 0}}}}},
+  b.node({{"translation", {0, 0, 4}},
+          {"extensions", {{"KHR_lights_punctual", {{"light", 0}}}}},
           {"extras", {{"tof_emitter", true}}}});
   const std::string flagged = b.write(dir, "point");
   const Scene s = load_gltf(flagged);

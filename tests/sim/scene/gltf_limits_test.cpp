@@ -58,7 +58,8 @@ TEST(GltfLimits, HugePngIsNotDecoded) {
   static const char* b64 = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
   std::string enc;
   for (std::size_t i = 0; i < png.size(); i += 3) {
-    const unsigned v = (png[i] << 16) | ((i + 1 < png.size() ? png[i + 1] : 0) << 8) | (i + 2 < png.size() ? png[i + 2] : 0);
+    const unsigned v =
+        (png[i] << 16) | ((i + 1 < png.size() ? png[i + 1] : 0) << 8) | (i + 2 < png.size() ? png[i + 2] : 0);
     enc += b64[(v >> 18) & 63];
     enc += b64[(v >> 12) & 63];
     enc += i + 1 < png.size() ? b64[(v >> 6) & 63] : '=';
@@ -76,7 +77,8 @@ TEST(GltfLimits, HugePngIsNotDecoded) {
 TEST(GltfLimits, ImageUriNotSearchedInWorkingDirectory) {
   TempDir dir;
   std::filesystem::create_directories(dir.path / "cwd");
-  std::filesystem::copy_file(data_dir() + "AttenuationTest_transmission_volume/PlainGrid.png", dir.path / "cwd" / "tex.png");
+  std::filesystem::copy_file(data_dir() + "AttenuationTest_transmission_volume/PlainGrid.png",
+                             dir.path / "cwd" / "tex.png");
   GltfBuilder b;
   const int uv = b.vec2({{0, 0}, {1, 0}, {0, 1}});
   b.doc["images"] = json::array({json{{"uri", "tex.png"}}});  // not beside the file
@@ -131,9 +133,11 @@ TEST(GltfLimits, LightIntensityAndColourRanges) {
   TempDir dir;
   GltfBuilder b;
   b.node({{"mesh", b.mesh(b.vec3(unit_triangle()))}});
-  b.doc["extensions"] = lights_ext(json::array({json{{"type", "point"}, {"intensity", 1e308}, {"extras", {{"tof_emitter", true}}}}}));
+  b.doc["extensions"] =
+      lights_ext(json::array({json{{"type", "point"}, {"intensity", 1e308}, {"extras", {{"tof_emitter", true}}}}}));
   b.node({{"extensions", {{"KHR_lights_punctual", {{"light", 0}}}}}});
-  expect_error(b.write(dir, "i"), "/extensions/KHR_lights_punctual/lights/0/intensity", "[0, 1e+12] (W/sr), got 1e+308");
+  expect_error(b.write(dir, "i"), "/extensions/KHR_lights_punctual/lights/0/intensity",
+               "[0, 1e+12] (W/sr), got 1e+308");
   b.doc["extensions"]["KHR_lights_punctual"]["lights"][0]["intensity"] = 1;
   b.doc["extensions"]["KHR_lights_punctual"]["lights"][0]["color"] = {1, 1e308, 1};
   expect_error(b.write(dir, "c"), "/extensions/KHR_lights_punctual/lights/0/color/1", "[0, 1], got 1e+308");
@@ -278,7 +282,8 @@ TEST(GltfLimits, UnflaggedLightIsWarnedWithHowToUseIt) {
   b.node({{"translation", {0, 0, 3}}, {"extensions", {{"KHR_lights_punctual", {{"light", 0}}}}}});
   const Scene s = load_gltf(b.write(dir, "light"));
   EXPECT_FALSE(s.emitter.has_value());
-  EXPECT_TRUE(has_warning(s, "/extensions/KHR_lights_punctual/lights/0", "/nodes/1")) << ::testing::PrintToString(s.warnings);
+  EXPECT_TRUE(has_warning(s, "/extensions/KHR_lights_punctual/lights/0", "/nodes/1"))
+      << ::testing::PrintToString(s.warnings);
   EXPECT_TRUE(has_warning(s, "/extensions/KHR_lights_punctual/lights/0", "tof_emitter"));
 }
 

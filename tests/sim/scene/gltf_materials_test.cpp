@@ -36,8 +36,8 @@ TEST(GltfMaterials, TransmissionDefaultsThinWalled) {
   const Scene s = load_gltf(one_material(dir, with_ext({{"KHR_materials_transmission", json::object()}})));
   const Material& m = s.materials[0];
   ASSERT_TRUE(m.transmission.has_value());
-  EXPECT_EQ(m.transmission->factor, 0.0f);  // spec default transmissionFactor 0
-  EXPECT_EQ(m.transmission->ior, 1.5f);     // KHR_materials_ior default
+  EXPECT_EQ(m.transmission->factor, 0.0f);   // spec default transmissionFactor 0
+  EXPECT_EQ(m.transmission->ior, 1.5f);      // KHR_materials_ior default
   EXPECT_TRUE(m.transmission->thin_walled);  // no KHR_materials_volume
   EXPECT_TRUE(std::isinf(m.transmission->attenuation_distance));
 }
@@ -45,11 +45,11 @@ TEST(GltfMaterials, TransmissionDefaultsThinWalled) {
 TEST(GltfMaterials, TransmissionIorVolume) {
   TempDir dir;
   const Scene s = load_gltf(one_material(
-      dir, with_ext({{"KHR_materials_transmission", {{"transmissionFactor", 0.8}}},
-                     {"KHR_materials_ior", {{"ior", 1.33}}},
-                     {"KHR_materials_volume",
-                      {{"thicknessFactor", 0.01}, {"attenuationDistance", 0.5},
-                       {"attenuationColor", {0.9, 0.8, 0.7}}}}})));
+      dir,
+      with_ext({{"KHR_materials_transmission", {{"transmissionFactor", 0.8}}},
+                {"KHR_materials_ior", {{"ior", 1.33}}},
+                {"KHR_materials_volume",
+                 {{"thicknessFactor", 0.01}, {"attenuationDistance", 0.5}, {"attenuationColor", {0.9, 0.8, 0.7}}}}})));
   const Material& m = s.materials[0];
   ASSERT_TRUE(m.transmission.has_value());
   const Transmission& t = *m.transmission;
@@ -66,9 +66,8 @@ TEST(GltfMaterials, TransmissionIorVolume) {
 
 TEST(GltfMaterials, VolumeWithZeroThicknessIsThinWalled) {
   TempDir dir;
-  const Scene s = load_gltf(one_material(
-      dir, with_ext({{"KHR_materials_transmission", {{"transmissionFactor", 1.0}}},
-                     {"KHR_materials_volume", {{"thicknessFactor", 0.0}}}})));
+  const Scene s = load_gltf(one_material(dir, with_ext({{"KHR_materials_transmission", {{"transmissionFactor", 1.0}}},
+                                                        {"KHR_materials_volume", {{"thicknessFactor", 0.0}}}})));
   EXPECT_TRUE(s.materials[0].transmission->thin_walled);
 }
 
@@ -76,8 +75,7 @@ TEST(GltfMaterials, DiffuseTransmission) {
   TempDir dir;
   const Scene s = load_gltf(one_material(
       dir, with_ext({{"KHR_materials_diffuse_transmission",
-                      {{"diffuseTransmissionFactor", 0.25},
-                       {"diffuseTransmissionColorFactor", {1.0, 0.5, 0.0}}}}})));
+                      {{"diffuseTransmissionFactor", 0.25}, {"diffuseTransmissionColorFactor", {1.0, 0.5, 0.0}}}}})));
   const Material& m = s.materials[0];
   ASSERT_TRUE(m.diffuse_transmission.has_value());
   EXPECT_FALSE(m.transmission.has_value());
@@ -90,11 +88,12 @@ TEST(GltfMaterials, TexturesAndUnknownKeysWarned) {
   TempDir dir;
   const Scene s = load_gltf(one_material(
       dir, with_ext({{"KHR_materials_transmission",
-                      {{"transmissionFactor", 0.5}, {"transmissionTexture", {{"index", 0}}},
-                       {"bogus", 1}}}})));
+                      {{"transmissionFactor", 0.5}, {"transmissionTexture", {{"index", 0}}}, {"bogus", 1}}}})));
   int tex = 0, unknown = 0;
   for (const std::string& w : s.warnings) {
-    if (w.find("/materials/0/extensions/KHR_materials_transmission/transmissionTexture: texture ignored") != std::string::npos) ++tex;
+    if (w.find("/materials/0/extensions/KHR_materials_transmission/transmissionTexture: texture ignored") !=
+        std::string::npos)
+      ++tex;
     if (w.find("/materials/0/extensions/KHR_materials_transmission/bogus: unknown key") != std::string::npos) ++unknown;
   }
   EXPECT_EQ(tex, 1);
@@ -103,38 +102,46 @@ TEST(GltfMaterials, TexturesAndUnknownKeysWarned) {
 
 TEST(GltfMaterials, BadValuesNamePointer) {
   TempDir dir;
-  expect_error(one_material(dir, with_ext({{"KHR_materials_transmission", json::object()},
-                                           {"KHR_materials_ior", {{"ior", 0.5}}}}), "a"),
-               "/materials/0/extensions/KHR_materials_ior/ior", "expected a number in [1, 10], got 0.5");
+  expect_error(
+      one_material(
+          dir, with_ext({{"KHR_materials_transmission", json::object()}, {"KHR_materials_ior", {{"ior", 0.5}}}}), "a"),
+      "/materials/0/extensions/KHR_materials_ior/ior", "expected a number in [1, 10], got 0.5");
   expect_error(one_material(dir, with_ext({{"KHR_materials_transmission", {{"transmissionFactor", 1.5}}}}), "b"),
                "/materials/0/extensions/KHR_materials_transmission/transmissionFactor",
                "expected a number in [0, 1], got 1.5");
   expect_error(one_material(dir, with_ext({{"KHR_materials_transmission", {{"transmissionFactor", "x"}}}}), "c"),
                "/materials/0/extensions/KHR_materials_transmission/transmissionFactor", "expected a number");
-  expect_error(one_material(dir, with_ext({{"KHR_materials_transmission", json::object()},
-                                           {"KHR_materials_volume", {{"thicknessFactor", -1}}}}), "d"),
+  expect_error(one_material(dir,
+                            with_ext({{"KHR_materials_transmission", json::object()},
+                                      {"KHR_materials_volume", {{"thicknessFactor", -1}}}}),
+                            "d"),
                "/materials/0/extensions/KHR_materials_volume/thicknessFactor", "expected a number >= 0, got -1");
-  expect_error(one_material(dir, with_ext({{"KHR_materials_transmission", json::object()},
-                                           {"KHR_materials_volume", {{"attenuationDistance", 0}}}}), "e"),
-               "/materials/0/extensions/KHR_materials_volume/attenuationDistance", "expected a number >= 1e-09 (metres), got 0");
-  expect_error(one_material(dir, with_ext({{"KHR_materials_transmission", json::object()},
-                                           {"KHR_materials_volume", {{"attenuationColor", {1, 2, 1}}}}}), "f"),
+  expect_error(one_material(dir,
+                            with_ext({{"KHR_materials_transmission", json::object()},
+                                      {"KHR_materials_volume", {{"attenuationDistance", 0}}}}),
+                            "e"),
+               "/materials/0/extensions/KHR_materials_volume/attenuationDistance",
+               "expected a number >= 1e-09 (metres), got 0");
+  expect_error(one_material(dir,
+                            with_ext({{"KHR_materials_transmission", json::object()},
+                                      {"KHR_materials_volume", {{"attenuationColor", {1, 2, 1}}}}}),
+                            "f"),
                "/materials/0/extensions/KHR_materials_volume/attenuationColor/1", "expected a number in [0, 1], got 2");
-  expect_error(one_material(dir, with_ext({{"KHR_materials_diffuse_transmission",
-                                            {{"diffuseTransmissionColorFactor", {1, 1}}}}}), "g"),
-               "/materials/0/extensions/KHR_materials_diffuse_transmission/diffuseTransmissionColorFactor",
-               "expected an array of 3 numbers");
+  expect_error(
+      one_material(
+          dir, with_ext({{"KHR_materials_diffuse_transmission", {{"diffuseTransmissionColorFactor", {1, 1}}}}}), "g"),
+      "/materials/0/extensions/KHR_materials_diffuse_transmission/diffuseTransmissionColorFactor",
+      "expected an array of 3 numbers");
 }
-
 
 // Project extensions (docs/materials.md): values, defaults, pointer-named errors, unknown keys.
 TEST(GltfMaterials, ProjectFluorescenceAndSubsurface) {
   TempDir dir;
-  const Scene s = load_gltf(one_material(
-      dir, with_ext({{"TOF_materials_fluorescence", {{"lifetime_s", 32e-9}, {"quantum_yield", 0.5}}},
-                     {"TOF_materials_subsurface",
-                      {{"sigma_s_per_m", 120.0}, {"sigma_a_per_m", 0.5}, {"g", 0.8}, {"colour", 1}}},
-                     {"KHR_materials_ior", {{"ior", 1.4}}}})));
+  const Scene s = load_gltf(
+      one_material(dir, with_ext({{"TOF_materials_fluorescence", {{"lifetime_s", 32e-9}, {"quantum_yield", 0.5}}},
+                                  {"TOF_materials_subsurface",
+                                   {{"sigma_s_per_m", 120.0}, {"sigma_a_per_m", 0.5}, {"g", 0.8}, {"colour", 1}}},
+                                  {"KHR_materials_ior", {{"ior", 1.4}}}})));
   const Material& m = s.materials[0];
   ASSERT_TRUE(m.fluorescence.has_value());
   EXPECT_DOUBLE_EQ(m.fluorescence->lifetime_s, 32e-9);
@@ -147,12 +154,14 @@ TEST(GltfMaterials, ProjectFluorescenceAndSubsurface) {
   EXPECT_FALSE(m.transmission.has_value());
   int unknown = 0;
   for (const std::string& w : s.warnings)
-    if (w.find("/materials/0/extensions/TOF_materials_subsurface/colour: unknown key ignored") != std::string::npos) ++unknown;
+    if (w.find("/materials/0/extensions/TOF_materials_subsurface/colour: unknown key ignored") != std::string::npos)
+      ++unknown;
   EXPECT_EQ(unknown, 1);
   // Defaults: quantum_yield 1; sigma_s = sigma_a = g = 0; ior 1.5.
   const Scene d = load_gltf(one_material(
-      dir, with_ext({{"TOF_materials_fluorescence", {{"lifetime_s", 1e-9}}},
-                     {"TOF_materials_subsurface", json::object()}}), "defaults"));
+      dir,
+      with_ext({{"TOF_materials_fluorescence", {{"lifetime_s", 1e-9}}}, {"TOF_materials_subsurface", json::object()}}),
+      "defaults"));
   EXPECT_DOUBLE_EQ(d.materials[0].fluorescence->quantum_yield, 1.0);
   EXPECT_DOUBLE_EQ(d.materials[0].subsurface->sigma_s_per_m, 0.0);
   EXPECT_DOUBLE_EQ(d.materials[0].subsurface->g, 0.0);
@@ -192,10 +201,10 @@ TEST(GltfMaterials, ProjectExtensionBadValuesNamePointer) {
                "expected a number in [1e-15, 1] (seconds), got 0");
   expect_error(one_material(dir, with_ext({{"TOF_materials_fluorescence", {{"quantum_yield", 0.5}}}}), "e"),
                "/materials/0/extensions/TOF_materials_fluorescence/lifetime_s", "missing");
-  expect_error(one_material(dir, with_ext({{"TOF_materials_fluorescence",
-                                            {{"lifetime_s", 1e-9}, {"quantum_yield", 1.5}}}}), "f"),
-               "/materials/0/extensions/TOF_materials_fluorescence/quantum_yield",
-               "expected a number in (0, 1], got 1.5");
+  expect_error(
+      one_material(dir, with_ext({{"TOF_materials_fluorescence", {{"lifetime_s", 1e-9}, {"quantum_yield", 1.5}}}}),
+                   "f"),
+      "/materials/0/extensions/TOF_materials_fluorescence/quantum_yield", "expected a number in (0, 1], got 1.5");
 }
 
 }  // namespace

@@ -64,10 +64,22 @@ Mat local(const json& n) {
     const double x = n["rotation"][0], y = n["rotation"][1], z = n["rotation"][2], w = n["rotation"][3];
     const double l = std::sqrt(x * x + y * y + z * z + w * w);
     const double a = x / l, b = y / l, c = z / l, d = w / l;
-    r = {1 - 2 * (b * b + c * c), 2 * (a * b + c * d), 2 * (a * c - b * d), 0,
-         2 * (a * b - c * d), 1 - 2 * (a * a + c * c), 2 * (b * c + a * d), 0,
-         2 * (a * c + b * d), 2 * (b * c - a * d), 1 - 2 * (a * a + b * b), 0,
-         0, 0, 0, 1};
+    r = {1 - 2 * (b * b + c * c),
+         2 * (a * b + c * d),
+         2 * (a * c - b * d),
+         0,
+         2 * (a * b - c * d),
+         1 - 2 * (a * a + c * c),
+         2 * (b * c + a * d),
+         0,
+         2 * (a * c + b * d),
+         2 * (b * c - a * d),
+         1 - 2 * (a * a + b * b),
+         0,
+         0,
+         0,
+         0,
+         1};
   }
   return mul(t, mul(r, s));
 }
@@ -126,7 +138,8 @@ TEST(GltfSamples, CountsMatchAccessors) {
       for (const auto& p : doc["meshes"][n["mesh"].get<int>()]["primitives"]) {
         const std::size_t nv = doc["accessors"][p["attributes"]["POSITION"].get<int>()]["count"];
         verts += nv;
-        tris += (p.contains("indices") ? doc["accessors"][p["indices"].get<int>()]["count"].get<std::size_t>() : nv) / 3;
+        tris +=
+            (p.contains("indices") ? doc["accessors"][p["indices"].get<int>()]["count"].get<std::size_t>() : nv) / 3;
         ++prims;
       }
     });
@@ -205,15 +218,15 @@ TEST(GltfSamples, BoxNormalsConsistentWithWinding) {
   }
   ASSERT_EQ(scene.materials.size(), 1u);
   EXPECT_NEAR(scene.materials[0].base_color.r, 0.8f, 1e-6f);  // baseColorFactor in the file
-  EXPECT_EQ(scene.materials[0].metallic, 1.0f);                // glTF default (absent)
+  EXPECT_EQ(scene.materials[0].metallic, 1.0f);               // glTF default (absent)
   EXPECT_EQ(m.material, 0);
 }
 
 // The AssetGenerator planes have no NORMAL: generated normals on a flat mesh equal the unit
 // normal of its first triangle, computed here from the raw buffer; all four variants agree.
 TEST(GltfSamples, GeneratedNormalsOnFlatMesh) {
-  for (const char* f : {"Mesh_PrimitiveMode_06.gltf", "Mesh_PrimitiveMode_13.gltf",
-                        "Mesh_PrimitiveMode_14.gltf", "Mesh_PrimitiveMode_15.gltf"}) {
+  for (const char* f : {"Mesh_PrimitiveMode_06.gltf", "Mesh_PrimitiveMode_13.gltf", "Mesh_PrimitiveMode_14.gltf",
+                        "Mesh_PrimitiveMode_15.gltf"}) {
     SCOPED_TRACE(f);
     const std::string path = data_dir() + "AssetGenerator_PrimitiveMode_indices/" + f;
     const json doc = read_json(path);
@@ -254,7 +267,8 @@ TEST(GltfSamples, TexturedGlbDecodesTexture) {
   const std::size_t png = doc["bufferViews"][3]["byteOffset"];
   ASSERT_EQ(std::memcmp(&bin[png + 1], "PNG", 3), 0);
   auto be32 = [&](std::size_t o) {
-    return (std::uint32_t(bin[o]) << 24) | (std::uint32_t(bin[o + 1]) << 16) | (std::uint32_t(bin[o + 2]) << 8) | bin[o + 3];
+    return (std::uint32_t(bin[o]) << 24) | (std::uint32_t(bin[o + 1]) << 16) | (std::uint32_t(bin[o + 2]) << 8) |
+           bin[o + 3];
   };
   EXPECT_EQ(scene.textures[0].width, static_cast<int>(be32(png + 16)));
   EXPECT_EQ(scene.textures[0].height, static_cast<int>(be32(png + 20)));
@@ -263,7 +277,7 @@ TEST(GltfSamples, TexturedGlbDecodesTexture) {
   EXPECT_EQ(scene.materials[0].metallic, 0.0f);   // metallicFactor 0.0 in the file
   EXPECT_EQ(scene.materials[0].roughness, 1.0f);  // default
   ASSERT_EQ(scene.meshes.size(), 1u);
-  EXPECT_EQ(scene.meshes[0].uvs.size(), 24u);     // TEXCOORD_0 accessor count
+  EXPECT_EQ(scene.meshes[0].uvs.size(), 24u);  // TEXCOORD_0 accessor count
   for (float v : scene.textures[0].rgba) ASSERT_TRUE(v >= 0.0f && v <= 1.0f);
 }
 

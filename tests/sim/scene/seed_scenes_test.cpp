@@ -16,13 +16,12 @@
 namespace tof::scene::test {
 namespace {
 
-const char* const kSeedScenes[] = {"sheets-mit",        "unicorn-plexi-wall", "diffuser-placard",
-                                   "acrylic-mannequin", "quantum-dot-slide",  "cornell-corner",
-                                   "wax-slab"};
+const char* const kSeedScenes[] = {"sheets-mit",        "unicorn-plexi-wall", "diffuser-placard", "acrylic-mannequin",
+                                   "quantum-dot-slide", "cornell-corner",     "wax-slab"};
 
 struct Hit {
   double t;
-  int mesh;  // index into Scene::meshes
+  int mesh;           // index into Scene::meshes
   glm::dvec3 normal;  // geometric normal (b - a) x (c - a), normalised
 };
 
@@ -81,7 +80,8 @@ const Material& material_of(const Scene& s, const std::string& mesh) {
 // The JSON material object of glTF mesh `mesh` (first primitive), read without the loader.
 json json_material(const json& doc, const std::string& mesh) {
   for (const auto& m : doc.at("meshes"))
-    if (m.value("name", "") == mesh) return doc.at("materials").at(m.at("primitives").at(0).at("material").get<size_t>());
+    if (m.value("name", "") == mesh)
+      return doc.at("materials").at(m.at("primitives").at(0).at("material").get<size_t>());
   ADD_FAILURE() << "no mesh " << mesh;
   return json::object();
 }
@@ -97,13 +97,13 @@ std::vector<std::string> string_list(const json& doc, const char* key) {
   return v;
 }
 
-
 // Signed volume of a closed mesh (divergence theorem): positive when its normals face out.
 double volume(const Mesh& m) {
   double v = 0;
   for (const auto& t : m.triangles)
-    v += glm::dot(glm::dvec3(m.positions[t.x]),
-                  glm::cross(glm::dvec3(m.positions[t.y]), glm::dvec3(m.positions[t.z]))) / 6.0;
+    v +=
+        glm::dot(glm::dvec3(m.positions[t.x]), glm::cross(glm::dvec3(m.positions[t.y]), glm::dvec3(m.positions[t.z]))) /
+        6.0;
   return v;
 }
 
@@ -114,7 +114,8 @@ int components(const Mesh& m) {
   std::map<P, int> id;
   std::vector<int> parent;
   auto find = [&](int x) {
-    while (parent[static_cast<size_t>(x)] != x) x = parent[static_cast<size_t>(x)] = parent[static_cast<size_t>(parent[static_cast<size_t>(x)])];
+    while (parent[static_cast<size_t>(x)] != x)
+      x = parent[static_cast<size_t>(x)] = parent[static_cast<size_t>(parent[static_cast<size_t>(x)])];
     return x;
   };
   auto vid = [&](const glm::vec3& p) {
@@ -263,9 +264,9 @@ TEST(SeedScenes, UnicornPlexiWallReturnsAtSeedDepths) {
   EXPECT_EQ(hits[2].mesh, sheet);
   EXPECT_EQ(hits[3].mesh, wall);
   const double z0 = hits[0].t;
-  EXPECT_NEAR(z0, 1.0, 1e-6);                   // the documented camera offset
-  EXPECT_NEAR(hits[2].t - z0, 2.00, 1e-5);      // seed: plexiglass at 2.00 m
-  EXPECT_NEAR(hits[3].t - z0, 3.875, 1e-5);     // seed: wall at 3.875 m
+  EXPECT_NEAR(z0, 1.0, 1e-6);                // the documented camera offset
+  EXPECT_NEAR(hits[2].t - z0, 2.00, 1e-5);   // seed: plexiglass at 2.00 m
+  EXPECT_NEAR(hits[3].t - z0, 3.875, 1e-5);  // seed: wall at 3.875 m
   // Normal incidence on the figure's faces: the centre ray crosses the glass undeviated.
   EXPECT_NEAR(std::abs(glm::dot(hits[0].normal, cam_fwd(c))), 1.0, 1e-9);
   EXPECT_NEAR(std::abs(glm::dot(hits[1].normal, cam_fwd(c))), 1.0, 1e-9);
@@ -485,8 +486,7 @@ TEST(SeedScenes, WaxSlabClosedWithSubsurface) {
   EXPECT_GT(ss.at("sigma_s_per_m").get<double>(), 0.0);
   EXPECT_GT(ss.at("sigma_a_per_m").get<double>(), 0.0);
   // Scattering-dominated (wax is translucent, not dark): albedo above 0.9.
-  EXPECT_GT(ss.at("sigma_s_per_m").get<double>(),
-            9.0 * ss.at("sigma_a_per_m").get<double>());
+  EXPECT_GT(ss.at("sigma_s_per_m").get<double>(), 9.0 * ss.at("sigma_a_per_m").get<double>());
   const double g = ss.at("g").get<double>();
   EXPECT_GT(g, -1.0);
   EXPECT_LT(g, 1.0);

@@ -23,7 +23,8 @@ const std::vector<double> kW{0.6, 0.25, 0.15};
 
 std::complex<float> phasor(double f) {
   std::complex<double> h = 0;
-  for (std::size_t k = 0; k < kTau.size(); ++k) h += kW[k] * std::polar(1.0, -tof::kTwoPi * std::fmod(f * kTau[k], 1.0));
+  for (std::size_t k = 0; k < kTau.size(); ++k)
+    h += kW[k] * std::polar(1.0, -tof::kTwoPi * std::fmod(f * kTau[k], 1.0));
   return {static_cast<float>(h.real()), static_cast<float>(h.imag())};
 }
 
@@ -43,7 +44,8 @@ TEST(Measure, SinusoidRouteIsExactForAnyPhaseSteps) {
   ASSERT_EQ(y.size(), 8u);
   std::size_t row = 0;
   for (std::size_t i = 0; i < f.size(); ++i) {
-    const auto expect = coded_from_returns(kTau, kW, self_correlation(sinusoid_code(f[i])), offsets_to_delays(offsets[i], f[i]));
+    const auto expect =
+        coded_from_returns(kTau, kW, self_correlation(sinusoid_code(f[i])), offsets_to_delays(offsets[i], f[i]));
     for (std::size_t q = 0; q < offsets[i].size(); ++q, ++row) EXPECT_NEAR(y[row], expect[q], 1e-6) << i << " " << q;
   }
   // phi_hat_0 = 1, phi_hat_1 = 1/2 reproduces lockin.h's correlate() (c = D + Re(H e^{j theta})).

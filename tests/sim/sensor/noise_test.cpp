@@ -103,7 +103,8 @@ TEST(Noise, PhaseStdOnAPlaneMatchesShotNoisePrediction) {
   const std::size_t draws = 2000;
   std::vector<float> sig(4 * draws);
   for (int q = 0; q < 4; ++q)
-    for (std::size_t d = 0; d < draws; ++d) sig[q * draws + d] = static_cast<float>(B + A * std::cos(q * tof::kPi / 2 - phi));
+    for (std::size_t d = 0; d < draws; ++d)
+      sig[q * draws + d] = static_cast<float>(B + A * std::cos(q * tof::kPi / 2 - phi));
   const auto f = apply_noise(sig.data(), 4, draws, 0.0, nullptr, s, 7);
   double m = 0, v = 0;
   std::vector<double> est(draws);

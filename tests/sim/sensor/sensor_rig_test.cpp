@@ -37,12 +37,14 @@ std::vector<std::vector<double>> offsets_of(const nlohmann::json& rig) {
   return std::vector<std::vector<double>>(F, even);
 }
 
-const char* kRigs[] = {"kinect-v2", "pmd-4tap", "sweep-77", "kinect-one-52-72", "coded-mseq31", "fli-coded", "impulse-streak", "spad"};
+const char* kRigs[] = {"kinect-v2",    "pmd-4tap",  "sweep-77",       "kinect-one-52-72",
+                       "coded-mseq31", "fli-coded", "impulse-streak", "spad"};
 
 TEST(Rigs, AllParseAndListTheFrequenciesTheyNeed) {
   // The lead's parser accepts these top-level keys plus "sensor" (report): anything else is an error.
-  const std::set<std::string> allowed{"name", "width", "height", "frequencies_hz", "phase_steps", "phase_offsets_rad",
-                                      "render", "emitter", "camera", "sensor"};
+  const std::set<std::string> allowed{
+      "name",   "width",   "height", "frequencies_hz", "phase_steps", "phase_offsets_rad",
+      "render", "emitter", "camera", "sensor"};
   for (const char* name : kRigs) {
     const auto j = load(name);
     for (auto it = j.begin(); it != j.end(); ++it) EXPECT_TRUE(allowed.count(it.key())) << name << ": " << it.key();
@@ -212,7 +214,8 @@ TEST(SensorRigChain, SquareWaveLockInWigglesAsTheoryPredicts) {
   for (int k = 0; k < 40; ++k) {
     const double x = (k + 0.5) / 160.0, tau = x / f0;  // x in (0, 1/4)
     std::vector<std::complex<float>> H;
-    for (double fi : need) H.push_back(std::polar<float>(1.0f, static_cast<float>(-tof::kTwoPi * std::fmod(fi * tau, 1.0))));
+    for (double fi : need)
+      H.push_back(std::polar<float>(1.0f, static_cast<float>(-tof::kTwoPi * std::fmod(fi * tau, 1.0))));
     const float D = 1.0f;
     const auto c = clean_samples(r, rf, offs, need, H.data(), &D, 1, nullptr, 0, 0, 0);
     const double est = std::atan2(c[1] - c[3], c[0] - c[2]);
@@ -233,7 +236,8 @@ TEST(SensorRigChain, NoiseFreeFourBucketRangeIsExactAndElectronsAreCounted) {
   const double f0 = 20e6, range = 3.217, w = 1e-3;
   const std::vector<double> rf{f0};
   const std::vector<std::vector<double>> offs{{0, tof::kPi / 2, tof::kPi, 3 * tof::kPi / 2}};
-  const std::complex<float> H = std::polar<float>(w, static_cast<float>(-4 * tof::kPi * f0 * range / tof::kSpeedOfLight));
+  const std::complex<float> H =
+      std::polar<float>(w, static_cast<float>(-4 * tof::kPi * f0 * range / tof::kSpeedOfLight));
   const float D = static_cast<float>(w);
   const auto clean = clean_samples(r, rf, offs, rf, &H, &D, 1, nullptr, 0, 0, 0);
   const auto fr = sense(r, clean, 4, 1, 1, 1.0, gate_mean(r, rf), 5);

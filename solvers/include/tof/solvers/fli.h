@@ -24,22 +24,22 @@
 namespace tof::solvers {
 
 struct FliSettings {
-  bool with_rho = false;     // fit rho != 0 (direct reflection of the sample)
-  double tau_min = 1e-10;    // s, lifetime search interval
+  bool with_rho = false;   // fit rho != 0 (direct reflection of the sample)
+  double tau_min = 1e-10;  // s, lifetime search interval
   double tau_max = 1e-6;
-  double range_min = 0;      // metres
-  double range_max = -1;     // < 0: c / (2 min frequency spacing)
+  double range_min = 0;   // metres
+  double range_max = -1;  // < 0: c / (2 min frequency spacing)
   int max_iterations = 100;
 };
 
 struct FliResult {
-  double range = 0;                 // d, metres
-  double lifetime = 0;              // tau, seconds
-  std::complex<double> mu = 0;      // fluorescence gain
-  double rho = 0;                   // Re(mu rho / mu) (0 unless with_rho)
-  double residual = 0;              // || h - model ||
-  Status status = Status::Ok;       // InvalidInput (non-finite / < 3 or 4 frequencies),
-                                    // BelowNoiseFloor (zero data), IllConditioned (tau at a bound)
+  double range = 0;             // d, metres
+  double lifetime = 0;          // tau, seconds
+  std::complex<double> mu = 0;  // fluorescence gain
+  double rho = 0;               // Re(mu rho / mu) (0 unless with_rho)
+  double residual = 0;          // || h - model ||
+  Status status = Status::Ok;   // InvalidInput (non-finite / < 3 or 4 frequencies),
+                                // BelowNoiseFloor (zero data), IllConditioned (tau at a bound)
 };
 
 // Empty when the settings and frequency list can fit some pixel; else a message naming the

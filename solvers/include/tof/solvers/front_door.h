@@ -30,23 +30,23 @@ namespace tof::solvers {
 // Everything a solve run needs besides the measurement; plain data with defaults. The field
 // names of `settings` map to `tof solve` options in refusal messages ("K" -> "--K").
 struct SolveOptions {
-  std::string method = "mpencil";    // a name of methods()
-  SolverSettings settings;           // K, auto K, criterion, sigma, grid, iterations ...;
-                                     // settings.method is set from `method` / `subspace`
-  std::string subspace = "mpencil";  // slo: prony, mpencil, esprit, cadzow or nls on b_m
-  bool fli_rho = false;              // fli: fit rho != 0
+  std::string method = "mpencil";                  // a name of methods()
+  SolverSettings settings;                         // K, auto K, criterion, sigma, grid, iterations ...;
+                                                   // settings.method is set from `method` / `subspace`
+  std::string subspace = "mpencil";                // slo: prony, mpencil, esprit, cadzow or nls on b_m
+  bool fli_rho = false;                            // fli: fit rho != 0
   double fli_tau_min = 1e-10, fli_tau_max = 1e-6;  // fli: lifetime search interval, s
-  bool transient_subsurface = true;  // transient: allow the exponential tail
-  std::string unwrap = "lattice";    // unwrap: lattice or freenect2
-  int threads = 0;                   // 0 = all cores; results do not depend on it
+  bool transient_subsurface = true;                // transient: allow the exponential tail
+  std::string unwrap = "lattice";                  // unwrap: lattice or freenect2
+  int threads = 0;                                 // 0 = all cores; results do not depend on it
 };
 
 // One method-specific per-pixel array beside the common ones (lifetime, rho, confidence ...).
 struct NamedArray {
-  std::string name;                  // file name, e.g. "lifetime.npy"
-  std::vector<std::size_t> shape;    // (H, W) or (H, W, n)
+  std::string name;                // file name, e.g. "lifetime.npy"
+  std::vector<std::size_t> shape;  // (H, W) or (H, W, n)
   std::vector<float> data;
-  std::string doc;                   // what it holds (solve.json /arrays)
+  std::string doc;  // what it holds (solve.json /arrays)
 };
 
 // A setting a method actually used (solve.json /parameters).
@@ -68,7 +68,7 @@ enum class RunStatus : std::uint8_t {
 // is IllConditioned with zeros, never a clamped value (docs/formats.md, "Solver output").
 struct Solution {
   RunStatus run_status = RunStatus::Ok;
-  std::string message;               // non-empty iff run_status != Ok
+  std::string message;  // non-empty iff run_status != Ok
   int H = 0, W = 0, K_max = 0;
   std::vector<std::uint8_t> k;                   // H*W returns found
   std::vector<Status> status;                    // H*W
@@ -78,7 +78,7 @@ struct Solution {
   std::vector<double> residual, condition;       // H*W
   std::vector<double> lambda;                    // H*W LASSO weight (zeros otherwise)
   std::vector<NamedArray> extras;
-  std::vector<Parameter> parameters;             // empty: the method has none to report
+  std::vector<Parameter> parameters;  // empty: the method has none to report
   bool ok() const { return run_status == RunStatus::Ok; }
 };
 

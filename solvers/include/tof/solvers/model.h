@@ -49,7 +49,7 @@ double pole_to_range(cd z, double df);
 // (2 sin/cos per return instead of N, see model.cpp). Sets
 // IllConditioned when the condition exceeds max_condition or V is rank deficient; leaves the
 // status untouched otherwise. ranges may be unsorted on entry.
-void fit_amplitudes(std::span<const double> frequencies_hz, const Eigen::VectorXcd& m,
-                    std::vector<double> ranges, double max_condition, PixelResult& result);
+void fit_amplitudes(std::span<const double> frequencies_hz, const Eigen::VectorXcd& m, std::vector<double> ranges,
+                    double max_condition, PixelResult& result);
 
 }  // namespace tof::solvers

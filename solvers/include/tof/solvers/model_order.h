@@ -24,9 +24,9 @@
 namespace tof::solvers {
 
 struct OrderEstimate {
-  int K = 0;                 // selected order in [1, K_max] (0 only when x is all zero)
-  bool at_limit = false;     // K == K_max: there may be more returns
-  double noise_variance = 0; // mean of the eigenvalues beyond K (estimate of sigma^2)
+  int K = 0;                  // selected order in [1, K_max] (0 only when x is all zero)
+  bool at_limit = false;      // K == K_max: there may be more returns
+  double noise_variance = 0;  // mean of the eigenvalues beyond K (estimate of sigma^2)
 };
 
 // Eigenvalues of R above, descending. Empty when N < 2 K_max + 1.

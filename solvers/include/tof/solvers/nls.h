@@ -15,15 +15,15 @@
 namespace tof::solvers {
 
 struct NlsResult {
-  std::vector<double> ranges;                    // metres (unsorted, as the start)
+  std::vector<double> ranges;  // metres (unsorted, as the start)
   std::vector<std::complex<double>> amplitudes;
   int iterations = 0;
-  bool converged = false;                        // step or cost change fell below tol
+  bool converged = false;  // step or cost change fell below tol
 };
 
 // Starts from ranges0 with least-squares amplitudes; stops after max_iterations or when the
 // relative cost decrease and the relative step are both below tol.
-NlsResult nls_refine(std::span<const double> frequencies_hz, const Eigen::VectorXcd& m,
-                     std::span<const double> ranges0, int max_iterations, double tol);
+NlsResult nls_refine(std::span<const double> frequencies_hz, const Eigen::VectorXcd& m, std::span<const double> ranges0,
+                     int max_iterations, double tol);
 
 }  // namespace tof::solvers

@@ -27,9 +27,9 @@
 namespace tof::solvers {
 
 struct RealFitStats {
-  int iterations = 0;   // linear systems solved
-  int evaluations = 0;  // passes over the M coefficients
-  int gauss_newton = 0; // iterations where the Hessian was not positive definite
+  int iterations = 0;    // linear systems solved
+  int evaluations = 0;   // passes over the M coefficients
+  int gauss_newton = 0;  // iterations where the Hessian was not positive definite
 };
 
 // Refines res (K = res.K returns; the ranges in metres are the start, the amplitudes are not

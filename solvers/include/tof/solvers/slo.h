@@ -31,10 +31,10 @@
 namespace tof::solvers {
 
 struct CorrelationCode {
-  double period_s = 0;         // T
-  double sample_period_s = 0;  // Ts
+  double period_s = 0;                        // T
+  double sample_period_s = 0;                 // Ts
   std::vector<std::complex<double>> phi_hat;  // phi-hat_m for m = -Omega..Omega (odd size)
-  bool offset = true;          // samples carry an unknown constant D
+  bool offset = true;                         // samples carry an unknown constant D
   // Stabilisation of eq. 4.12 (thesis sec. 4.3.3): pole methods use m = 1..M' only, M' the
   // largest m with |phi-hat_j| >= min_phi_ratio max_{j>=1} |phi-hat_j| for all j <= m, since
   // dividing by a small phi-hat_m amplifies the noise by 1 / |phi-hat_m|. 0 uses all m.
@@ -75,20 +75,20 @@ class SloSolver {
   std::span<const double> refinement_weights() const { return weight_; }
 
  private:
-  std::string prepare_pole_rows();          // the constructor's steps; each returns an error or ""
+  std::string prepare_pole_rows();  // the constructor's steps; each returns an error or ""
   std::string prepare_dictionary(double w0);
   CorrelationCode code_;
   int N_ = 0, omega_ = 0, used_ = 0;  // used_: M', coefficients m = 1..M' for pole methods
   SolverSettings settings_;
-  Eigen::MatrixXcd pinv_;          // (2 Omega + 1) x N pseudo-inverse of V_IDFT
+  Eigen::MatrixXcd pinv_;  // (2 Omega + 1) x N pseudo-inverse of V_IDFT
   // Pole methods: rows m = 1..M' of D_{1/phi} V^+ (m = 1..M'' >= M' with real_amplitudes,
   // refinement_terms()) folded about the middle sample (pole_coefficients): Re u_m, Im u_m over
   // the first ceil(N / 2) samples, and d_m.
   Eigen::MatrixXd fold_re_, fold_im_;
   std::vector<std::complex<double>> fold_phase_;
-  std::vector<double> weight_;     // |phi-hat_m|^2 / max, m = 1..M'' (real_amplitudes)
-  std::vector<double> freqs_;      // m / T of the coefficients used
-  RangeDictionary dict_;           // omp / lasso
+  std::vector<double> weight_;        // |phi-hat_m|^2 / max, m = 1..M'' (real_amplitudes)
+  std::vector<double> freqs_;         // m / T of the coefficients used
+  RangeDictionary dict_;              // omp / lasso
   std::optional<PixelSolver> inner_;  // pole methods and nls on b_m, m = 1..M'
   std::string error_;
 };

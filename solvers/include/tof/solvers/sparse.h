@@ -38,8 +38,8 @@ std::vector<double> omp_ranges(const RangeDictionary& dict, const Eigen::VectorX
 
 // FISTA (Beck & Teboulle 2009) for min_x 0.5 ||m - Psi x||^2 + lambda ||x||_1 with complex soft
 // thresholding; at most max_iterations, stops when ||x_{i+1} - x_i|| <= tol ||x_{i+1}||.
-Eigen::VectorXcd lasso_fista(const RangeDictionary& dict, const Eigen::VectorXcd& m, double lambda,
-                             int max_iterations, double tol);
+Eigen::VectorXcd lasso_fista(const RangeDictionary& dict, const Eigen::VectorXcd& m, double lambda, int max_iterations,
+                             double tol);
 
 // Returns of a LASSO solution: local maxima of |x| (largest first, at most K), each placed at the
 // |x|-weighted centroid of its contiguous support (at most 2 grid steps either side).

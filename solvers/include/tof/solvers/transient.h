@@ -22,28 +22,28 @@
 namespace tof::solvers {
 
 struct TransientSettings {
-  int K = 0;                  // further returns (inter-reflections) besides the direct one
+  int K = 0;                     // further returns (inter-reflections) besides the direct one
   bool allow_subsurface = true;  // false: never fit the tail
   // true: the tail starts at the direct return (tS = tD, the surface; 2 tail parameters). With
   // a free onset tS at tD the model is degenerate to first order (d/dtS (aS E) = -aS g + bS aS E
   // is a combination of the direct spike's and the tail's amplitude columns), so a free onset is
   // only well determined when it differs from every spike time by a fraction of sigma.
   bool tie_onset = true;
-  double noise_sigma = -1;    // std of the sample noise; < 0: estimated from the data (MAD of
-                              // first differences), used for the peak threshold only
-  int max_iterations = 200;   // Levenberg-Marquardt
-  double tolerance = 1e-12;   // relative cost decrease to stop
+  double noise_sigma = -1;   // std of the sample noise; < 0: estimated from the data (MAD of
+                             // first differences), used for the peak threshold only
+  int max_iterations = 200;  // Levenberg-Marquardt
+  double tolerance = 1e-12;  // relative cost decrease to stop
 };
 
 struct TransientFit {
-  double direct_range = 0, direct_amplitude = 0;   // metres, sample units
-  std::vector<double> ranges, amplitudes;          // K further returns, sorted by range
-  bool subsurface = false;                         // the tail was selected (BIC)
-  double subsurface_range = 0;                     // onset dS (metres)
-  double subsurface_amplitude = 0;                 // aS
-  double subsurface_decay = 0;                     // bS (1/s)
-  double residual = 0;                             // || m - model ||_2
-  double bic_with = 0, bic_without = 0;            // BIC of both models (with: 0 if not fitted)
+  double direct_range = 0, direct_amplitude = 0;  // metres, sample units
+  std::vector<double> ranges, amplitudes;         // K further returns, sorted by range
+  bool subsurface = false;                        // the tail was selected (BIC)
+  double subsurface_range = 0;                    // onset dS (metres)
+  double subsurface_amplitude = 0;                // aS
+  double subsurface_decay = 0;                    // bS (1/s)
+  double residual = 0;                            // || m - model ||_2
+  double bic_with = 0, bic_without = 0;           // BIC of both models (with: 0 if not fitted)
   int iterations = 0;
   Status status = Status::Ok;  // InvalidInput: non-finite sample, T < number of parameters + 1,
                                // dt/sigma <= 0; BelowNoiseFloor: no peak above the threshold;

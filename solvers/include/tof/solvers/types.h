@@ -60,20 +60,20 @@ std::optional<OrderCriterion> parse_criterion(std::string_view name);
 // Plain settings with defaults; validate() is the one place they are checked.
 struct SolverSettings {
   Method method = Method::MPencil;
-  int K = 1;                    // number of returns; ignored when auto_K
-  bool auto_K = false;          // choose K per pixel in [1, K_max]
-  int K_max = 4;                // largest K for auto_K (then also the slot count of the batch
-                                // result); ignored for a fixed K (slots = K)
+  int K = 1;            // number of returns; ignored when auto_K
+  bool auto_K = false;  // choose K per pixel in [1, K_max]
+  int K_max = 4;        // largest K for auto_K (then also the slot count of the batch
+                        // result); ignored for a fixed K (slots = K)
   OrderCriterion criterion = OrderCriterion::Mdl;
   double threshold_factor = 1.0;  // Threshold criterion: eigenvalue > (1 + t) sigma^2 (t > 0)
-  int oversampling = 8;         // OMP/LASSO grid: spacing = c / (2 oversampling N df)
-  double lasso_lambda = 0;      // <= 0: automatic (universal threshold, docs/solvers.md)
-  int max_iterations = 500;     // LASSO (FISTA), NLS (Levenberg-Marquardt), Cadzow
-  double tolerance = 1e-10;     // relative stopping tolerance of the iterative methods
-  double noise_sigma = -1;      // std of the complex noise, E|e|^2 = sigma^2; < 0: unknown
-  double range_min = 0;         // metres; OMP/LASSO grid lower end
-  double range_max = -1;        // metres; < 0: the unambiguous range c / (2 df)
-  double max_condition = 1e8;   // Vandermonde condition number above which IllConditioned
+  int oversampling = 8;           // OMP/LASSO grid: spacing = c / (2 oversampling N df)
+  double lasso_lambda = 0;        // <= 0: automatic (universal threshold, docs/solvers.md)
+  int max_iterations = 500;       // LASSO (FISTA), NLS (Levenberg-Marquardt), Cadzow
+  double tolerance = 1e-10;       // relative stopping tolerance of the iterative methods
+  double noise_sigma = -1;        // std of the complex noise, E|e|^2 = sigma^2; < 0: unknown
+  double range_min = 0;           // metres; OMP/LASSO grid lower end
+  double range_max = -1;          // metres; < 0: the unambiguous range c / (2 df)
+  double max_condition = 1e8;     // Vandermonde condition number above which IllConditioned
 };
 
 // Returns an empty string when the settings are usable, else a message naming the field.
@@ -90,30 +90,30 @@ struct PhasorMeasurement {
 // One pixel's estimate. Returns are sorted by range; slots beyond K are zero.
 struct PixelResult {
   int K = 0;
-  std::vector<double> ranges;                      // metres, size K
-  std::vector<std::complex<double>> amplitudes;    // complex a_k, size K (|a_k| = amplitude)
-  double residual = 0;                             // || M - model ||_2 over the F frequencies
-  double condition = 0;                            // 2-norm condition number of the K columns
-  double lambda = 0;                               // LASSO weight used (0 for other methods)
+  std::vector<double> ranges;                    // metres, size K
+  std::vector<std::complex<double>> amplitudes;  // complex a_k, size K (|a_k| = amplitude)
+  double residual = 0;                           // || M - model ||_2 over the F frequencies
+  double condition = 0;                          // 2-norm condition number of the K columns
+  double lambda = 0;                             // LASSO weight used (0 for other methods)
   Status status = Status::Ok;
-  const char* reason = nullptr;                    // static text: why status != Ok (null: the
-                                                   // status's meaning, status_meaning())
+  const char* reason = nullptr;  // static text: why status != Ok (null: the
+                                 // status's meaning, status_meaning())
 };
 
 // Batched result over an H x W frame with K_max slots per pixel (row-major, slot fastest).
 struct Result {
   int H = 0, W = 0, K_max = 0;
-  std::vector<std::uint8_t> k;                     // H*W returns found
-  std::vector<Status> status;                      // H*W
-  std::vector<double> ranges;                      // H*W*K_max metres, zero-filled
-  std::vector<std::complex<double>> amplitudes;    // H*W*K_max, zero-filled
-  std::vector<double> residual;                    // H*W
-  std::vector<double> condition;                   // H*W
-  std::vector<double> lambda;                      // H*W (LASSO), zeros otherwise
-  std::vector<const char*> reason;                 // H*W static texts (PixelResult::reason) or
-                                                   // empty; null entries: status_meaning()
-  std::string error;                               // non-empty: the run was refused (settings
-                                                   // or measurement invalid); arrays are empty
+  std::vector<std::uint8_t> k;                   // H*W returns found
+  std::vector<Status> status;                    // H*W
+  std::vector<double> ranges;                    // H*W*K_max metres, zero-filled
+  std::vector<std::complex<double>> amplitudes;  // H*W*K_max, zero-filled
+  std::vector<double> residual;                  // H*W
+  std::vector<double> condition;                 // H*W
+  std::vector<double> lambda;                    // H*W (LASSO), zeros otherwise
+  std::vector<const char*> reason;               // H*W static texts (PixelResult::reason) or
+                                                 // empty; null entries: status_meaning()
+  std::string error;                             // non-empty: the run was refused (settings
+                                                 // or measurement invalid); arrays are empty
   std::size_t index(int y, int x) const { return static_cast<std::size_t>(y) * W + x; }
 };
 

@@ -40,15 +40,15 @@
 namespace tof::solvers {
 
 enum class UnwrapMethod : std::uint8_t { Lattice, Freenect2 };
-std::string_view unwrap_method_name(UnwrapMethod m);              // "lattice", "freenect2"
+std::string_view unwrap_method_name(UnwrapMethod m);  // "lattice", "freenect2"
 std::optional<UnwrapMethod> parse_unwrap_method(std::string_view name);
 
 struct UnwrapSettings {
   UnwrapMethod method = UnwrapMethod::Lattice;
-  double max_range_m = 0;      // 0 = the frequencies' combined unambiguous range
-  double min_amplitude = 0;    // below (on every frequency): Status::BelowNoiseFloor
-  int threads = 0;             // 0 = TBB default; result bit-identical for any count
-  void validate() const;       // throws std::invalid_argument naming the field
+  double max_range_m = 0;    // 0 = the frequencies' combined unambiguous range
+  double min_amplitude = 0;  // below (on every frequency): Status::BelowNoiseFloor
+  int threads = 0;           // 0 = TBB default; result bit-identical for any count
+  void validate() const;     // throws std::invalid_argument naming the field
 };
 
 struct UnwrapFrame {

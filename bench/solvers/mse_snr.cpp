@@ -105,10 +105,10 @@ bool run_mse_snr(const Ctx& ctx) {
                  num_or_empty(10 * std::log10(med), med > 0)});
         if (snr % 12 == 2 || snr == 38) {
           char buf[160];
-          std::snprintf(buf, sizeof buf, "  eta=%d N=%-2d snr=%3d dB %-8s MSE %7.2f dB, median SE %7.2f dB (median CRB %7.2f dB)\n", eta,
+          std::snprintf(buf, sizeof buf,
+                        "  eta=%d N=%-2d snr=%3d dB %-8s MSE %7.2f dB, median SE %7.2f dB (median CRB %7.2f dB)\n", eta,
                         N, snr, std::string(method_name(m)).c_str(), n && mse > 0 ? 10 * std::log10(mse) : 0.0,
-                        med > 0 ? 10 * std::log10(med) : 0.0,
-                        crb_median > 0 ? 10 * std::log10(crb_median) : 0.0);
+                        med > 0 ? 10 * std::log10(med) : 0.0, crb_median > 0 ? 10 * std::log10(crb_median) : 0.0);
           ctx.log << buf << std::flush;
         }
       }

@@ -7,9 +7,9 @@
 #include <fstream>
 #include <numeric>
 
-#include <Eigen/Dense>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <Eigen/Dense>
 
 #include "tof/rng.h"
 
@@ -70,8 +70,7 @@ std::vector<double> uniform_frequencies(double f0, double df, int N) {
 std::vector<cd> phasor_data(const std::vector<double>& f, const std::vector<double>& r, const std::vector<cd>& a) {
   std::vector<cd> m(f.size(), cd(0, 0));
   for (std::size_t n = 0; n < f.size(); ++n)
-    for (std::size_t k = 0; k < r.size(); ++k)
-      m[n] += a[k] * std::polar(1.0, -kTwoPi * f[n] * range_to_delay(r[k]));
+    for (std::size_t k = 0; k < r.size(); ++k) m[n] += a[k] * std::polar(1.0, -kTwoPi * f[n] * range_to_delay(r[k]));
   return m;
 }
 

@@ -39,12 +39,12 @@ constexpr int K = 3;
 const double kAmps[K] = {1.0, 0.6, 0.45};
 
 struct Data {
-  std::vector<std::vector<cd>> phasor;   // per trial (phasor kind)
-  std::vector<std::vector<double>> y;    // per trial (coded kind)
+  std::vector<std::vector<cd>> phasor;  // per trial (phasor kind)
+  std::vector<std::vector<double>> y;   // per trial (coded kind)
   std::vector<std::vector<double>> truth;
-  std::vector<std::vector<double>> crb;  // per trial, empty when J is singular
+  std::vector<std::vector<double>> crb;       // per trial, empty when J is singular
   std::vector<std::vector<double>> crb_real;  // coded kind: the bound for real amplitudes
-  double period = 0;                     // unambiguous range (m)
+  double period = 0;                          // unambiguous range (m)
   double snr_db = 0;
 };
 
@@ -65,18 +65,34 @@ MethodSetting ms(Method m, std::string setting = "default") {
 }
 
 std::vector<MethodSetting> phasor_methods() {
-  return {ms(Method::Prony),          ms(Method::MPencil),           ms(Method::Esprit),
-          ms(Method::Cadzow),         ms(Method::Cadzow, "max_iterations=20"), ms(Method::Nls),
-          ms(Method::Omp, "oversampling=4"), ms(Method::Omp),        ms(Method::Omp, "oversampling=16"),
-          ms(Method::Omp, "oversampling=32"), ms(Method::Lasso, "oversampling=4"), ms(Method::Lasso)};
+  return {ms(Method::Prony),
+          ms(Method::MPencil),
+          ms(Method::Esprit),
+          ms(Method::Cadzow),
+          ms(Method::Cadzow, "max_iterations=20"),
+          ms(Method::Nls),
+          ms(Method::Omp, "oversampling=4"),
+          ms(Method::Omp),
+          ms(Method::Omp, "oversampling=16"),
+          ms(Method::Omp, "oversampling=32"),
+          ms(Method::Lasso, "oversampling=4"),
+          ms(Method::Lasso)};
 }
 
 std::vector<MethodSetting> coded_methods() {
-  return {ms(Method::Prony),  ms(Method::MPencil), ms(Method::MPencil, "real_amplitudes=0"),
+  return {ms(Method::Prony),
+          ms(Method::MPencil),
+          ms(Method::MPencil, "real_amplitudes=0"),
           ms(Method::MPencil, "min_phi_ratio=0.1"),
-          ms(Method::MPencil, "min_phi_ratio=0"), ms(Method::Esprit), ms(Method::Cadzow), ms(Method::Nls),
-          ms(Method::Omp, "oversampling=4"), ms(Method::Omp), ms(Method::Omp, "oversampling=16"),
-          ms(Method::Lasso, "oversampling=4"), ms(Method::Lasso)};
+          ms(Method::MPencil, "min_phi_ratio=0"),
+          ms(Method::Esprit),
+          ms(Method::Cadzow),
+          ms(Method::Nls),
+          ms(Method::Omp, "oversampling=4"),
+          ms(Method::Omp),
+          ms(Method::Omp, "oversampling=16"),
+          ms(Method::Lasso, "oversampling=4"),
+          ms(Method::Lasso)};
 }
 
 struct Acc {
@@ -190,16 +206,19 @@ void run_phasor_kind(const Ctx& ctx, const Setup& su, std::vector<Row>& rows) {
       const bool slow = m.method == Method::Lasso || m.method == Method::Cadzow;
       const int tn = slow ? std::min(timing_n, quick ? 50 : 300) : timing_n;
       volatile double sink = 0;
-      const double sec = time_serial(tn, slow ? 2 : 7, [&](int i) { sink = sink + solver.solve(d.phasor[i]).residual; });
+      const double sec =
+          time_serial(tn, slow ? 2 : 7, [&](int i) { sink = sink + solver.solve(d.phasor[i]).residual; });
       Row r{"phasor", eta, N, m, sigma, d.snr_db, d.period, crb, -1, score(res, d), sec, tn, -1, 0, 1e300};
       // 640 x 480 frame on all threads (eta = 3, the target configuration).
-      const bool frame = eta == 3 && m.setting == "default" &&
-                         (m.method == Method::MPencil || m.method == Method::Omp ||
-                          (!quick && (m.method == Method::Prony || m.method == Method::Esprit || m.method == Method::Nls)));
+      const bool frame =
+          eta == 3 && m.setting == "default" &&
+          (m.method == Method::MPencil || m.method == Method::Omp ||
+           (!quick && (m.method == Method::Prony || m.method == Method::Esprit || m.method == Method::Nls)));
       if (frame) {
         std::vector<std::complex<float>> img(static_cast<std::size_t>(H) * W * N);
         for (int p = 0; p < H * W; ++p)
-          for (int n = 0; n < N; ++n) img[static_cast<std::size_t>(p) * N + n] = std::complex<float>(d.phasor[p % trials][n]);
+          for (int n = 0; n < N; ++n)
+            img[static_cast<std::size_t>(p) * N + n] = std::complex<float>(d.phasor[p % trials][n]);
         PhasorMeasurement in{img.data(), H, W, N, f};
         time_frame(r, quick ? 1 : 2, threads, ctx.log, [&] { return solve(in, m.settings); });
       }
@@ -268,12 +287,14 @@ void run_coded_kind(const Ctx& ctx, const Setup& su, std::vector<Row>& rows) {
       volatile double sink = 0;
       const double sec = time_serial(tn, slow ? 2 : 7, [&](int i) { sink = sink + solver.solve(d.y[i]).residual; });
       Row r{"coded", 0, N, m, sigma_y, d.snr_db, d.period, crb, crb_real, score(res, d), sec, tn, -1, 0, 1e300};
-      const bool frame = sigma_y > 1e-3 && m.setting == "default" && (m.method == Method::MPencil || (!quick && m.method == Method::Omp));
+      const bool frame = sigma_y > 1e-3 && m.setting == "default" &&
+                         (m.method == Method::MPencil || (!quick && m.method == Method::Omp));
       if (frame) {
         std::vector<float> img(static_cast<std::size_t>(H) * W * N);
         for (int p = 0; p < H * W; ++p)
           for (int n = 0; n < N; ++n) img[static_cast<std::size_t>(p) * N + n] = static_cast<float>(d.y[p % trials][n]);
-        time_frame(r, quick ? 1 : 2, threads, ctx.log, [&] { return solve_correlation(img.data(), H, W, N, code, m.settings); });
+        time_frame(r, quick ? 1 : 2, threads, ctx.log,
+                   [&] { return solve_correlation(img.data(), H, W, N, code, m.settings); });
       }
       rows.push_back(r);
       char buf[256];
@@ -288,12 +309,36 @@ void run_coded_kind(const Ctx& ctx, const Setup& su, std::vector<Row>& rows) {
 // speed_accuracy.csv and the summary table against the omp baseline of the same data and run.
 bool write_speed_accuracy(const Ctx& ctx, const std::vector<Row>& rows) {
   Csv csv(ctx.opt.out_dir, "speed_accuracy.csv",
-          {"kind", "eta", "N", "K", "method", "setting", "sigma", "snr_db", "trials", "answered_rate", "ok_rate",
-           "rmse_m", "mse_m2", "rmse_norm", "median_abs_err_m", "crb_rmse_m", "rmse_over_crb", "crb_real_amp_rmse_m", "mse_ratio_vs_omp",
-           "seconds_per_pixel", "timing_pixels", "speedup_vs_omp", "frame_640x480_s", "frame_threads", "frame_cpu_s"});
+          {"kind",
+           "eta",
+           "N",
+           "K",
+           "method",
+           "setting",
+           "sigma",
+           "snr_db",
+           "trials",
+           "answered_rate",
+           "ok_rate",
+           "rmse_m",
+           "mse_m2",
+           "rmse_norm",
+           "median_abs_err_m",
+           "crb_rmse_m",
+           "rmse_over_crb",
+           "crb_real_amp_rmse_m",
+           "mse_ratio_vs_omp",
+           "seconds_per_pixel",
+           "timing_pixels",
+           "speedup_vs_omp",
+           "frame_640x480_s",
+           "frame_threads",
+           "frame_cpu_s"});
   auto baseline = [&](const Row& r) -> const Row* {
     for (const Row& b : rows)
-      if (b.kind == r.kind && b.eta == r.eta && b.sigma == r.sigma && b.m.method == Method::Omp && b.m.setting == "default") return &b;
+      if (b.kind == r.kind && b.eta == r.eta && b.sigma == r.sigma && b.m.method == Method::Omp &&
+          b.m.setting == "default")
+        return &b;
     return nullptr;
   };
   ctx.log << "\nspeed_accuracy summary (baseline: omp, oversampling 8, same data and run)\n";
@@ -306,14 +351,31 @@ bool write_speed_accuracy(const Ctx& ctx, const std::vector<Row>& rows) {
     const bool has_b = b && b->acc.has_mse && r.acc.has_mse && b->acc.mse > 0;
     const double rmse = std::sqrt(r.acc.mse);
     const double mse_ratio = has_b ? r.acc.mse / b->acc.mse : -1, speed = b ? b->sec / r.sec : -1;
-    csv.row({r.kind, r.eta ? std::to_string(r.eta) : "", std::to_string(r.N), std::to_string(K),
-             std::string(method_name(r.m.method)), r.m.setting, num(r.sigma), num(r.snr_db), std::to_string(r.acc.trials),
-             num(double(r.acc.answered) / r.acc.trials), num(double(r.acc.ok) / r.acc.trials),
-             num_or_empty(rmse, r.acc.has_mse), num_or_empty(r.acc.mse, r.acc.has_mse),
-             num_or_empty(rmse / r.period, r.acc.has_mse), num_or_empty(r.acc.median, r.acc.has_mse),
-             num_or_empty(r.crb, r.crb > 0), num_or_empty(rmse / r.crb, r.acc.has_mse && r.crb > 0), num_or_empty(r.crb_real, r.crb_real > 0),
-             num_or_empty(mse_ratio, has_b), num(r.sec), std::to_string(r.timing_pixels), num_or_empty(speed, b != nullptr),
-             num_or_empty(r.frame_s, r.frame_s > 0), r.frame_s > 0 ? std::to_string(r.frame_threads) : "", num_or_empty(r.frame_cpu_s, r.frame_s > 0)});
+    csv.row({r.kind,
+             r.eta ? std::to_string(r.eta) : "",
+             std::to_string(r.N),
+             std::to_string(K),
+             std::string(method_name(r.m.method)),
+             r.m.setting,
+             num(r.sigma),
+             num(r.snr_db),
+             std::to_string(r.acc.trials),
+             num(double(r.acc.answered) / r.acc.trials),
+             num(double(r.acc.ok) / r.acc.trials),
+             num_or_empty(rmse, r.acc.has_mse),
+             num_or_empty(r.acc.mse, r.acc.has_mse),
+             num_or_empty(rmse / r.period, r.acc.has_mse),
+             num_or_empty(r.acc.median, r.acc.has_mse),
+             num_or_empty(r.crb, r.crb > 0),
+             num_or_empty(rmse / r.crb, r.acc.has_mse && r.crb > 0),
+             num_or_empty(r.crb_real, r.crb_real > 0),
+             num_or_empty(mse_ratio, has_b),
+             num(r.sec),
+             std::to_string(r.timing_pixels),
+             num_or_empty(speed, b != nullptr),
+             num_or_empty(r.frame_s, r.frame_s > 0),
+             r.frame_s > 0 ? std::to_string(r.frame_threads) : "",
+             num_or_empty(r.frame_cpu_s, r.frame_s > 0)});
     std::snprintf(buf, sizeof buf, "  %-6s %3d %-28s %10.2f %11.3e %9.2f %10.2f %10.3g %8s\n", r.kind.c_str(), r.N,
                   label(r.m).c_str(), r.sec * 1e6, r.acc.has_mse ? rmse : -1.0, r.crb > 0 ? rmse / r.crb : -1.0, speed,
                   mse_ratio, r.frame_s > 0 ? num(r.frame_s).c_str() : "");
@@ -324,9 +386,11 @@ bool write_speed_accuracy(const Ctx& ctx, const std::vector<Row>& rows) {
     if (r.kind == "coded" && r.m.method == Method::MPencil && r.m.setting == "default")
       if (const Row* b = baseline(r)) {
         std::snprintf(buf, sizeof buf,
-                      "\n  coded (N = 59, sigma_y = %.2g): mpencil %.2f us/px, omp %.2f us/px: mpencil %.1fx faster (paper 16.7x); "
+                      "\n  coded (N = 59, sigma_y = %.2g): mpencil %.2f us/px, omp %.2f us/px: mpencil %.1fx faster "
+                      "(paper 16.7x); "
                       "range MSE %.3e m^2 against %.3e m^2 (ratio %.3g; paper 5.5e-3 against 4.7e-2, ratio 8.5)\n",
-                      r.sigma, r.sec * 1e6, b->sec * 1e6, b->sec / r.sec, r.acc.mse, b->acc.mse, b->acc.mse / r.acc.mse);
+                      r.sigma, r.sec * 1e6, b->sec * 1e6, b->sec / r.sec, r.acc.mse, b->acc.mse,
+                      b->acc.mse / r.acc.mse);
         ctx.log << buf;
       }
   return csv.commit(ctx.log);
@@ -339,8 +403,9 @@ bool run_speed_accuracy(const Ctx& ctx) {
   su.quick = ctx.opt.quick;
   su.trials = su.quick ? 300 : 4000;
   su.timing_n = su.quick ? 200 : 1000;
-  su.threads = std::min<int>(tbb::this_task_arena::max_concurrency(),
-      static_cast<int>(tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism)));
+  su.threads =
+      std::min<int>(tbb::this_task_arena::max_concurrency(),
+                    static_cast<int>(tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism)));
   std::vector<Row> rows;
   run_phasor_kind(ctx, su, rows);
   run_coded_kind(ctx, su, rows);

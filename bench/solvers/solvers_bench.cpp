@@ -60,8 +60,9 @@ int run_solvers_bench(const SolversBenchOptions& opt, std::ostream& log) {
   if (opt.threads > 0)
     limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, opt.threads);
   // Effective parallelism: the global limit (if any) within the arena's concurrency.
-  const int threads = std::min<int>(tbb::this_task_arena::max_concurrency(),
-      static_cast<int>(tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism)));
+  const int threads =
+      std::min<int>(tbb::this_task_arena::max_concurrency(),
+                    static_cast<int>(tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism)));
   log << "tof bench solvers: mode " << (opt.quick ? "quick" : "full") << ", seed " << opt.seed << ", threads "
       << threads << ", out " << opt.out_dir << "\n";
   const detail::Ctx ctx{opt, log};

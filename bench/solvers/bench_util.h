@@ -29,10 +29,10 @@ class Rng {
  public:
   explicit Rng(std::uint64_t seed);
   std::uint64_t next();
-  double uniform();                 // [0, 1)
+  double uniform();  // [0, 1)
   double uniform(double a, double b) { return a + (b - a) * uniform(); }
-  double normal();                  // N(0, 1)
-  cd cnormal(double sigma);         // CN(0, sigma^2): E|z|^2 = sigma^2
+  double normal();           // N(0, 1)
+  cd cnormal(double sigma);  // CN(0, sigma^2): E|z|^2 = sigma^2
 
  private:
   std::uint64_t s_[4];
@@ -105,7 +105,7 @@ struct MethodSetting {
   tof::solvers::Method method;
   std::string setting;  // "default" or "name=value"
   tof::solvers::SolverSettings settings;
-  double min_phi_ratio = 0.3;  // coded kind only
+  double min_phi_ratio = 0.3;   // coded kind only
   bool real_amplitudes = true;  // coded kind only (CorrelationCode::real_amplitudes)
 };
 std::string label(const MethodSetting& m);  // "mpencil" or "omp[oversampling=16]"

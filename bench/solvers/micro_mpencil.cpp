@@ -14,9 +14,9 @@
 //        experiment, quick mode, seed 1, through run_solvers_bench, without the tof CLI).
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <ctime>
 #include <functional>
-#include <cstdlib>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -84,8 +84,8 @@ int main(int argc, char** argv) {
     const PixelSolver ps(f, s);
     const double t_poles = time_cpu(pixels, reps, [&](int i) { sink = sink + std::abs(mpencil_poles(xs[i], K)[0]); });
     const double t_solve = time_cpu(pixels, reps, [&](int i) { sink = sink + ps.solve(data[i]).residual; });
-    std::printf("phasor eta=%d N=%-2d  mpencil_poles %7.3f us   PixelSolver::solve %7.3f us (thread CPU)\n", eta, N, t_poles * 1e6,
-                t_solve * 1e6);
+    std::printf("phasor eta=%d N=%-2d  mpencil_poles %7.3f us   PixelSolver::solve %7.3f us (thread CPU)\n", eta, N,
+                t_poles * 1e6, t_solve * 1e6);
   }
 
   const CorrelationCode code = mseq_code();
@@ -138,12 +138,16 @@ int main(int argc, char** argv) {
     });
     const double t_plain = time_cpu(pixels, reps, [&](int i) { sink = sink + plain.solve(ys[i]).residual; });
     const double t_slo = time_cpu(pixels, reps, [&](int i) { sink = sink + slo.solve(ys[i]).residual; });
-    const double t_omp = mode == "--slo-only" ? 0 : time_cpu(pixels, std::max(1, reps / 3), [&](int i) { sink = sink + omp.solve(ys[i]).residual; });
+    const double t_omp = mode == "--slo-only" ? 0 : time_cpu(pixels, std::max(1, reps / 3), [&](int i) {
+      sink = sink + omp.solve(ys[i]).residual;
+    });
     const double nf = std::max(fitted, 1);
-    std::printf("coded N=59 sigma_y=%.2g  pole coefficients %7.3f us   pipeline %7.3f us   refinement %7.3f us (%.2f solves, %.2f passes, "
-                "%.2f Gauss-Newton per pixel)   slo mpencil %7.3f us   slo omp %7.3f us   ratio %.2f (thread CPU)\n",
-                sigma_y, t_coef * 1e6, t_plain * 1e6, t_refine * 1e6, sum.iterations / nf, sum.evaluations / nf, sum.gauss_newton / nf,
-                t_slo * 1e6, t_omp * 1e6, t_omp / t_slo);
+    std::printf(
+        "coded N=59 sigma_y=%.2g  pole coefficients %7.3f us   pipeline %7.3f us   refinement %7.3f us (%.2f solves, "
+        "%.2f passes, "
+        "%.2f Gauss-Newton per pixel)   slo mpencil %7.3f us   slo omp %7.3f us   ratio %.2f (thread CPU)\n",
+        sigma_y, t_coef * 1e6, t_plain * 1e6, t_refine * 1e6, sum.iterations / nf, sum.evaluations / nf,
+        sum.gauss_newton / nf, t_slo * 1e6, t_omp * 1e6, t_omp / t_slo);
   }
   return 0;
 }

@@ -1,6 +1,6 @@
 # tof::solvers_bench: the `tof bench solvers` experiments (docs/results.md).
-# Needs only tof::solvers and TBB. Wired into the build by `add_subdirectory(bench)` in
-# solvers/CMakeLists.txt; the CLI (tools/tof) calls run_solvers_bench().
+# Needs only tof::solvers and TBB (so it builds with TOF_SOLVERS_ONLY too); the CLI
+# (tools/app/bench_commands.cpp) calls run_solvers_bench().
 find_package(TBB REQUIRED)
 add_library(tof_solvers_bench
   solvers_bench.cpp

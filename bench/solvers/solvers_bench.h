@@ -16,9 +16,9 @@ namespace tof::bench {
 
 struct SolversBenchOptions {
   std::string out_dir = "out/bench-solvers";  // CSVs written here (atomically: temp name + rename)
-  bool quick = true;        // quick mode: minutes on 2 cores; full: the papers' trial counts
+  bool quick = true;                          // quick mode: minutes on 2 cores; full: the papers' trial counts
   std::uint64_t seed = 1;
-  int threads = 0;          // 0 = TBB default
+  int threads = 0;                // 0 = TBB default
   std::vector<std::string> only;  // empty = all experiments; else names of experiments to run
 };
 

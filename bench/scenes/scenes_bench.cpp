@@ -1,4 +1,4 @@
-#include "tools/app/bench_scenes.h"
+#include "bench/scenes/scenes_bench.h"
 
 #include <algorithm>
 #include <chrono>
@@ -18,11 +18,11 @@
 #include "tof/json_fields.h"
 #include "tof/solvers/types.h"
 #include "tools/app/eval_solve.h"
-#include "tools/io/measurement_io.h"
 #include "tools/app/render_job.h"
 #include "tools/app/solve_job.h"
 #include "tools/app/version.h"
 #include "tools/io/atomic_file.h"
+#include "tools/io/measurement_io.h"
 #include "tools/io/npy.h"
 
 namespace tof::app {
@@ -69,7 +69,7 @@ struct MethodSpec {
   std::string subspace;  // slo: the method on b_m
   int K = 1;             // fixed K (ignored when auto_K)
   bool auto_K = false;
-  std::string skipped;   // non-empty: not run, this is why
+  std::string skipped;  // non-empty: not run, this is why
   std::string label() const { return subspace.empty() ? method : method + "[" + subspace + "]"; }
   std::string k_text() const { return auto_K ? "auto" : std::to_string(K); }
 };
@@ -79,7 +79,7 @@ struct Rendered {
   std::string scene, rig_name, dir, kind, error;
   int width = 0, height = 0, spp = 0, values = 0;
   std::size_t full_frame_pixels = 0;  // the rig's own resolution (for the per-frame estimate)
-  double exposure_s = nan();         // sensor exposure used (meta.json sensor.exposure_s)
+  double exposure_s = nan();          // sensor exposure used (meta.json sensor.exposure_s)
   int K_true = 0;                     // max of returns_count over pixels with a surface
   std::vector<double> frequencies;    // phasor kind
   bool uniform = false;               // phasor: f_n = f_0 + n df
@@ -139,8 +139,13 @@ class Bench {
     r.height = rig.height;
     r.spp = rig.render.spp;
     const std::string gltf = (fs::path(o_.scenes_dir) / (scene + ".gltf")).string();
-    const nlohmann::json stamp = {{"scene", gltf}, {"rig", rig_name}, {"width", rig.width}, {"height", rig.height},
-                                  {"spp", rig.render.spp},  {"seed", o_.seed},    {"frequencies", rig.frequencies_hz}};
+    const nlohmann::json stamp = {{"scene", gltf},
+                                  {"rig", rig_name},
+                                  {"width", rig.width},
+                                  {"height", rig.height},
+                                  {"spp", rig.render.spp},
+                                  {"seed", o_.seed},
+                                  {"frequencies", rig.frequencies_hz}};
     const fs::path stamp_file = fs::path(r.dir) / "bench_settings.json";
     bool reuse = false;
     if (o_.reuse_renders && fs::exists(fs::path(r.dir) / "meta.json") && fs::exists(stamp_file)) {
@@ -163,8 +168,7 @@ class Bench {
     }
     // The exposure the sensor used (rigs with auto_exposure choose it per frame, docs/sensor.md).
     const nlohmann::json meta = json::read_file((fs::path(r.dir) / "meta.json").string());
-    if (meta.contains("sensor") && meta["sensor"].is_object())
-      r.exposure_s = meta["sensor"].value("exposure_s", nan());
+    if (meta.contains("sensor") && meta["sensor"].is_object()) r.exposure_s = meta["sensor"].value("exposure_s", nan());
     r.meas = io::read_measurements(r.dir);
     r.kind = kind_name(r.meas.kind);
     r.values = r.meas.S;
@@ -284,7 +288,8 @@ class Bench {
       sc.seconds = sum.seconds;
       sc.seconds_per_pixel = sum.seconds / std::max<std::size_t>(P, 1);
       sc.ok_rate = static_cast<double>(sum.status_counts[0]) / std::max<std::size_t>(P, 1);
-      if (sum.status_counts[static_cast<int>(solvers::Status::InvalidInput)] == P) sc.note = fmt::format("every pixel invalid-input ({} values per pixel)", r.values);
+      if (sum.status_counts[static_cast<int>(solvers::Status::InvalidInput)] == P)
+        sc.note = fmt::format("every pixel invalid-input ({} values per pixel)", r.values);
       // Every return against returns_gt.npy; the direct return against range_gt.npy.
       const SolveEvalReport ev = evaluate_solve(job.out_dir, in, std::nullopt);
       const SolveEvalReport evd = evaluate_solve(job.out_dir, direct_truth(in, r), std::nullopt);
@@ -343,12 +348,14 @@ class Bench {
       for (const bool a : {false, true}) {
         const MethodSpec spec{m, sub, Kt, a, skip};
         // K_true = 1: the fixed-K row of slo[mpencil] is the coded baseline already listed.
-        if (std::none_of(v.begin(), v.end(), [&](const MethodSpec& o) { return o.label() == spec.label() && o.k_text() == spec.k_text(); }))
+        if (std::none_of(v.begin(), v.end(),
+                         [&](const MethodSpec& o) { return o.label() == spec.label() && o.k_text() == spec.k_text(); }))
           v.push_back(spec);
       }
     };
     MethodSpec fb{"four-bucket", "", 1, false, ""};
-    if (!phasor) fb.skipped = "four-bucket needs phasors (a lock-in rig); this is a " + r.kind + " measurement";
+    if (!phasor)
+      fb.skipped = "four-bucket needs phasors (a lock-in rig); this is a " + r.kind + " measurement";
     else if (r.frequencies.empty() || *std::min_element(r.frequencies.begin(), r.frequencies.end()) != r.frequencies[0])
       fb.skipped = "the first frequency is not the lowest (four-bucket uses M(f_0))";
     v.push_back(fb);
@@ -356,7 +363,8 @@ class Bench {
     if (!phasor || r.values < 2) uw.skipped = "unwrap needs a phasor measurement with >= 2 frequencies";
     v.push_back(uw);
     if (phasor) {
-      const std::string nonuni = r.uniform ? "" : "frequencies not uniformly spaced (subspace methods need f_n = f_0 + n df)";
+      const std::string nonuni =
+          r.uniform ? "" : "frequencies not uniformly spaced (subspace methods need f_n = f_0 + n df)";
       for (const char* m : {"prony", "mpencil", "esprit", "cadzow"}) both(m, "", nonuni);
       for (const char* m : {"nls", "omp", "lasso"}) both(m, "", "");
     }
@@ -365,10 +373,9 @@ class Bench {
       // The Toeplitz dictionary of omp / lasso is N x (oversampling N) doubles: 1 GB at N = 3968
       // (quantum-dot-slide); 4 pixels did not finish in 5 minutes on this machine.
       const std::string big =
-          r.values > 1000
-              ? fmt::format("N = {} samples: the Toeplitz dictionary (N x 8N, {:.1f} GB) is too large", r.values,
-                            8.0 * 8 * r.values * r.values / 1e9)
-              : "";
+          r.values > 1000 ? fmt::format("N = {} samples: the Toeplitz dictionary (N x 8N, {:.1f} GB) is too large",
+                                        r.values, 8.0 * 8 * r.values * r.values / 1e9)
+                          : "";
       for (const char* s : {"mpencil", "cadzow", "nls"}) both("slo", s, "");
       both("omp", "", big);
       both("lasso", "", big);
@@ -376,7 +383,8 @@ class Bench {
     MethodSpec fli{"fli", "", 1, false, ""};
     if (!fluorescent) fli.skipped = "not a fluorescent scene (fli fits a lifetime; only quantum-dot-slide has one)";
     v.push_back(fli);
-    v.push_back({"transient", "", Kt, false, "the rig has no impulse sensor (transient needs a time-series measurement)"});
+    v.push_back(
+        {"transient", "", Kt, false, "the rig has no impulse sensor (transient needs a time-series measurement)"});
     return v;
   }
 
@@ -450,15 +458,14 @@ int run_scenes_bench(const ScenesBenchOptions& opt, std::ostream& log) {
       if (key == before) before_rmse = s.direct_rmse;
       const double vs = std::isfinite(before_rmse) && before_rmse > 0 ? s.direct_rmse / before_rmse : nan();
       board += fmt::format(
-          "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
-          scene, r.rig_name, r.kind, r.width, r.height, r.spp, r.values, num(r.exposure_s), m.label(), m.k_text(),
-          r.K_true, csv_field(s.skipped), csv_field(s.note), s.pixels_solved, s.gt_pixels, num(s.answered_rate),
-          num(s.ok_rate), num(s.k_match_rate), s.direct_pixels, num(s.direct_rmse), num(s.direct_median),
-          num(s.direct_mean), num(s.direct_p95), num(s.direct_over_crb), s.all_pixels, num(s.all_rmse),
-          num(s.amp_spread), num(s.amp_gain), before, num(vs), num(s.seconds), num(s.seconds_per_pixel),
-          num(s.seconds_per_pixel * r.full_frame_pixels));
-      table += fmt::format("{:<20} {:<26} {:>4}  {:>12} {:>12} {:>12} {:>6} {:>10}  {}\n", scene, m.label(),
-                           m.k_text(), mm(s.direct_rmse), mm(s.direct_median), mm(s.all_rmse),
+          "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", scene,
+          r.rig_name, r.kind, r.width, r.height, r.spp, r.values, num(r.exposure_s), m.label(), m.k_text(), r.K_true,
+          csv_field(s.skipped), csv_field(s.note), s.pixels_solved, s.gt_pixels, num(s.answered_rate), num(s.ok_rate),
+          num(s.k_match_rate), s.direct_pixels, num(s.direct_rmse), num(s.direct_median), num(s.direct_mean),
+          num(s.direct_p95), num(s.direct_over_crb), s.all_pixels, num(s.all_rmse), num(s.amp_spread), num(s.amp_gain),
+          before, num(vs), num(s.seconds), num(s.seconds_per_pixel), num(s.seconds_per_pixel * r.full_frame_pixels));
+      table += fmt::format("{:<20} {:<26} {:>4}  {:>12} {:>12} {:>12} {:>6} {:>10}  {}\n", scene, m.label(), m.k_text(),
+                           mm(s.direct_rmse), mm(s.direct_median), mm(s.all_rmse),
                            std::isfinite(s.ok_rate) ? fmt::format("{:.2f}", s.ok_rate) : "-",
                            std::isfinite(s.seconds_per_pixel) ? fmt::format("{:.3g}", s.seconds_per_pixel * 1e6) : "-",
                            s.skipped.empty() ? s.note : s.skipped.substr(0, 60));
@@ -468,7 +475,8 @@ int run_scenes_bench(const ScenesBenchOptions& opt, std::ostream& log) {
             << std::flush;
     }
 
-    if (opt.continuous && std::find(kContinuousScenes.begin(), kContinuousScenes.end(), scene) != kContinuousScenes.end()) {
+    if (opt.continuous &&
+        std::find(kContinuousScenes.begin(), kContinuousScenes.end(), scene) != kContinuousScenes.end()) {
       Rig rig = rig_of(scene);
       rig.frequencies_hz.clear();
       for (int n = 1; n <= kSweepN; ++n) rig.frequencies_hz.push_back(n * kSweepDf);
@@ -490,8 +498,7 @@ int run_scenes_bench(const ScenesBenchOptions& opt, std::ostream& log) {
                               num(s.direct_mean), num(s.k_frac[0]), num(s.k_frac[1]), num(s.k_frac[2]),
                               num(s.k_frac[3]), num(s.seconds_per_pixel));
           log << fmt::format("  {:<12} K {:<4} direct RMSE {:<12} k=1..4: {} {} {} {}\n", m.label(), m.k_text(),
-                             mm(s.direct_rmse), num(s.k_frac[0]), num(s.k_frac[1]), num(s.k_frac[2]),
-                             num(s.k_frac[3]))
+                             mm(s.direct_rmse), num(s.k_frac[0]), num(s.k_frac[1]), num(s.k_frac[2]), num(s.k_frac[3]))
               << std::flush;
         }
       } catch (const std::exception& e) {

@@ -134,7 +134,8 @@ std::string cat(const A&... a) {
 
 void progress(const Ctx& ctx, const std::string& what, const std::vector<Cell>& c) {
   std::string s = cat("  ", what, " success:");
-  for (std::size_t i = 0; i < c.size(); ++i) s += cat(" ", std::string(method_name(methods()[i])), "=", num(c[i].success));
+  for (std::size_t i = 0; i < c.size(); ++i)
+    s += cat(" ", std::string(method_name(methods()[i])), "=", num(c[i].success));
   ctx.log << s << "\n" << std::flush;
 }
 
@@ -151,7 +152,8 @@ bool run_stability_separation(const Ctx& ctx) {
            "answered_rate", "flagged_rate", "rmse_m"});
   const std::size_t M = methods().size();
   // rate[m][sep][snr]
-  std::vector<std::vector<std::vector<double>>> rate(M, std::vector<std::vector<double>>(seps.size(), std::vector<double>(snrs.size())));
+  std::vector<std::vector<std::vector<double>>> rate(
+      M, std::vector<std::vector<double>>(seps.size(), std::vector<double>(snrs.size())));
   for (std::size_t si = 0; si < snrs.size(); ++si)
     for (std::size_t pi = 0; pi < seps.size(); ++pi) {
       const double sep = seps[pi] * kCell, tol = 0.25 * std::min(seps[pi], 1.0) * kCell;
@@ -173,7 +175,8 @@ bool run_stability_separation(const Ctx& ctx) {
                  std::to_string(n), num(cells[m].success), num(cells[m].answered), num(cells[m].flagged),
                  num_or_empty(cells[m].rmse, cells[m].rmse >= 0)});
       }
-      if (pi == 2 || pi + 1 == seps.size()) progress(ctx, cat("snr=", std::to_string(snrs[si]), " dB sep=", num(seps[pi]), " cell"), cells);
+      if (pi == 2 || pi + 1 == seps.size())
+        progress(ctx, cat("snr=", std::to_string(snrs[si]), " dB sep=", num(seps[pi]), " cell"), cells);
     }
   Csv bd(ctx.opt.out_dir, "stability_separation_breakdown.csv", {"method", "quantity", "condition", "value"});
   ctx.log << "\n  breakdown (success >= 0.9 from there on):\n";
@@ -182,7 +185,8 @@ bool run_stability_separation(const Ctx& ctx) {
     std::string line = cat("  ", name, ": breakdown SNR (dB) per separation:");
     for (std::size_t pi = 0; pi < seps.size(); ++pi) {
       const int i = threshold_index(rate[m][pi]);
-      bd.row({name, "breakdown_snr_db", cat("separation_cells=", num(seps[pi])), i >= 0 ? std::to_string(snrs[i]) : ""});
+      bd.row(
+          {name, "breakdown_snr_db", cat("separation_cells=", num(seps[pi])), i >= 0 ? std::to_string(snrs[i]) : ""});
       line += cat(" ", num(seps[pi]), ":", i >= 0 ? std::to_string(snrs[i]) : std::string("-"));
     }
     ctx.log << line << "\n";
@@ -208,7 +212,8 @@ bool run_stability_amplitude(const Ctx& ctx) {
           {"method", "snr_db", "amplitude_ratio", "separation_m", "tolerance_m", "trials", "success_rate",
            "answered_rate", "flagged_rate", "rmse_m"});
   const std::size_t M = methods().size();
-  std::vector<std::vector<std::vector<double>>> rate(M, std::vector<std::vector<double>>(ratios.size(), std::vector<double>(snrs.size())));
+  std::vector<std::vector<std::vector<double>>> rate(
+      M, std::vector<std::vector<double>>(ratios.size(), std::vector<double>(snrs.size())));
   const auto f = uniform_frequencies(kF0, kDf, kN);
   for (std::size_t si = 0; si < snrs.size(); ++si)
     for (std::size_t ai = 0; ai < ratios.size(); ++ai) {
@@ -230,14 +235,16 @@ bool run_stability_amplitude(const Ctx& ctx) {
                  std::to_string(n), num(cells[m].success), num(cells[m].answered), num(cells[m].flagged),
                  num_or_empty(cells[m].rmse, cells[m].rmse >= 0)});
       }
-      if (ai == 4 || ai + 1 == ratios.size()) progress(ctx, cat("snr=", std::to_string(snrs[si]), " dB ratio=", num(ratios[ai])), cells);
+      if (ai == 4 || ai + 1 == ratios.size())
+        progress(ctx, cat("snr=", std::to_string(snrs[si]), " dB ratio=", num(ratios[ai])), cells);
     }
   Csv bd(ctx.opt.out_dir, "stability_amplitude_breakdown.csv", {"method", "quantity", "condition", "value"});
   for (std::size_t m = 0; m < M; ++m) {
     const std::string name(method_name(methods()[m]));
     for (std::size_t ai = 0; ai < ratios.size(); ++ai) {
       const int i = threshold_index(rate[m][ai]);
-      bd.row({name, "breakdown_snr_db", cat("amplitude_ratio=", num(ratios[ai])), i >= 0 ? std::to_string(snrs[i]) : ""});
+      bd.row(
+          {name, "breakdown_snr_db", cat("amplitude_ratio=", num(ratios[ai])), i >= 0 ? std::to_string(snrs[i]) : ""});
     }
     std::string line = cat("  ", name, ": smallest amplitude ratio per SNR:");
     for (std::size_t si = 0; si < snrs.size(); ++si) {
@@ -287,7 +294,8 @@ bool run_stability_order(const Ctx& ctx) {
             fl[t] = r.status != Status::Ok;
             // fixed K: every matched return (all true ones when ka >= kt, all estimates else)
             // within tol; auto: the right K and every return within tol.
-            succ[t] = ka == 0 ? (r.K == kt && within(r, truth[t], kt, tol)) : within(r, truth[t], std::min(ka, kt), tol);
+            succ[t] =
+                ka == 0 ? (r.K == kt && within(r, truth[t], kt, tol)) : within(r, truth[t], std::min(ka, kt), tol);
           });
           double sr = 0, kr = 0, km = 0, fr = 0;
           for (int t = 0; t < n; ++t) {
@@ -301,8 +309,9 @@ bool run_stability_order(const Ctx& ctx) {
                    num(fr / n)});
           if (ka == 0 && m == 1) {
             char buf[160];
-            std::snprintf(buf, sizeof buf, "  snr=%d dB true K=%d: auto-K (MDL) picks the right K in %.0f %% (mpencil)\n",
-                          snrs[si], kt, 100 * kr / n);
+            std::snprintf(buf, sizeof buf,
+                          "  snr=%d dB true K=%d: auto-K (MDL) picks the right K in %.0f %% (mpencil)\n", snrs[si], kt,
+                          100 * kr / n);
             ctx.log << buf << std::flush;
           }
         }

@@ -24,7 +24,7 @@ bool run_unwrap(const Ctx& ctx) {
   const std::vector<std::vector<double>> amp_sets = {{1, 1, 1}, {1, 0.5, 1}};
   const int P = ctx.opt.quick ? 20000 : 200000;
   const std::size_t F = f.size();
-  const double period = kSpeedOfLight / (2 * 8e6);  // gcd 8 MHz: 18.737 m
+  const double period = kSpeedOfLight / (2 * 8e6);           // gcd 8 MHz: 18.737 m
   const double tol = 0.25 * kSpeedOfLight / (2 * f.back());  // a quarter of the finest wrap
   Csv csv(ctx.opt.out_dir, "unwrap.csv",
           {"method", "amplitudes", "sigma", "snr_db", "pixels", "wrap_error_rate", "flagged_rate",
@@ -38,7 +38,8 @@ bool run_unwrap(const Ctx& ctx) {
         Rng rng(stream_seed(ctx.opt.seed, kExpId, ai * 100 + si, p));
         truth[p] = rng.uniform(0, period);
         for (std::size_t k = 0; k < F; ++k) {
-          const cd m = amp_sets[ai][k] * std::exp(cd(0, -4 * kPi * f[k] * truth[p] / kSpeedOfLight)) + rng.cnormal(sigma);
+          const cd m =
+              amp_sets[ai][k] * std::exp(cd(0, -4 * kPi * f[k] * truth[p] / kSpeedOfLight)) + rng.cnormal(sigma);
           double ph = -std::arg(m);
           if (ph < 0) ph += 2 * kPi;
           phase[k * P + p] = static_cast<float>(ph);
@@ -72,12 +73,12 @@ bool run_unwrap(const Ctx& ctx) {
                  std::to_string(P), num(rate), num(double(flagged) / P), num(double(wrong_unflagged) / P),
                  num(err[P / 2]), num(us), num_or_empty(ratio, ratio >= 0)});
         char buf[200];
-        std::snprintf(buf, sizeof buf, "  unwrap %-9s a=%s sigma=%.2f: wrap errors %.3f %%, flagged %.2f %%, %.2f us/px%s\n",
-                      std::string(tof::solvers::unwrap_method_name(method)).c_str(), amps.c_str(), sigma, 100 * rate,
-                      100.0 * flagged / P, us,
-                      method == UnwrapMethod::Lattice && ratio >= 0
-                          ? ("  (x" + num(ratio) + " the freenect2 rate)").c_str()
-                          : "");
+        std::snprintf(
+            buf, sizeof buf, "  unwrap %-9s a=%s sigma=%.2f: wrap errors %.3f %%, flagged %.2f %%, %.2f us/px%s\n",
+            std::string(tof::solvers::unwrap_method_name(method)).c_str(), amps.c_str(), sigma, 100 * rate,
+            100.0 * flagged / P, us,
+            method == UnwrapMethod::Lattice && ratio >= 0 ? ("  (x" + num(ratio) + " the freenect2 rate)").c_str()
+                                                          : "");
         ctx.log << buf;
       }
     }

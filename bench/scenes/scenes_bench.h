@@ -2,7 +2,8 @@
 // (docs/scenes.md) is rendered with its rig by run_render_job (the code behind `tof render`),
 // solved with every method that applies to its measurement kind by run_solve_job (`tof solve`)
 // and scored by evaluate_solve (`tof eval EST TRUTH`): the direct return (estimate 0) against
-// range_gt.npy, every return against returns_gt.npy / returns_count.npy. Two CSVs (columns in docs/results.md and scenes_bench_columns()):
+// range_gt.npy, every return against returns_gt.npy / returns_count.npy. Two CSVs (columns in docs/results.md and
+// scenes_bench_columns()):
 //   scoreboard.csv  one row per scene x rig x method x K: direct-return and every-return range
 //                   error, ok rate, amplitude error, measured time; rows of methods that do not
 //                   apply carry the reason in `skipped`;
@@ -25,16 +26,16 @@ struct ScenesBenchOptions {
   std::string out_dir = "out/bench-scenes";  // the CSVs
   std::string work_dir;                      // renders and solver outputs; "" = out_dir/work
   std::string scenes_dir = "scenes";         // <scene>.gltf and rigs/<scene>.json
-  bool quick = true;           // quick: reduced resolution / spp / solved pixels; full: the rigs'
+  bool quick = true;                         // quick: reduced resolution / spp / solved pixels; full: the rigs'
   std::uint64_t seed = 1;
-  int threads = 0;             // 0 = all cores
+  int threads = 0;                // 0 = all cores
   std::vector<std::string> only;  // scene names; empty = all seven
   // Test hooks (hidden options): cap the rendered pixels and the solved pixels per method
   // (0 = the mode's values), reuse finished renders of the same settings.
   int max_render_pixels = 0;
   int max_solve_pixels = 0;
   bool reuse_renders = false;
-  bool continuous = true;      // also the continuous-multipath experiment
+  bool continuous = true;  // also the continuous-multipath experiment
 };
 
 // Runs the benchmark, prints progress and the scoreboard table to `log`. Returns 0 on success,
