@@ -165,18 +165,7 @@ std::string SloSolver::prepare_dictionary(double w0) {
     const double nrm = dict_.psi.col(g).norm();
     if (nrm > 0) dict_.psi.col(g) /= nrm;
   }
-  Eigen::VectorXcd x = Eigen::VectorXcd::Ones(G).normalized();
-  double lam = 0;
-  for (int it = 0; it < 200; ++it) {
-    Eigen::VectorXcd w = dict_.psi.adjoint() * (dict_.psi * x);
-    const double nw = w.norm();
-    if (!(nw > 0)) break;
-    x = w / nw;
-    const bool done = std::abs(nw - lam) <= 1e-12 * nw;
-    lam = nw;
-    if (done) break;
-  }
-  dict_.lipschitz = 1.01 * lam;
+  dict_.lipschitz = lipschitz_bound(dict_.psi);
   return {};
 }
 

@@ -25,6 +25,22 @@ double default_range_max(std::span<const double> f) {
   return kSpeedOfLight / (2.0 * dmin);
 }
 
+double lipschitz_bound(const Eigen::MatrixXcd& psi) {
+  if (psi.size() == 0) return 0;
+  Eigen::VectorXcd v = Eigen::VectorXcd::Ones(psi.cols()).normalized();
+  double lam = 0;
+  for (int it = 0; it < 200; ++it) {
+    Eigen::VectorXcd w = psi.adjoint() * (psi * v);
+    const double nw = w.norm();
+    if (!(nw > 0)) break;
+    v = w / nw;
+    const bool done = std::abs(nw - lam) <= 1e-12 * nw;
+    lam = nw;
+    if (done) break;
+  }
+  return lam * 1.01;
+}
+
 RangeDictionary make_dictionary(std::span<const double> f, double range_min, double range_max, int oversampling) {
   RangeDictionary d;
   const std::size_t n = f.size();
@@ -41,21 +57,7 @@ RangeDictionary make_dictionary(std::span<const double> f, double range_min, dou
     d.ranges.push_back(r);
   }
   d.psi = vandermonde(f, d.ranges) / std::sqrt(static_cast<double>(n));
-  // Power iteration for ||Psi||_2^2 from a fixed start (deterministic).
-  Eigen::VectorXcd v = Eigen::VectorXcd::Ones(d.psi.cols()).normalized();
-  double lam = 0;
-  for (int it = 0; it < 200; ++it) {
-    Eigen::VectorXcd w = d.psi.adjoint() * (d.psi * v);
-    const double nw = w.norm();
-    if (!(nw > 0)) break;
-    v = w / nw;
-    if (std::abs(nw - lam) <= 1e-12 * nw) {
-      lam = nw;
-      break;
-    }
-    lam = nw;
-  }
-  d.lipschitz = lam * 1.01;  // small margin: power iteration approaches from below
+  d.lipschitz = lipschitz_bound(d.psi);
   return d;
 }
 

@@ -22,6 +22,11 @@ struct RangeDictionary {
   double lipschitz = 0;        // ||Psi||_2^2 (largest eigenvalue of Psi^H Psi), for FISTA
 };
 
+// FISTA's step bound for a dictionary: 1.01 ||Psi||_2^2, the largest eigenvalue of Psi^H Psi by
+// power iteration from a fixed start (deterministic; at most 200 steps, relative change 1e-12),
+// with a 1 % margin because the iteration approaches from below. 0 for an empty Psi.
+double lipschitz_bound(const Eigen::MatrixXcd& psi);
+
 // Builds the dictionary. range_max <= range_min or a grid above 200000 columns returns an empty
 // dictionary (psi.size() == 0). Frequencies need not be uniform; N >= 2.
 RangeDictionary make_dictionary(std::span<const double> frequencies_hz, double range_min, double range_max,
