@@ -24,8 +24,13 @@ namespace {
 
 nlohmann::json settings_json(const SolveJob& job) {
   const solvers::SolverSettings& s = job.settings;
+  // The multi-return method that ran on the values: the method itself, slo's --subspace, or
+  // none (fli, transient and unwrap have their own fits).
+  nlohmann::json inner = nullptr;
+  if (solvers::parse_method(job.method)) inner = job.method;
+  else if (job.method == "slo") inner = job.subspace;
   return {{"method", job.method},
-          {"inner_method", std::string(solvers::method_name(s.method))},
+          {"inner_method", inner},
           {"K", s.auto_K ? nlohmann::json("auto") : nlohmann::json(s.K)},
           {"K_max", s.K_max},
           {"criterion", std::string(solvers::criterion_name(s.criterion))},
