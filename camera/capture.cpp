@@ -6,12 +6,12 @@
 #include <cstdio>
 #include <stdexcept>
 #include <type_traits>
-#include "tof/check.h"
 
 #include <nlohmann/json.hpp>
 
 #include "camera/measurement.h"
 #include "camera/memory.h"
+#include "tof/check.h"
 #include "tof/solvers/four_bucket.h"
 #include "tof/solvers/unwrap.h"
 

@@ -25,20 +25,27 @@ std::string where(const Rig& rig, const std::string& pointer) {
   return (rig.file.empty() ? std::string("rig") : rig.file) + ": " + pointer + ": ";
 }
 
+// The render fields a rig sets (RigRender), one list for both directions: RigRender <->
+// render::RenderSettings, whose fields of the same names they are.
+template <class From, class To>
+void copy_rig_render_fields(const From& a, To& b) {
+  b.spp = a.spp;
+  b.max_bounces = a.max_bounces;
+  b.rr_start = a.rr_start;
+  b.steady = a.steady;
+  b.transient = a.transient;
+  b.tile_size = a.tile_size;
+  b.brdf = a.brdf;
+  b.max_returns = a.max_returns;
+  b.return_depth = a.return_depth;
+  b.path_classes = a.path_classes;
+  b.bounce_classes = a.bounce_classes;
+  b.rough_transmission = a.rough_transmission;
+}
+
 RigRender rig_render(const render::RenderSettings& s) {
   RigRender r;
-  r.spp = s.spp;
-  r.max_bounces = s.max_bounces;
-  r.rr_start = s.rr_start;
-  r.steady = s.steady;
-  r.transient = s.transient;
-  r.tile_size = s.tile_size;
-  r.brdf = s.brdf;
-  r.max_returns = s.max_returns;
-  r.return_depth = s.return_depth;
-  r.path_classes = s.path_classes;
-  r.bounce_classes = s.bounce_classes;
-  r.rough_transmission = s.rough_transmission;
+  copy_rig_render_fields(s, r);
   return r;
 }
 
@@ -167,19 +174,7 @@ render::RenderSettings render_settings(const Rig& rig) {
   s.width = rig.width;
   s.height = rig.height;
   s.frequencies_hz = rig.frequencies_hz;
-  const RigRender& r = rig.render;
-  s.spp = r.spp;
-  s.max_bounces = r.max_bounces;
-  s.rr_start = r.rr_start;
-  s.steady = r.steady;
-  s.transient = r.transient;
-  s.tile_size = r.tile_size;
-  s.brdf = r.brdf;
-  s.max_returns = r.max_returns;
-  s.return_depth = r.return_depth;
-  s.path_classes = r.path_classes;
-  s.bounce_classes = r.bounce_classes;
-  s.rough_transmission = r.rough_transmission;
+  copy_rig_render_fields(rig.render, s);
   return s;
 }
 

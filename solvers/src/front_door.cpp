@@ -76,10 +76,6 @@ const Entry* find(std::string_view name) {
   return nullptr;
 }
 
-// Largest float32 magnitude; an estimate beyond it cannot be stored faithfully.
-constexpr double kFloatMax = 3.4028234663852886e38;
-bool representable(double v) { return std::isfinite(v) && std::abs(v) <= kFloatMax; }
-
 // The Result in stored form (Solution's contract): unusable pixels, then unrepresentable ones.
 Solution finish(const Measurement& m, Solved solved) {
   Result& r = solved.result;
@@ -112,10 +108,12 @@ Solution finish(const Measurement& m, Solved solved) {
       if (m.invalid[p])
         zero_pixel(p, Status::InvalidInput, "marked unusable by the input (saturated sample / invalid_npy)");
   for (std::size_t p = 0; p < npix; ++p) {
-    bool ok = representable(r.residual[p]) && representable(r.condition[p]) && representable(r.lambda[p]);
+    bool ok = detail::representable_as_float(r.residual[p]) && detail::representable_as_float(r.condition[p]) &&
+              detail::representable_as_float(r.lambda[p]);
     for (std::size_t k = 0; k < K && ok; ++k)
-      ok = representable(r.ranges[p * K + k]) && representable(r.amplitudes[p * K + k].real()) &&
-           representable(r.amplitudes[p * K + k].imag());
+      ok = detail::representable_as_float(r.ranges[p * K + k]) &&
+           detail::representable_as_float(r.amplitudes[p * K + k].real()) &&
+           detail::representable_as_float(r.amplitudes[p * K + k].imag());
     for (const auto& e : solved.extras) {  // lifetime, rho, subsurface tail: stored as float32
       const std::size_t per = e.data.size() / npix;
       for (std::size_t i = 0; i < per && ok; ++i) ok = std::isfinite(e.data[p * per + i]);

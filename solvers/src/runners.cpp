@@ -26,8 +26,7 @@ namespace {
 // The float32 an extra array stores; a value float32 cannot hold becomes an infinity or NaN that
 // the front door's representability check turns into a flagged, zeroed pixel (never a silent 0).
 float stored(double v) {
-  return std::isfinite(v) && std::abs(v) <= std::numeric_limits<float>::max() ? static_cast<float>(v)
-                                                                              : std::numeric_limits<float>::quiet_NaN();
+  return representable_as_float(v) ? static_cast<float>(v) : std::numeric_limits<float>::quiet_NaN();
 }
 
 std::size_t pixels(const Measurement& m) { return static_cast<std::size_t>(m.H) * m.W; }
@@ -98,15 +97,6 @@ CorrelationCode correlation_code(const Measurement& m) {
       }
   }
   return c;
-}
-
-int used_harmonics(const std::vector<std::complex<double>>& phi_hat, double ratio) {
-  const int omega = static_cast<int>(phi_hat.size() / 2);
-  double pmax1 = 0;
-  for (int k = 1; k <= omega; ++k) pmax1 = std::max(pmax1, std::abs(phi_hat[omega + k]));
-  int used = 0;
-  while (used < omega && std::abs(phi_hat[omega + used + 1]) >= ratio * pmax1) ++used;
-  return used;
 }
 
 Solved run_phasor(const Measurement& m, const SolverSettings& s) {

@@ -4,6 +4,8 @@
 // exception leaves the library).
 #pragma once
 
+#include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -35,8 +37,10 @@ Result empty_result(int H, int W, int K);
 // The code of a correlation measurement in the solvers' form (phi-hat truncated at a zero
 // harmonic when the samples span exactly one period).
 CorrelationCode correlation_code(const tof::Measurement& m);
-// M' of SloSolver (slo.h): the largest m with |phi_hat_j| >= ratio max_{j >= 1} |phi_hat_j|, j <= m.
-int used_harmonics(const std::vector<std::complex<double>>& phi_hat, double ratio);
+// A value float32 holds faithfully: finite and |v| <= the largest float (the stored arrays).
+inline bool representable_as_float(double v) {
+  return std::isfinite(v) && std::abs(v) <= std::numeric_limits<float>::max();
+}
 
 // Phasor kind, methods of solvers::solve (four-bucket .. nls); s.method already set.
 Solved run_phasor(const tof::Measurement& m, const SolverSettings& s);

@@ -15,6 +15,15 @@ namespace tof::solvers {
 
 using Eigen::Index;
 
+int used_harmonics(const std::vector<std::complex<double>>& phi_hat, double min_phi_ratio) {
+  const int omega = static_cast<int>(phi_hat.size() / 2);
+  double pmax1 = 0;
+  for (int k = 1; k <= omega; ++k) pmax1 = std::max(pmax1, std::abs(phi_hat[static_cast<std::size_t>(omega + k)]));
+  int used = 0;
+  while (used < omega && std::abs(phi_hat[static_cast<std::size_t>(omega + used + 1)]) >= min_phi_ratio * pmax1) ++used;
+  return used;
+}
+
 SloSolver::SloSolver(CorrelationCode code, int N, SolverSettings settings)
     : code_(std::move(code)), N_(N), settings_(settings) {
   error_ = validate(settings_);
@@ -52,13 +61,7 @@ SloSolver::SloSolver(CorrelationCode code, int N, SolverSettings settings)
   for (int n = 0; n < N_; ++n)
     for (int mm = -omega_; mm <= omega_; ++mm) v(n, mm + omega_) = std::polar(1.0, w0 * mm * n * ts);
   pinv_ = v.completeOrthogonalDecomposition().pseudoInverse();
-  double pmax1 = 0;
-  for (int k = 1; k <= omega_; ++k)
-    pmax1 = std::max(pmax1, std::abs(code_.phi_hat[static_cast<std::size_t>(omega_ + k)]));
-  used_ = 0;
-  while (used_ < omega_ &&
-         std::abs(code_.phi_hat[static_cast<std::size_t>(omega_ + used_ + 1)]) >= code_.min_phi_ratio * pmax1)
-    ++used_;
+  used_ = used_harmonics(code_.phi_hat, code_.min_phi_ratio);
   for (int k = 1; k <= used_; ++k) freqs_.push_back(k / T);
   if (used_ < 1) {
     error_ = "code: no coefficient phi_hat_m (m >= 1) above min_phi_ratio";

@@ -48,6 +48,10 @@ struct CorrelationCode {
   bool real_amplitudes = true;
 };
 
+// M' of the pole methods (CorrelationCode::min_phi_ratio): the largest m with |phi-hat_j| >=
+// min_phi_ratio max_{j >= 1} |phi-hat_j| for every j = 1..m; phi_hat holds m = -Omega..Omega.
+int used_harmonics(const std::vector<std::complex<double>>& phi_hat, double min_phi_ratio);
+
 // Prepared coded-ToF solver (methods prony, mpencil, esprit, cadzow, nls on b; omp, lasso on the
 // Toeplitz dictionary; four-bucket is refused). solve() is const and thread-safe.
 class SloSolver {
