@@ -180,7 +180,7 @@ Capture capture(const scene::Scene& scene, const Rig& rig, const CaptureOptions&
   c.estimates = n_bucket_estimates(c.frames, rig.frequencies_hz, npix);
   require_finite(res.phasors, "phasors.npy");
   require_finite(res.steady, "steady.npy");
-  require_finite(res.transient, "transient.npy");
+  require_finite(res.transient.values, "transient.npy");
   require_finite(c.frames.frames, "frames.npy");
   require_finite(c.frames.noisy_e, "frames_electrons.npy");
   require_finite(c.estimates.amplitude, "amplitude_est.npy");

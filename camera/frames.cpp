@@ -34,10 +34,10 @@ CameraFrames make_camera_frames(const Rig& rig, const render::RenderResult& res,
   // Auto exposure resolves to a fixed exposure first, so everything below (noise, meta.json
   // electrons_per_radiance, exposure_s) sees the exposure the frames were taken at.
   sensor::SensorRig sr = *rig.sensor;
-  const float* hist = res.transient.empty() ? nullptr : res.transient.data();  // channel 0 = total
+  const SparseTransient* hist = res.transient.empty() ? nullptr : &res.transient;  // channel 0 = total
   const std::vector<float> clean =
       sensor::clean_samples(sr, rig.frequencies_hz, out.offsets, res.frequencies_hz, res.phasors.data(),
-                            res.steady.data(), P, hist, res.axis.bins, res.axis.start_m, res.axis.bin_width_m);
+                            res.steady.data(), P, hist, 0, res.axis.start_m, res.axis.bin_width_m);
   const std::size_t S = P > 0 ? clean.size() / P : 0;
   const double gate = sensor::gate_mean(sr, rig.frequencies_hz);
   const double max_exposure = sr.pixel.exposure_s;

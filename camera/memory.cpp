@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <stdexcept>
+#include <thread>
 
 namespace tof::camera {
 namespace {
@@ -45,14 +46,21 @@ MemoryEstimate estimate_memory(const Rig& rig, const render::RenderSettings& rs)
   const double T = rs.transient.enabled ? (rs.transient.bins > 0 ? rs.transient.bins : render::kMaxDefaultBins) : 0;
   const double returns = std::max(rs.max_returns, 0);
   MemoryEstimate m;
-  const double transient = 4 * C * npix * T, phasors = 8 * C * F * npix, steady = 4 * C * npix;
+  // The histogram is sparse (tof/sparse_transient.h): at most one entry per bin a pixel's
+  // samples touch (spp x max_bounces contributions), 4 + 4 C bytes each, held twice while the
+  // tiles are gathered, plus a dense scratch row per bin in each thread's tile accumulator.
+  const double entries = npix * std::min(T, static_cast<double>(rs.spp) * std::max(rs.max_bounces, 1));
+  const double threads = rs.threads > 0 ? rs.threads : std::max(1u, std::thread::hardware_concurrency());
+  const double transient = T > 0 ? 2 * entries * (4 + 4 * C) + 8 * npix + threads * T * (8 * C + 1) : 0;
+  const double phasors = 8 * C * F * npix, steady = 4 * C * npix;
   const double gt = npix * (4 * 3 + 4 * 3 + 4 * 3 + 8 * returns + 4 + 4 + 1);  // ranges, normal, colour, returns, ids
   m.render_bytes = transient + phasors + steady + gt;
   const double frames = 4 * S * npix;
   m.sensor_bytes = frames * (rig.sensor ? 3.25 : 1.0) + 12 * static_cast<double>(rig.frequencies_hz.size()) * npix;
-  // Writing: an encoded copy of the array being written, at most the largest one (and the crop
-  // of the transient), plus the EXR's interleaved copy of the frames.
-  m.output_bytes = std::max({transient * (rs.transient.enabled ? 2.0 : 0.0), phasors, frames}) + frames;
+  // Writing: an encoded copy of the array being written, at most the largest one, plus the EXR's
+  // interleaved copy of the frames
+  // (the dense transient.npy is streamed from the sparse rows in chunks of 4 MiB).
+  m.output_bytes = std::max({phasors, frames}) + frames;
   m.limit_bytes = memory_limit_bytes();
   return m;
 }

@@ -72,12 +72,18 @@ void PixelAccum::init(int F, int T, const std::vector<double>* kf, const Transie
   acc.assign(kSlots, 0.0);
   ph.assign(static_cast<std::size_t>(kSlots) * F, 0.0);
   hist.assign(static_cast<std::size_t>(kSlots) * T, 0.0);
+  touched_mark.assign(static_cast<std::size_t>(T), 0);
+  touched.clear();
 }
 
 void PixelAccum::reset() {
   std::fill(acc.begin(), acc.end(), 0.0);
   std::fill(ph.begin(), ph.end(), std::complex<double>(0));
-  std::fill(hist.begin(), hist.end(), 0.0);
+  for (std::uint32_t b : touched) {
+    std::fill_n(hist.begin() + static_cast<std::ptrdiff_t>(b) * nslots, nslots, 0.0);
+    touched_mark[b] = 0;
+  }
+  touched.clear();
 }
 
 void PixelAccum::add(Channel ch, int n, double w, double L, const FluorTrace* fl) {
@@ -109,8 +115,14 @@ void PixelAccum::add(Channel ch, int n, double w, double L, const FluorTrace* fl
     const double Lh = fl ? L + fl->delay_m : L;
     const double b = std::floor((Lh - axis.start_m) / axis.bin_width_m);
     if (b >= 0 && b < nt) {
-      hist[c * nt + static_cast<int>(b)] += w;
-      if (cb >= 0) hist[cb * nt + static_cast<int>(b)] += w;
+      const std::size_t bi = static_cast<std::size_t>(b);
+      if (!touched_mark[bi]) {
+        touched_mark[bi] = 1;
+        touched.push_back(static_cast<std::uint32_t>(bi));
+      }
+      double* row = hist.data() + bi * nslots;
+      row[c] += w;
+      if (cb >= 0) row[cb] += w;
     } else {
       ++out_of_range;
       out_of_range_w += w;
@@ -118,39 +130,54 @@ void PixelAccum::add(Channel ch, int n, double w, double L, const FluorTrace* fl
   }
 }
 
-void PixelAccum::store(RenderResult& res, std::size_t pix, std::size_t npix, double inv_spp, bool classes) const {
-  const int F = nf, T = nt, kSlots = nslots, kSS = 3 + nb, kFl = 4 + nb;
-  if (!res.steady.empty()) {
-    const double d = acc[kD] * inv_spp, i = acc[kI] * inv_spp, sp = acc[kS] * inv_spp, ss = acc[kSS] * inv_spp,
-                 fl = acc[kFl] * inv_spp;
-    res.steady[0 * npix + pix] = static_cast<float>(d + i + sp + ss + fl);
-    if (classes) {
-      for (int c = 0; c < kSlots; ++c) res.steady[(c + 1) * npix + pix] = static_cast<float>(acc[c] * inv_spp);
-    } else {
-      res.steady[1 * npix + pix] = static_cast<float>(d + sp);
-      res.steady[2 * npix + pix] = static_cast<float>(i + ss + fl);
-    }
+namespace {
+
+// The output channels of one quantity from its per-slot values v(slot), passed to out(channel,
+// value): total = (((direct + inter_reflection) + specular) + subsurface) + fluorescence; the
+// path-class layout then every slot, the legacy layout direct + specular and the rest.
+template <class V, class Out>
+void combine_slots(const V& v, int nb, int nslots, bool classes, const Out& out) {
+  const int kSS = 3 + nb, kFl = 4 + nb;
+  out(0, v(kD) + v(kI) + v(kS) + v(kSS) + v(kFl));
+  if (classes) {
+    for (int c = 0; c < nslots; ++c) out(c + 1, v(c));
+  } else {
+    out(1, v(kD) + v(kS));
+    out(2, v(kI) + v(kSS) + v(kFl));
   }
-  for (int f = 0; f < F; ++f) {
-    auto v = [&](int slot) { return ph[slot * F + f] * inv_spp; };
-    res.phasors[(0 * F + f) * npix + pix] = std::complex<float>(v(kD) + v(kI) + v(kS) + v(kSS) + v(kFl));
-    if (classes) {
-      for (int c = 0; c < kSlots; ++c) res.phasors[((c + 1) * F + f) * npix + pix] = std::complex<float>(v(c));
-    } else {
-      res.phasors[(1 * F + f) * npix + pix] = std::complex<float>(v(kD) + v(kS));
-      res.phasors[(2 * F + f) * npix + pix] = std::complex<float>(v(kI) + v(kSS) + v(kFl));
-    }
+}
+
+}  // namespace
+
+void PixelAccum::store(RenderResult& res, std::size_t pix, std::size_t npix, double inv_spp, bool classes,
+                       TileTransient* tt) {
+  const int F = nf;
+  if (!res.steady.empty())
+    combine_slots([&](int slot) { return acc[slot] * inv_spp; }, nb, nslots, classes,
+                  [&](int c, double x) { res.steady[c * npix + pix] = static_cast<float>(x); });
+  for (int f = 0; f < F; ++f)
+    combine_slots(
+        [&](int slot) { return ph[slot * F + f] * inv_spp; }, nb, nslots, classes,
+        [&](int c, std::complex<double> z) { res.phasors[(c * F + f) * npix + pix] = std::complex<float>(z); });
+  if (!tt || nt == 0) return;
+  std::sort(touched.begin(), touched.end());
+  const int C = classes ? nslots + 1 : kNumChannels;
+  std::uint32_t count = 0;
+  float vals[64];
+  for (std::uint32_t b : touched) {
+    const double* row = hist.data() + static_cast<std::size_t>(b) * nslots;
+    bool any = false;
+    combine_slots([&](int slot) { return row[slot] * inv_spp; }, nb, nslots, classes,
+                  [&](int c, double x) {
+                    vals[c] = static_cast<float>(x);
+                    any = any || vals[c] != 0.0f;
+                  });
+    if (!any) continue;
+    tt->bin.push_back(b);
+    tt->values.insert(tt->values.end(), vals, vals + C);
+    ++count;
   }
-  for (int b = 0; b < T; ++b) {
-    auto v = [&](int slot) { return hist[static_cast<std::size_t>(slot) * T + b] * inv_spp; };
-    res.transient[(0 * npix + pix) * T + b] = static_cast<float>(v(kD) + v(kI) + v(kS) + v(kSS) + v(kFl));
-    if (classes) {
-      for (int c = 0; c < kSlots; ++c) res.transient[((c + 1) * npix + pix) * T + b] = static_cast<float>(v(c));
-    } else {
-      res.transient[(1 * npix + pix) * T + b] = static_cast<float>(v(kD) + v(kS));
-      res.transient[(2 * npix + pix) * T + b] = static_cast<float>(v(kI) + v(kSS) + v(kFl));
-    }
-  }
+  tt->count.push_back(count);
 }
 
 }  // namespace tof::render

@@ -40,16 +40,29 @@ struct PathLengthSink final : ContributionSink {
 using PilotTraceFn = std::function<void(double x, double y, const Sampler& sampler, ContributionSink& sink)>;
 TransientAxis pilot_default_axis(const TransientAxis& geometric, const RenderSettings& s, const PilotTraceFn& trace);
 
+// The histogram entries of one tile's pixels, in the tile's pixel order: count[i] entries for
+// its i-th pixel, each a bin and the C channel values (SparseTransient's layout).
+struct TileTransient {
+  std::vector<std::uint32_t> count;
+  std::vector<std::uint32_t> bin;
+  std::vector<float> values;
+};
+
 // Accumulator slots: path-class channel c >= 1 is slot c - 1: 0 direct, 1 inter_reflection,
 // 2 specular, 3 .. 3 + nb - 1 the bounce classes, 3 + nb subsurface, 4 + nb fluorescence.
+// The histogram is a dense scratch row per bin ([T][slots], one per tile, not per pixel) with a
+// list of the bins a pixel touched: adding is O(1), and storing and clearing a pixel cost
+// O(touched bins), not O(T).
 struct PixelAccum final : ContributionSink {
   int nf = 0, nt = 0, nb = 3, nslots = 8;
   std::vector<int> bounce;                 // RenderSettings::bounce_classes
   const std::vector<double>* k = nullptr;  // 2 pi f / c per frequency
   TransientAxis axis;
   std::vector<double> acc;
-  std::vector<std::complex<double>> ph;  // [kSlots][F]
-  std::vector<double> hist;              // [kSlots][T]
+  std::vector<std::complex<double>> ph;    // [kSlots][F]
+  std::vector<double> hist;                // [T][kSlots], zero outside the touched bins
+  std::vector<std::uint8_t> touched_mark;  // [T]
+  std::vector<std::uint32_t> touched;      // bins with a contribution, in first-touch order
   std::uint64_t out_of_range = 0;
   double out_of_range_w = 0;
 
@@ -57,11 +70,12 @@ struct PixelAccum final : ContributionSink {
             const std::vector<int>& bounce_classes);
   void reset();
   void add(Channel ch, int n, double w, double L, const FluorTrace* fl) override;
-  // Writes pixel `pix` of res.steady / phasors / transient (whichever are allocated), divided
-  // by spp: total = (((direct + inter_reflection) + specular) + subsurface) + fluorescence in
-  // double; legacy layout: direct = direct + specular, inter_reflection = inter_reflection +
-  // subsurface + fluorescence.
-  void store(RenderResult& res, std::size_t pix, std::size_t npix, double inv_spp, bool classes) const;
+  // Writes pixel `pix` of res.steady / phasors (whichever are allocated) and appends its
+  // histogram bins (ascending, those where a channel is non-zero) to `tt` when the histogram is
+  // on, divided by spp: total = (((direct + inter_reflection) + specular) + subsurface) +
+  // fluorescence in double; legacy layout: direct = direct + specular, inter_reflection =
+  // inter_reflection + subsurface + fluorescence.
+  void store(RenderResult& res, std::size_t pix, std::size_t npix, double inv_spp, bool classes, TileTransient* tt);
 };
 
 }  // namespace tof::render

@@ -151,7 +151,7 @@ struct TileStats {
 // The pixels of one tile: s.spp camera samples each into the accumulator, stored into res,
 // then the pixel's ground truth.
 void render_tile(const Integrator& integ, const RenderSettings& s, const std::vector<double>& kf, int x0, int y0,
-                 int x1, int y1, RenderResult& res, TileStats& st) {
+                 int x1, int y1, RenderResult& res, TileStats& st, TileTransient* tt) {
   const int W = s.width, F = static_cast<int>(kf.size());
   const std::size_t npix = static_cast<std::size_t>(W) * s.height;
   const double inv_spp = 1.0 / s.spp;
@@ -167,13 +167,48 @@ void render_tile(const Integrator& integ, const RenderSettings& s, const std::ve
         const glm::dvec2 u = sampler.get_pixel_2d();
         integ.trace(x + u.x, y + u.y, sampler, acc, st.rays);
       }
-      acc.store(res, pix, npix, inv_spp, s.path_classes);
+      acc.store(res, pix, npix, inv_spp, s.path_classes, tt);
       st.oor += acc.out_of_range;
       st.oor_w += acc.out_of_range_w * inv_spp;
       acc.out_of_range = 0;
       acc.out_of_range_w = 0;
       pixel_ground_truth(integ, x, y, pix, s.return_depth, res.gt, st.rays);
     }
+}
+
+// The tiles' histogram entries gathered into res.transient's rows (pixel order); each tile's
+// buffers are released once copied, so the entries are held about twice at most.
+void gather_transient(std::vector<TileTransient>& tiles, int ts, int ntx, RenderResult& res) {
+  SparseTransient& t = res.transient;
+  const int W = res.width, H = res.height;
+  t.channels = static_cast<int>(res.channels.size());
+  t.pixels = static_cast<std::size_t>(W) * H;
+  t.bins = res.axis.bins;
+  std::vector<std::uint64_t> count(t.pixels, 0);
+  auto for_tile_pixels = [&](std::size_t tile, const auto& f) {
+    const int x0 = static_cast<int>(tile % ntx) * ts, y0 = static_cast<int>(tile / ntx) * ts;
+    std::size_t i = 0;
+    for (int y = y0; y < std::min(y0 + ts, H); ++y)
+      for (int x = x0; x < std::min(x0 + ts, W); ++x) f(static_cast<std::size_t>(y) * W + x, i++);
+  };
+  for (std::size_t tile = 0; tile < tiles.size(); ++tile)
+    for_tile_pixels(tile, [&](std::size_t pix, std::size_t i) { count[pix] = tiles[tile].count[i]; });
+  t.offsets.assign(t.pixels + 1, 0);
+  for (std::size_t p = 0; p < t.pixels; ++p) t.offsets[p + 1] = t.offsets[p] + count[p];
+  const std::size_t nnz = t.offsets[t.pixels], C = static_cast<std::size_t>(t.channels);
+  t.bin.resize(nnz);
+  t.values.resize(nnz * C);
+  for (std::size_t tile = 0; tile < tiles.size(); ++tile) {
+    const TileTransient& tt = tiles[tile];
+    std::size_t src = 0;
+    for_tile_pixels(tile, [&](std::size_t pix, std::size_t i) {
+      const std::size_t n = tt.count[i], dst = t.offsets[pix];
+      std::copy_n(tt.bin.begin() + src, n, t.bin.begin() + dst);
+      std::copy_n(tt.values.begin() + src * C, n * C, t.values.begin() + dst * C);
+      src += n;
+    });
+    tiles[tile] = TileTransient{};
+  }
 }
 
 void reduce_stats(const std::vector<TileStats>& tile_stats, RenderStats& stats) {
@@ -209,7 +244,6 @@ RenderResult render_with(const scene::Scene& scene, const EmbreeScene& embree, c
   if (s.steady) res.steady.assign(C * npix, 0.0f);
   if (s.transient.enabled) {
     res.axis = render_axis(scene, integ, emitter, s);
-    res.transient.assign(C * npix * res.axis.bins, 0.0f);
   }
   init_ground_truth(res.gt, npix, std::max(0, s.max_returns));
 
@@ -220,11 +254,13 @@ RenderResult render_with(const scene::Scene& scene, const EmbreeScene& embree, c
   const int ntx = (W + ts - 1) / ts, nty = (H + ts - 1) / ts;
   const int ntiles = ntx * nty;
   std::vector<TileStats> tile_stats(ntiles);
+  std::vector<TileTransient> tile_transient(s.transient.enabled ? ntiles : 0);
   std::atomic<std::int64_t> done{0};
   auto run_tile = [&](int tile) {
     const int x0 = (tile % ntx) * ts, y0 = (tile / ntx) * ts;
     const int x1 = std::min(x0 + ts, W), y1 = std::min(y0 + ts, H);
-    render_tile(integ, s, kf, x0, y0, x1, y1, res, tile_stats[tile]);
+    render_tile(integ, s, kf, x0, y0, x1, y1, res, tile_stats[tile],
+                s.transient.enabled ? &tile_transient[tile] : nullptr);
     const std::int64_t now = done.fetch_add((x1 - x0) * (y1 - y0)) + (x1 - x0) * (y1 - y0);
     if (progress) progress(now, static_cast<std::int64_t>(npix));
   };
@@ -235,6 +271,7 @@ RenderResult render_with(const scene::Scene& scene, const EmbreeScene& embree, c
     });
   });
 
+  if (s.transient.enabled) gather_transient(tile_transient, ts, ntx, res);
   reduce_stats(tile_stats, res.stats);  // in tile order (deterministic)
   res.stats.samples = static_cast<std::uint64_t>(npix) * s.spp;
   res.stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

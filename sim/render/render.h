@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "sim/scene/scene.h"
+#include "tof/sparse_transient.h"
 
 namespace tof::render {
 
@@ -202,7 +203,9 @@ struct RenderResult {
   std::vector<std::complex<float>> phasors;  // (C,F,H,W): sum of w exp(-j 2 pi f L / c)
   std::vector<float> steady;                 // (C,H,W)
   TransientAxis axis;
-  std::vector<float> transient;  // (C,H,W,T), empty unless enabled
+  // Time histogram over `axis` (empty unless enabled): sparse, the bins of each pixel that hold
+  // light, with all C channels (tof/sparse_transient.h); transient.dense() is the (C,H,W,T) array.
+  SparseTransient transient;
   GroundTruth gt;
   scene::Camera camera;    // the camera used
   scene::Emitter emitter;  // the emitter used

@@ -15,8 +15,6 @@ namespace tof::render {
 
 namespace {
 
-// Largest transient histogram (width * height * bins * channels cells, 8 GB of float32).
-constexpr double kMaxTransientCells = 2e9;
 // Base bin width of the default axis in time: 10 ps of path length (~3 mm), finer than any
 // modulation period the sensor model resolves.
 constexpr double kBaseBinSeconds = 10e-12;
@@ -75,12 +73,6 @@ void validate(const RenderSettings& s) {
     bad("transient.bin_width_m must be >= " + str(kMinBinWidthM) + " m (or <= 0 for the default), got " +
         str(t.bin_width_m));
   if (t.bins > kMaxBins) bad("transient.bins must be <= " + str(kMaxBins) + ", got " + str(t.bins));
-  if (t.enabled) {
-    const double cells = static_cast<double>(s.width) * s.height * std::max(t.bins, 1) * channel_names(s).size();
-    if (cells > kMaxTransientCells)
-      bad("transient histogram too large: width*height*bins*channels = " + str(cells) +
-          " cells, more than the limit 2e9 (8 GB of float32); reduce the width, height or bins");
-  }
 }
 
 TransientAxis transient_axis(const scene::Bounds& b, const glm::dvec3& cam, const glm::dvec3& em,

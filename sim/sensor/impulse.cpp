@@ -65,19 +65,24 @@ std::vector<double> impulse_from_returns(const std::vector<double>& tau, const s
   return out;
 }
 
-std::vector<float> impulse_from_histogram(const float* hist, std::size_t npix, int hist_bins, double start_m, double bw,
+std::vector<float> impulse_from_histogram(const SparseTransient& hist, int channel, double start_m, double bw,
                                           const ImpulseSettings& settings) {
+  const int hist_bins = hist.bins;
+  const std::size_t npix = hist.pixels, C = static_cast<std::size_t>(hist.channels);
   const ImpulseSettings s = resolve_axis(settings, start_m, bw, hist_bins);
   validate(s);
-  if (hist_bins < 1 || !(bw > 0) || !(start_m >= 0)) throw std::invalid_argument("impulse: bad histogram axis");
+  if (hist_bins < 1 || !(bw > 0) || !(start_m >= 0) || hist.empty())
+    throw std::invalid_argument("impulse: bad histogram axis");
+  if (channel < 0 || channel >= hist.channels) throw std::invalid_argument("impulse: bad histogram channel");
   const double sigma = total_sigma_s(s);
   std::vector<float> out(npix * static_cast<std::size_t>(s.bins));
   std::vector<double> acc(s.bins);
   for (std::size_t p = 0; p < npix; ++p) {
     std::fill(acc.begin(), acc.end(), 0.0);
-    const float* h = hist + p * static_cast<std::size_t>(hist_bins);
-    for (int i = 0; i < hist_bins; ++i)
-      if (h[i] != 0.0f) deposit((start_m + (i + 0.5) * bw) / kSpeedOfLight, h[i], s, sigma, acc.data());
+    for (std::uint64_t e = hist.begin(p); e < hist.end(p); ++e) {
+      const float h = hist.values[e * C + channel];
+      if (h != 0.0f) deposit((start_m + (hist.bin[e] + 0.5) * bw) / kSpeedOfLight, h, s, sigma, acc.data());
+    }
     for (int j = 0; j < s.bins; ++j) out[p * s.bins + j] = static_cast<float>(acc[j]);
   }
   return out;

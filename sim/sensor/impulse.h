@@ -13,6 +13,8 @@
 #include <cstddef>
 #include <vector>
 
+#include "tof/sparse_transient.h"
+
 namespace tof::sensor {
 
 struct ImpulseSettings {
@@ -34,9 +36,10 @@ double total_sigma_s(const ImpulseSettings& s);
 std::vector<double> impulse_from_returns(const std::vector<double>& tau, const std::vector<double>& w,
                                          const ImpulseSettings& s);
 
-// From the renderer's histogram (npix, hist_bins) over optical path length (bin i centre
-// (start_m + (i + 1/2) bin_width_m) / c). Output (npix, s.bins) in the histogram's units.
-std::vector<float> impulse_from_histogram(const float* histogram, std::size_t npix, int hist_bins, double start_m,
+// From channel `channel` of the renderer's sparse histogram (pixels, bins) over optical path
+// length (bin i centre (start_m + (i + 1/2) bin_width_m) / c). Output (pixels, s.bins) in the
+// histogram's units.
+std::vector<float> impulse_from_histogram(const SparseTransient& histogram, int channel, double start_m,
                                           double bin_width_m, const ImpulseSettings& s);
 
 }  // namespace tof::sensor

@@ -100,19 +100,21 @@ std::vector<float> coded_from_phasors(const std::complex<float>* phasors, const 
   return out;
 }
 
-std::vector<float> coded_from_histogram(const float* hist, std::size_t npix, int bins, double start_m, double bw,
+std::vector<float> coded_from_histogram(const SparseTransient& hist, int channel, double start_m, double bw,
                                         const PhiTable& phi, const std::vector<double>& delays) {
-  if (bins < 1 || !(bw > 0) || !(start_m >= 0)) throw std::invalid_argument("coded_from_histogram: bad axis");
-  const std::size_t N = delays.size();
+  if (hist.bins < 1 || !(bw > 0) || !(start_m >= 0) || hist.empty())
+    throw std::invalid_argument("coded_from_histogram: bad axis");
+  if (channel < 0 || channel >= hist.channels) throw std::invalid_argument("coded_from_histogram: bad channel");
+  const std::size_t N = delays.size(), npix = hist.pixels, C = static_cast<std::size_t>(hist.channels);
   std::vector<float> out(N * npix);
   for (std::size_t p = 0; p < npix; ++p) {
-    const float* h = hist + p * static_cast<std::size_t>(bins);
     for (std::size_t n = 0; n < N; ++n) {
       double y = 0;
-      for (int i = 0; i < bins; ++i) {
-        if (h[i] == 0.0f) continue;
-        const double tau = (start_m + (i + 0.5) * bw) / kSpeedOfLight;
-        y += h[i] * phi(delays[n] - tau);
+      for (std::uint64_t e = hist.begin(p); e < hist.end(p); ++e) {
+        const float h = hist.values[e * C + channel];
+        if (h == 0.0f) continue;
+        const double tau = (start_m + (hist.bin[e] + 0.5) * bw) / kSpeedOfLight;
+        y += h * phi(delays[n] - tau);
       }
       out[n * npix + p] = static_cast<float>(y);
     }

@@ -18,6 +18,8 @@
 #include <cstddef>
 #include <vector>
 
+#include "tof/sparse_transient.h"
+
 #include "sim/sensor/codes.h"
 
 namespace tof::sensor {
@@ -54,11 +56,11 @@ std::vector<float> coded_from_phasors(const std::complex<float>* phasors, const 
                                       const std::vector<std::complex<double>>& phi_hat, double period_s,
                                       const std::vector<double>& delays);
 
-// Route (c). histogram (npix, bins) over optical path length: bin i covers
+// Route (c). channel `channel` of the sparse histogram (pixels, bins) over optical path length: bin i covers
 // [start_m + i bin_width_m, start_m + (i+1) bin_width_m); its centre delay is
 // tau_i = (start_m + (i + 1/2) bin_width_m) / c. y_n = sum_i h_i phi(t_n - tau_i).
 // Output (delays.size(), npix).
-std::vector<float> coded_from_histogram(const float* histogram, std::size_t npix, int bins, double start_m,
+std::vector<float> coded_from_histogram(const SparseTransient& histogram, int channel, double start_m,
                                         double bin_width_m, const PhiTable& phi, const std::vector<double>& delays);
 
 // Bound on |route (c) - exact| for one pixel: sum_i |h_i| * bin_width_m / (2 c) * max|phi'|.

@@ -111,13 +111,14 @@ std::vector<double> sample_delays(const SensorRig& r, const std::vector<double>&
 std::vector<float> clean_samples(const SensorRig& r, const std::vector<double>& rig_f,
                                  const std::vector<std::vector<double>>& offsets, const std::vector<double>& rendered,
                                  const std::complex<float>* phasors, const float* steady, std::size_t P,
-                                 const float* hist, int bins, double start_m, double bw) {
+                                 const SparseTransient* hist, int hist_channel, double start_m, double bw) {
   validate(r);
   if (r.mode == SensorMode::Impulse) {
     if (!hist) throw std::invalid_argument("sensor: mode impulse needs the transient histogram");
-    const auto pb = impulse_from_histogram(hist, P, bins, start_m, bw, r.impulse);  // (P, B)
+    if (hist->pixels != P) throw std::invalid_argument("sensor: the histogram's pixel count differs from the image's");
+    const auto pb = impulse_from_histogram(*hist, hist_channel, start_m, bw, r.impulse);  // (P, B)
     std::vector<float> out(pb.size());
-    const std::size_t B = resolve_axis(r.impulse, start_m, bw, bins).bins;
+    const std::size_t B = resolve_axis(r.impulse, start_m, bw, hist->bins).bins;
     for (std::size_t p = 0; p < P; ++p)
       for (std::size_t j = 0; j < B; ++j) out[j * P + p] = pb[p * B + j];  // -> (S, P)
     return out;
@@ -128,7 +129,9 @@ std::vector<float> clean_samples(const SensorRig& r, const std::vector<double>& 
     const auto delays = uniform_delays(T, r.samples);
     if (r.route == MeasureRoute::Histogram) {
       if (!hist) throw std::invalid_argument("sensor: route histogram needs the transient histogram");
-      return coded_from_histogram(hist, P, bins, start_m, bw, tabulate_phi(spec, 64 * 1024), delays);
+      if (hist->pixels != P)
+        throw std::invalid_argument("sensor: the histogram's pixel count differs from the image's");
+      return coded_from_histogram(*hist, hist_channel, start_m, bw, tabulate_phi(spec, 64 * 1024), delays);
     }
     const auto idx = find_frequencies(rendered, harmonic_frequencies(T, r.harmonics));
     return coded_from_phasors(phasors, steady, P, idx, phi_hat(spec, r.harmonics), T, delays);

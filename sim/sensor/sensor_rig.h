@@ -71,14 +71,14 @@ std::vector<double> sample_delays(const SensorRig& r, const std::vector<double>&
                                   const std::vector<std::vector<double>>& offsets, double start_m = 0,
                                   double bin_width_m = 0, int hist_bins = 0);
 
-// One render channel (renderer's layout: phasors (F, P) at rendered_hz, steady (P), histogram
-// (P, bins) or null) -> clean samples (S, P) in renderer units (radiance x phi). offsets: one list
-// per rig frequency (LockIn only).
+// One render channel (renderer's layout: phasors (F, P) at rendered_hz, steady (P), channel
+// `histogram_channel` of the sparse histogram (P, bins) or null) -> clean samples (S, P) in
+// renderer units (radiance x phi). offsets: one list per rig frequency (LockIn only).
 std::vector<float> clean_samples(const SensorRig& r, const std::vector<double>& rig_frequencies_hz,
                                  const std::vector<std::vector<double>>& offsets,
                                  const std::vector<double>& rendered_hz, const std::complex<float>* phasors,
-                                 const float* steady, std::size_t pixels, const float* histogram, int bins,
-                                 double start_m, double bin_width_m);
+                                 const float* steady, std::size_t pixels, const SparseTransient* histogram,
+                                 int histogram_channel, double start_m, double bin_width_m);
 
 // Renderer units -> electrons per sample: x electrons_per_radiance x radiance_scale x cos^4 per
 // pixel (width x height image), then apply_noise with ambient x mean of the gate (reference

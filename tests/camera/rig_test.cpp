@@ -1,5 +1,6 @@
 // camera/rig.h and camera/memory.h: rig parsing, validation errors, the JSON round trip, the
 // pose of a CameraSpec and the memory estimate.
+#include <algorithm>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -160,19 +161,24 @@ TEST(Rig, MemoryEstimateCoversTheArraysAndRefusesWhatCannotFit) {
   rs.transient.enabled = true;
   rs.transient.bins = 500;
   const double npix = 64.0 * 48, C = 3;  // total, direct, inter_reflection
-  const double transient = 4 * C * npix * 500, phasors = 8 * C * 2 * npix, frames = 4 * 2 * 4 * npix;
+  // The sparse histogram holds at most one entry (a bin, C floats) per bin a pixel's samples can
+  // touch: min(bins, spp x max_bounces) per pixel.
+  const double entries = npix * std::min(500.0, static_cast<double>(rs.spp) * rs.max_bounces);
+  const double transient = entries * (4 + 4 * C), phasors = 8 * C * 2 * npix, frames = 4 * 2 * 4 * npix;
   const auto m = tof::camera::estimate_memory(rig, rs);
   EXPECT_GE(m.total(), transient + phasors + frames);
   EXPECT_LE(m.total(), 4 * (transient + phasors + frames));  // an estimate, not a multiple of it
   EXPECT_GT(m.limit_bytes, 0);
   EXPECT_NE(m.summary().find("memory: about"), std::string::npos);
   EXPECT_NO_THROW(tof::camera::check_memory(rig, rs));
-  // 4000 x 4000 px x 3 channels x 600000 bins x 4 B = 1.15e14 B: beyond any machine's limit.
+  // 4000 x 4000 px x min(600000 bins, 64 spp x 6 bounces) entries x (4 + 3 x 4) B = 9.8e10 B:
+  // beyond the limit of the machines this runs on (half of physical memory).
   rig.width = rig.height = 4000;
   rs = tof::camera::render_settings(rig);
   rs.transient.enabled = true;
   rs.transient.bins = 600000;
-  EXPECT_GT(tof::camera::estimate_memory(rig, rs).total(), 1.15e14);
+  ASSERT_EQ(rs.spp * rs.max_bounces, 384);
+  EXPECT_GT(tof::camera::estimate_memory(rig, rs).total(), 9.8e10);
   try {
     tof::camera::check_memory(rig, rs);
     FAIL() << "no error";

@@ -86,6 +86,47 @@ TEST(Cli, RenderPlaneWritesTheDocumentedFiles) {
   fs::remove_all(out);
 }
 
+// The sparse histogram (only the bins that hold light) and the dense transient.npy of the same
+// run hold the same numbers bin for bin, and each pixel's bins sum to its steady value.
+TEST(Cli, SparseTransientEqualsDenseBinForBin) {
+  const fs::path out = temp_dir("sparse");
+  const CliRun r = run(
+      "render " + scene("cornell-corner.gltf") + " --rig " + tof_test::source("scenes/rigs/cornell-corner.json") +
+      " --width 20 --height 16 --spp 8 --transient --transient-format both --t-start 0 --seed 2 --out " + out.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  const tof::io::NpyArray dense = tof::io::read_npy((out / "transient.npy").string());
+  const auto d = dense.as<float>();
+  const auto off = tof::io::read_npy((out / "transient_offsets.npy").string()).as<std::uint64_t>();
+  const auto bins = tof::io::read_npy((out / "transient_bins.npy").string()).as<std::uint32_t>();
+  const auto vals = tof::io::read_npy((out / "transient_values.npy").string()).as<float>();
+  const auto steady = tof::io::read_npy((out / "steady.npy").string()).as<float>();
+  ASSERT_EQ(dense.shape.size(), 4u);
+  const std::size_t C = dense.shape[0], P = dense.shape[1] * dense.shape[2], T = dense.shape[3];
+  ASSERT_EQ(off.size(), P + 1);
+  ASSERT_EQ(vals.size(), bins.size() * C);
+  std::vector<float> expanded(C * P * T, 0.0f);
+  for (std::size_t p = 0; p < P; ++p)
+    for (std::uint64_t i = off[p]; i < off[p + 1]; ++i) {
+      ASSERT_LT(bins[i], T);
+      if (i > off[p]) {
+        ASSERT_GT(bins[i], bins[i - 1]) << "pixel " << p;
+      }
+      for (std::size_t c = 0; c < C; ++c) expanded[(c * P + p) * T + bins[i]] = vals[i * C + c];
+    }
+  EXPECT_EQ(expanded, d);
+  std::size_t lit = 0;
+  for (std::size_t c = 0; c < C; ++c)
+    for (std::size_t p = 0; p < P; ++p) {
+      double sum = 0;
+      for (std::size_t t = 0; t < T; ++t) sum += d[(c * P + p) * T + t];
+      EXPECT_NEAR(sum, steady[c * P + p], 1e-5 * steady[c * P + p] + 1e-12) << "channel " << c << " pixel " << p;
+      lit += steady[c * P + p] > 0;
+    }
+  EXPECT_GT(lit, P);                  // several channels hold light: the comparison is not vacuous
+  EXPECT_LT(bins.size(), P * T / 4);  // and the sparse rows are sparse
+  fs::remove_all(out);
+}
+
 TEST(Cli, FourBucketRangeOnANoiseFreePlaneIsExact) {
   // scenes/plane.gltf: a Lambertian plane z = 0 (4 x 4 m). A camera at (0.3, -0.2, 2) with a
   // 0.05 degree field of view sees a footprint under 1 mm wide, over which the range varies by

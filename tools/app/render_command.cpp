@@ -24,6 +24,7 @@ struct RenderOptions : RigOptions {
   std::optional<int> max_bounces, phase_steps;
   std::vector<double> frequencies;
   bool transient = false;
+  std::string transient_format = "dense";
   std::string t_start, bin_width;
   std::optional<int> bins;
   std::vector<double> camera_position, camera_target, baseline;
@@ -68,6 +69,9 @@ void run_render(const RenderOptions& o) {
   job.threads = o.threads.value_or(0);
   job.transient = rig.render.transient;  // the rig's histogram, overridden by the options
   job.transient.enabled = job.transient.enabled || o.transient || !o.t_start.empty() || !o.bin_width.empty() || o.bins;
+  job.transient_format = o.transient_format == "sparse" ? TransientFormat::Sparse
+                         : o.transient_format == "both" ? TransientFormat::Both
+                                                        : TransientFormat::Dense;
   auto length_option = [](const std::string& text, const char* option) {
     try {
       return parse_path_length(text);
@@ -132,6 +136,11 @@ void add_render_command(CLI::App& app) {
   render->add_option("--frequencies", ro->frequencies, "Modulation frequencies in Hz, comma separated")->delimiter(',');
   render->add_option("--phase-steps", ro->phase_steps, "Phase steps Q per frequency, offsets 2 pi q / Q");
   render->add_flag("--transient", ro->transient, "Also store the time histogram (transient.npy)");
+  render
+      ->add_option("--transient-format", ro->transient_format,
+                   "How the histogram is written: dense (transient.npy), sparse (transient_offsets/_bins/_values.npy, "
+                   "only the bins that hold light) or both")
+      ->check(CLI::IsMember({"dense", "sparse", "both"}));
   render->add_option("--t-start", ro->t_start, "First histogram bin: a time (ps, ns) or a path length (m, mm)");
   render->add_option("--bin-width", ro->bin_width, "Histogram bin width: a time (10ps) or a path length (3mm)");
   render->add_option("--bins", ro->bins, "Number of histogram bins");

@@ -62,32 +62,20 @@ nlohmann::json raw_frames_json(const camera::CameraFrames& fr, const std::vector
 // The stored part [lo, hi) of the histogram axis: everything, or (crop) the bins where any
 // channel of any pixel holds light (an all-dark transient keeps one bin).
 struct TransientWindow {
-  std::size_t lo = 0, hi = 0, T = 0, rows = 0;
-  std::vector<float> crop(const render::RenderResult& res) const {
-    if (lo == 0 && hi == T) return res.transient;
-    std::vector<float> out(rows * (hi - lo));
-    for (std::size_t r = 0; r < rows; ++r)
-      std::copy(res.transient.begin() + static_cast<std::ptrdiff_t>(r * T + lo),
-                res.transient.begin() + static_cast<std::ptrdiff_t>(r * T + hi),
-                out.begin() + static_cast<std::ptrdiff_t>(r * (hi - lo)));
-    return out;
-  }
+  std::size_t lo = 0, hi = 0, T = 0;
 };
 
 TransientWindow transient_window(const render::RenderResult& res, bool crop) {
   TransientWindow w;
   w.T = static_cast<std::size_t>(std::max(res.axis.bins, 0));
-  w.rows = w.T ? res.transient.size() / w.T : 0;
   w.hi = w.T;
   if (!crop || w.T == 0) return w;
   w.lo = w.T;
   w.hi = 0;
-  for (std::size_t r = 0; r < w.rows; ++r)
-    for (std::size_t t = 0; t < w.T; ++t)
-      if (res.transient[r * w.T + t] != 0) {
-        w.lo = std::min(w.lo, t);
-        w.hi = std::max(w.hi, t + 1);
-      }
+  for (std::uint32_t b : res.transient.bin) {
+    w.lo = std::min<std::size_t>(w.lo, b);
+    w.hi = std::max<std::size_t>(w.hi, b + 1);
+  }
   if (w.hi <= w.lo) w.lo = 0, w.hi = 1;
   return w;
 }
@@ -112,8 +100,31 @@ void write_capture_npy(const camera::Capture& c, const RenderJob& job, const Tra
   const std::size_t Frig = job.rig.frequencies_hz.size();
   npy("phasors.npy", Shape{C, F, Hs, Ws}, res.phasors, "C,F,H,W", "W m^-2 sr^-1 per W sr^-1 (complex)");
   npy("steady.npy", Shape{C, Hs, Ws}, res.steady, "C,H,W", "W m^-2 sr^-1 per W sr^-1");
-  if (job.write_transient && !res.transient.empty())
-    npy("transient.npy", Shape{C, Hs, Ws, tw.hi - tw.lo}, tw.crop(res), "C,H,W,T", "W m^-2 sr^-1 per W sr^-1 per bin");
+  if (job.write_transient && !res.transient.empty()) {
+    const SparseTransient& t = res.transient;
+    const char* unit = "W m^-2 sr^-1 per W sr^-1 per bin";
+    if (job.transient_format != TransientFormat::Sparse) {
+      // Dense export, streamed row by row from the sparse histogram (rows (c, pixel), bins [lo, hi)).
+      const Shape shape{C, Hs, Ws, tw.hi - tw.lo};
+      std::vector<float> row(tw.T);
+      io::write_npy_rows<float>((fs::path(npy.dir) / "transient.npy").string(), shape, [&](std::size_t r, float* out) {
+        std::fill(row.begin(), row.end(), 0.0f);
+        t.add_row(static_cast<int>(r / t.pixels), r % t.pixels, row.data());
+        std::copy(row.begin() + static_cast<std::ptrdiff_t>(tw.lo), row.begin() + static_cast<std::ptrdiff_t>(tw.hi),
+                  out);
+      });
+      npy.arrays["transient.npy"] = {{"shape", shape}, {"axes", "C,H,W,T"}, {"unit", unit}};
+    }
+    if (job.transient_format != TransientFormat::Dense) {
+      // Sparse layout (docs/formats.md, "Transient"): bins relative to the stored axis.
+      std::vector<std::uint32_t> bins(t.bin);
+      for (std::uint32_t& b : bins) b -= static_cast<std::uint32_t>(tw.lo);
+      npy("transient_offsets.npy", Shape{Hs * Ws + 1}, t.offsets, "H*W+1",
+          "entries of pixel p = row * W + col are [offsets[p], offsets[p + 1])");
+      npy("transient_bins.npy", Shape{t.nnz()}, bins, "E", "bin index on the stored axis (meta.json transient)");
+      npy("transient_values.npy", Shape{t.nnz(), C}, t.values, "E,C", unit);
+    }
+  }
   npy("frames.npy", frames.shape, frames.frames, frames.axes.c_str(), frames.unit.c_str());
   if (frames.has_sensor) {
     npy("frames_clean.npy", frames.shape, frames.clean_e, frames.axes.c_str(), "electrons, noise-free");
@@ -241,7 +252,11 @@ nlohmann::json capture_meta(const camera::Capture& c, const RenderJob& job, cons
                          {"rendered_bins", res.axis.bins},
                          {"start_s", start_m / kSpeedOfLight},
                          {"bin_width_s", res.axis.bin_width_m / kSpeedOfLight},
-                         {"axis", "optical path length L of bin t covers [start + t w, start + (t+1) w)"}};
+                         {"axis", "optical path length L of bin t covers [start + t w, start + (t+1) w)"},
+                         {"format", job.transient_format == TransientFormat::Dense    ? "dense"
+                                    : job.transient_format == TransientFormat::Sparse ? "sparse"
+                                                                                      : "both"},
+                         {"stored_bins", res.transient.nnz()}};
   } else {
     meta["transient"] = nullptr;
   }
@@ -313,6 +328,27 @@ void write_measurement_outputs(const camera::Capture& c, const std::string& dir,
   }
 }
 
+// The uncropped dense transient.npy is written whole (streamed, not held): refused before the
+// render when it would not fit on the output's file system.
+void check_dense_transient_size(const RenderJob& job, const render::RenderSettings& rs) {
+  if (!rs.transient.enabled || !job.write_transient || job.crop_transient ||
+      job.transient_format == TransientFormat::Sparse)
+    return;
+  const double C = static_cast<double>(render::channel_names(rs).size());
+  const double T = rs.transient.bins > 0 ? rs.transient.bins : render::kMaxDefaultBins;
+  const double bytes = 4 * C * rs.width * static_cast<double>(rs.height) * T;
+  fs::path where = fs::absolute(job.out_dir);
+  std::error_code ec;
+  while (!where.empty() && !fs::exists(where, ec)) where = where.parent_path();
+  const fs::space_info sp = fs::space(where, ec);
+  if (ec || static_cast<double>(sp.available) >= bytes) return;
+  throw std::invalid_argument(fmt::format(
+      "transient.npy would need about {:.3g} GB ({:g} channels x {}x{} px x {:g} bins x 4 B), more than the limit "
+      "{:.3g} GB free on {}; reduce --bins or --width/--height, or write only the bins that hold light with "
+      "--transient-format sparse",
+      bytes / 1e9, C, rs.width, rs.height, T, static_cast<double>(sp.available) / 1e9, where.string()));
+}
+
 // Captures the job's scene into `out_dir` (a temporary folder or the caller's) and writes every
 // output, meta.json last.
 RenderJobSummary render_into(const RenderJob& job, const render::ProgressFn& progress, const std::string& out_dir,
@@ -367,6 +403,7 @@ RenderJobSummary run_render_job(const RenderJob& job, const render::ProgressFn& 
   // memory the render, sensor and outputs need).
   const render::RenderSettings rs = camera::capture_settings(job.rig, job);
   if (job.note) job.note(estimate_memory(job.rig, rs).summary());
+  check_dense_transient_size(job, rs);
   // The output folder: complete or absent (refused here, before the work, if it may not be replaced).
   std::optional<io::TemporaryFolder> folder;
   if (job.atomic_folder) folder.emplace(job.out_dir, is_replaceable_render_folder);

@@ -31,6 +31,10 @@ using camera::Viewpoint;
 
 // The capture's options (seed, threads, histogram, camera override) and what to write where;
 // run_render_job sets measurement_source to the folder's meta.json.
+// How the time histogram is written: the dense (C, H, W, T) transient.npy, the sparse rows
+// (transient_offsets / _bins / _values.npy), or both (docs/formats.md, "Transient").
+enum class TransientFormat { Dense, Sparse, Both };
+
 struct RenderJob : camera::CaptureOptions {
   std::string scene_path;
   std::string out_dir;
@@ -39,6 +43,7 @@ struct RenderJob : camera::CaptureOptions {
   // A scene already loaded (and edited, e.g. by `tof dataset`); null: load scene_path.
   std::shared_ptr<const scene::Scene> scene;
   bool write_transient = true;  // transient.npy when the render kept a histogram
+  TransientFormat transient_format = TransientFormat::Dense;
   bool crop_transient = false;  // store only the bins [lo, hi) that hold light (meta.json says)
   bool record_timing = true;    // false: meta.json stats.seconds is null (byte-identical reruns)
   // true: out_dir is complete or absent (io::TemporaryFolder: built as a hidden sibling, swapped

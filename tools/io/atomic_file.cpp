@@ -73,6 +73,28 @@ void write_file_atomic(const std::string& path, std::string_view contents) {
   commit_temporary(tmp, path);
 }
 
+void write_file_atomic_chunks(const std::string& path, const std::function<bool(std::string& chunk)>& next) {
+  const std::string tmp = temporary_name(path);
+  try {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw std::runtime_error(path + ": cannot open for writing: " + std::strerror(errno));
+    std::string chunk;
+    bool more = true;
+    while (more) {
+      chunk.clear();
+      more = next(chunk);
+      out.write(chunk.data(), static_cast<std::streamsize>(chunk.size()));
+      if (!out) throw std::runtime_error(path + ": write failed (disk full?)");
+    }
+    out.flush();
+    if (!out) throw std::runtime_error(path + ": write failed (disk full?)");
+  } catch (...) {
+    std::remove(tmp.c_str());
+    throw;
+  }
+  commit_temporary(tmp, path);
+}
+
 void ensure_directory(const std::string& dir) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);

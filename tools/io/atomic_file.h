@@ -29,6 +29,10 @@ void commit_temporary(const std::string& tmp, const std::string& path);
 // Writes `contents` to `path` atomically. Throws std::runtime_error naming the file.
 void write_file_atomic(const std::string& path, std::string_view contents);
 
+// As write_file_atomic, for contents made piece by piece: `next(chunk)` fills `chunk` (cleared
+// before each call) and returns false after the last piece, so a large file is never held whole.
+void write_file_atomic_chunks(const std::string& path, const std::function<bool(std::string& chunk)>& next);
+
 // Creates `dir` and its parents if missing; throws naming it when it cannot.
 void ensure_directory(const std::string& dir);
 

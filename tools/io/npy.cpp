@@ -1,5 +1,6 @@
 #include "tools/io/npy.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <charconv>
 #include <cstring>
@@ -20,11 +21,13 @@ namespace tof::io {
 
 static_assert(sizeof(std::complex<float>) == 8, "complex64 layout");
 
-std::string encode_npy(const char* descr, const std::vector<std::size_t>& shape, const void* data,
-                       std::size_t element_size) {
+namespace {
+
+// The .npy header (magic, version, length, dict) of an array; `count` receives its element count.
+std::string npy_header(const char* descr, const std::vector<std::size_t>& shape, std::size_t& count) {
   std::ostringstream dict;
   dict << "{'descr': '" << descr << "', 'fortran_order': False, 'shape': (";
-  std::size_t count = 1;
+  count = 1;
   for (std::size_t i = 0; i < shape.size(); ++i) {
     dict << shape[i] << (shape.size() == 1 ? "," : (i + 1 < shape.size() ? ", " : ""));
     count *= shape[i];
@@ -40,9 +43,47 @@ std::string encode_npy(const char* descr, const std::vector<std::size_t>& shape,
   out.push_back(static_cast<char>(header.size() & 0xff));
   out.push_back(static_cast<char>((header.size() >> 8) & 0xff));
   out += header;
+  return out;
+}
+
+}  // namespace
+
+std::string encode_npy(const char* descr, const std::vector<std::size_t>& shape, const void* data,
+                       std::size_t element_size) {
+  std::size_t count = 0;
+  std::string out = npy_header(descr, shape, count);
   out.append(static_cast<const char*>(data), count * element_size);
   return out;
 }
+
+template <class T>
+void write_npy_rows(const std::string& path, const std::vector<std::size_t>& shape,
+                    const std::function<void(std::size_t row, T* out)>& fill) {
+  std::size_t count = 0;
+  std::string header = npy_header(NpyDtype<T>::descr, shape, count);
+  const std::size_t len = shape.empty() ? 1 : shape.back(), rows = len ? count / len : 0;
+  // About 4 MiB of rows per chunk.
+  const std::size_t per_chunk =
+      std::max<std::size_t>(1, (std::size_t{4} << 20) / std::max<std::size_t>(1, len * sizeof(T)));
+  std::vector<T> buf;
+  std::size_t r = 0;
+  bool first = true;
+  write_file_atomic_chunks(path, [&](std::string& chunk) {
+    if (first) {
+      chunk.swap(header);
+      first = false;
+      return rows > 0;
+    }
+    const std::size_t n = std::min(per_chunk, rows - r);
+    buf.assign(n * len, T{});
+    for (std::size_t i = 0; i < n; ++i) fill(r + i, buf.data() + i * len);
+    r += n;
+    chunk.assign(reinterpret_cast<const char*>(buf.data()), buf.size() * sizeof(T));
+    return r < rows;
+  });
+}
+template void write_npy_rows(const std::string&, const std::vector<std::size_t>&,
+                             const std::function<void(std::size_t, float*)>&);
 
 template <class T>
 void write_npy(const std::string& path, const std::vector<std::size_t>& shape, const std::vector<T>& data) {
@@ -58,6 +99,8 @@ template void write_npy(const std::string&, const std::vector<std::size_t>&, con
 template void write_npy(const std::string&, const std::vector<std::size_t>&, const std::vector<std::int32_t>&);
 template void write_npy(const std::string&, const std::vector<std::size_t>&, const std::vector<std::uint8_t>&);
 template void write_npy(const std::string&, const std::vector<std::size_t>&, const std::vector<std::uint16_t>&);
+template void write_npy(const std::string&, const std::vector<std::size_t>&, const std::vector<std::uint32_t>&);
+template void write_npy(const std::string&, const std::vector<std::size_t>&, const std::vector<std::uint64_t>&);
 
 std::size_t NpyArray::count() const {
   // read_npy checked that the product fits (and matches the file's data size).
@@ -81,6 +124,8 @@ template std::vector<std::complex<float>> NpyArray::as() const;
 template std::vector<std::int32_t> NpyArray::as() const;
 template std::vector<std::uint8_t> NpyArray::as() const;
 template std::vector<std::uint16_t> NpyArray::as() const;
+template std::vector<std::uint32_t> NpyArray::as() const;
+template std::vector<std::uint64_t> NpyArray::as() const;
 
 namespace {
 // Largest header accepted: numpy writes headers of a few hundred bytes; format 2.0 allows 4 GiB.
@@ -108,8 +153,8 @@ std::string dict_value(const std::string& header, const std::string& key, const 
 }
 
 std::size_t element_size(const std::string& descr) {
-  if (descr == "<f4" || descr == "<i4") return 4;
-  if (descr == "<f8" || descr == "<c8") return 8;
+  if (descr == "<f4" || descr == "<i4" || descr == "<u4") return 4;
+  if (descr == "<f8" || descr == "<c8" || descr == "<u8") return 8;
   if (descr == "|u1") return 1;
   if (descr == "<u2") return 2;
   return 0;
@@ -196,7 +241,8 @@ NpyArray read_npy(const std::string& path) {
     throw std::runtime_error(path + ": Fortran-ordered arrays are not supported (save with C order)");
   const std::size_t es = element_size(a.descr);
   if (es == 0)
-    throw std::runtime_error(path + ": unsupported dtype '" + a.descr + "' (supported: <f4, <f8, <c8, <i4, |u1, <u2)");
+    throw std::runtime_error(path + ": unsupported dtype '" + a.descr +
+                             "' (supported: <f4, <f8, <c8, <i4, |u1, <u2, <u4, <u8)");
   a.shape = parse_shape(dict_value(header, "shape", path), path);
   // Checked product: the byte count must not overflow and must be what the file holds.
   const std::size_t data_size = file_size - prefix - header_len;

@@ -5,6 +5,7 @@
 
 #include <complex>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -37,6 +38,14 @@ template <>
 struct NpyDtype<std::uint16_t> {
   static constexpr const char* descr = "<u2";
 };
+template <>
+struct NpyDtype<std::uint32_t> {
+  static constexpr const char* descr = "<u4";
+};
+template <>
+struct NpyDtype<std::uint64_t> {
+  static constexpr const char* descr = "<u8";
+};
 
 // Serialises the .npy header + data (the whole file) to a byte string.
 std::string encode_npy(const char* descr, const std::vector<std::size_t>& shape, const void* data,
@@ -46,6 +55,13 @@ std::string encode_npy(const char* descr, const std::vector<std::size_t>& shape,
 // Throws std::runtime_error naming the file on failure; the size must match the shape.
 template <class T>
 void write_npy(const std::string& path, const std::vector<std::size_t>& shape, const std::vector<T>& data);
+
+// Writes an array of `shape` row by row without holding it: `fill(r, out)` writes row r (the
+// last axis, shape.back() elements) into out, for r = 0 .. product of the other axes - 1 in
+// order. Atomic like write_npy.
+template <class T>
+void write_npy_rows(const std::string& path, const std::vector<std::size_t>& shape,
+                    const std::function<void(std::size_t row, T* out)>& fill);
 
 // A .npy file read into memory: dtype descriptor, shape and raw little-endian bytes.
 struct NpyArray {

@@ -89,9 +89,10 @@ TEST(Fluorescence, HistogramIsExponential) {
   const std::size_t npix = 16;
   const int ch = static_cast<int>(Channel::Fluorescence);
   std::vector<double> h(bins, 0.0);
+  const std::vector<float> transient = r.transient.dense();
   double total = 0;
   for (std::size_t p = 0; p < npix; ++p) {
-    for (int b = 0; b < bins; ++b) h[b] += r.transient[(ch * npix + p) * bins + b];
+    for (int b = 0; b < bins; ++b) h[b] += transient[(ch * npix + p) * bins + b];
     total += r.steady[ch * npix + p];
   }
   const double N = static_cast<double>(npix) * s.spp;  // one fluorescent NEE sample each

@@ -184,7 +184,7 @@ TEST(Transient, PilotAxisHoldsTheLightInFewerBins) {
   const RenderResult r1 = render(s, cam, em, one);
   EXPECT_EQ(r1.axis.bins, r.axis.bins);
   EXPECT_EQ(r1.axis.bin_width_m, r.axis.bin_width_m);
-  EXPECT_EQ(0, std::memcmp(r1.transient.data(), r.transient.data(), r.transient.size() * sizeof(float)));
+  EXPECT_EQ(r1.transient, r.transient);
 }
 
 }  // namespace

@@ -255,11 +255,12 @@ TEST(Transient, HistogramMatchesSteadyAndPhasors) {
   EXPECT_EQ(r.stats.transient_out_of_range, 0u);
   const int T = r.axis.bins, F = 2;
   const std::size_t npix = 64;
+  const std::vector<float> transient = r.transient.dense();
   double checked_indirect = 0, worst = 0;
   for (int c = 0; c < kNumChannels; ++c)
     for (std::size_t p = 0; p < npix; ++p) {
       double sum = 0;
-      for (int b = 0; b < T; ++b) sum += r.transient[(c * npix + p) * T + b];
+      for (int b = 0; b < T; ++b) sum += transient[(c * npix + p) * T + b];
       const double steady = r.steady[c * npix + p];
       EXPECT_NEAR(sum, steady, 1e-5 * steady + 1e-12) << c << " " << p;
       if (c == 2) checked_indirect += steady;
@@ -268,7 +269,7 @@ TEST(Transient, HistogramMatchesSteadyAndPhasors) {
         std::complex<double> mh(0);
         for (int b = 0; b < T; ++b) {
           const double L = r.axis.start_m + (b + 0.5) * r.axis.bin_width_m;
-          mh += double(r.transient[(c * npix + p) * T + b]) * std::polar(1.0, -k * L);
+          mh += double(transient[(c * npix + p) * T + b]) * std::polar(1.0, -k * L);
         }
         const std::complex<double> exact(r.phasors[(c * F + f) * npix + p]);
         const double bound = sum * k * r.axis.bin_width_m / 2;
@@ -299,11 +300,12 @@ TEST(Transient, CornerInterReflectionNeverEarlier) {
   const RenderResult r = render(s, cam, em, st);
   const int T = r.axis.bins;
   const std::size_t npix = 64;
+  const std::vector<float> transient = r.transient.dense();
   EXPECT_EQ(r.stats.transient_out_of_range, 0u);
   for (std::size_t p = 0; p < npix; ++p) {
     auto first = [&](int c) {
       for (int b = 0; b < T; ++b)
-        if (r.transient[(c * npix + p) * T + b] > 0) return b;
+        if (transient[(c * npix + p) * T + b] > 0) return b;
       return -1;
     };
     const int d = first(1), i = first(2);
@@ -315,7 +317,7 @@ TEST(Transient, CornerInterReflectionNeverEarlier) {
     // all 64 samples on one side has probability 2^-63).
     int last = d;
     for (int b = 0; b < T; ++b)
-      if (r.transient[(1 * npix + p) * T + b] > 0) last = b;
+      if (transient[(1 * npix + p) * T + b] > 0) last = b;
     EXPECT_LE(r.axis.start_m + d * r.axis.bin_width_m, 2.0 * r.gt.range[p]) << p;
     EXPECT_GE(r.axis.start_m + (last + 1) * r.axis.bin_width_m, 2.0 * r.gt.range[p]) << p;
   }
@@ -386,8 +388,7 @@ TEST(Determinism, BitIdenticalAcrossThreadCounts) {
     EXPECT_EQ(0, std::memcmp(a.steady.data(), o->steady.data(), a.steady.size() * sizeof(float)));
     ASSERT_EQ(a.phasors.size(), o->phasors.size());
     EXPECT_EQ(0, std::memcmp(a.phasors.data(), o->phasors.data(), a.phasors.size() * sizeof(std::complex<float>)));
-    ASSERT_EQ(a.transient.size(), o->transient.size());
-    EXPECT_EQ(0, std::memcmp(a.transient.data(), o->transient.data(), a.transient.size() * sizeof(float)));
+    EXPECT_EQ(a.transient, o->transient);
     EXPECT_EQ(a.stats.shadow_rays, o->stats.shadow_rays);
     EXPECT_EQ(a.stats.extension_rays, o->stats.extension_rays);
   }

@@ -318,7 +318,7 @@ TEST(RoughDielectric, RoughSheetBeforeWallPartitionsAndIsDeterministic) {
   EXPECT_EQ(a.stats.sheet_shadow_hits, 0u);
   EXPECT_EQ(a.stats.specular_events, 0u);
   for (float v : a.steady) ASSERT_TRUE(std::isfinite(v));
-  for (float v : a.transient) ASSERT_TRUE(std::isfinite(v));
+  for (float v : a.transient.values) ASSERT_TRUE(std::isfinite(v));
   for (const auto& z : a.phasors) ASSERT_TRUE(std::isfinite(z.real()) && std::isfinite(z.imag()));
   test::expect_channels_partition(a, 5);
 }

@@ -116,6 +116,7 @@ double mesh_area(const scene::Mesh& m) {
 void expect_channels_partition(const RenderResult& a, int transient_stride) {
   const std::size_t npix = static_cast<std::size_t>(a.width) * a.height, F = a.frequencies_hz.size();
   const std::size_t T = a.transient.empty() ? 0 : static_cast<std::size_t>(a.axis.bins);
+  const std::vector<float> transient = a.transient.dense();
   const int parts[5] = {1, 2, 3, 7, 8};  // direct, inter_reflection, specular, subsurface, fluorescence
   for (std::size_t p = 0; p < npix; ++p) {
     const double tol = 1e-6 * a.steady[p] + 1e-30;
@@ -130,8 +131,8 @@ void expect_channels_partition(const RenderResult& a, int transient_stride) {
     }
     for (std::size_t t = 0; t < T; t += static_cast<std::size_t>(transient_stride)) {
       double h = 0;
-      for (int c : parts) h += a.transient[(c * npix + p) * T + t];
-      EXPECT_NEAR(a.transient[p * T + t], h, tol) << "pixel " << p << " bin " << t;
+      for (int c : parts) h += transient[(c * npix + p) * T + t];
+      EXPECT_NEAR(transient[p * T + t], h, tol) << "pixel " << p << " bin " << t;
     }
   }
 }

@@ -55,7 +55,7 @@ TEST(Impulse, HistogramRouteMatchesReturnsAtBinCentres) {
   hist[100] = 0.5f;          // pixel 0
   hist[1000 + 700] = 0.25f;  // pixel 1
   hist[1000 + 705] = 0.125f;
-  const auto out = impulse_from_histogram(hist.data(), 2, 1000, start_m, bw, s);
+  const auto out = impulse_from_histogram(tof::SparseTransient::from_dense(1, 2, 1000, hist.data()), 0, start_m, bw, s);
   auto centre = [&](int i) { return (start_m + (i + 0.5) * bw) / tof::kSpeedOfLight; };
   const auto r0 = impulse_from_returns({centre(100)}, {0.5}, s);
   const auto r1 = impulse_from_returns({centre(700), centre(705)}, {0.25, 0.125}, s);

@@ -114,7 +114,8 @@ TEST(Measure, HistogramRouteErrorIsWithinTheBinBound) {
       const int i = static_cast<int>((kTau[k] * tof::kSpeedOfLight - start) / bw);
       hist[i] += static_cast<float>(kW[k]);
     }
-    const auto y = coded_from_histogram(hist.data(), 1, bins, start, bw, phi, delays);
+    const auto y =
+        coded_from_histogram(tof::SparseTransient::from_dense(1, 1, bins, hist.data()), 0, start, bw, phi, delays);
     const double bound = histogram_error_bound(1.0, bw, phi.max_abs_slope);
     double max_err = 0;
     for (int n = 0; n < 59; ++n) max_err = std::max(max_err, std::abs(y[n] - exact[n]));
