@@ -41,6 +41,7 @@ void copy_rig_render_fields(const From& a, To& b) {
   b.path_classes = a.path_classes;
   b.bounce_classes = a.bounce_classes;
   b.rough_transmission = a.rough_transmission;
+  b.sampler = a.sampler;
 }
 
 RigRender rig_render(const render::RenderSettings& s) {

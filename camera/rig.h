@@ -48,6 +48,7 @@ struct RigRender {
   bool path_classes = false;
   std::vector<int> bounce_classes{2, 3, 4};
   bool rough_transmission = false;
+  render::RenderSampler sampler = render::RenderSampler::Sobol;
 };
 
 struct Rig {

@@ -98,6 +98,9 @@ struct CameraEmitterSettings {
   double exponent = 1.0;
 };
 
+// The sampler of the render (sampler.h, SamplerKind).
+enum class RenderSampler { Sobol, Independent };
+
 struct RenderSettings {
   int width = 160;
   int height = 120;
@@ -129,6 +132,10 @@ struct RenderSettings {
   // rough_dielectric.h instead of the smooth delta sheet / interface. Off by default because the
   // shipped seed scenes give their smooth sheets the glTF default roughness 1.
   bool rough_transmission = false;
+  // Where the render's random numbers come from (docs/rendering.md, "Sampler"): owen-scrambled
+  // Sobol points (the default: the pixel footprint and the first bounces converge faster than
+  // N^-1/2) or independent uniforms.
+  RenderSampler sampler = RenderSampler::Sobol;
 };
 
 // Index of channel `c` in the layout `settings` selects (-1 when absent: the legacy layout has

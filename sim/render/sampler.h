@@ -12,6 +12,7 @@
 #include <glm/glm.hpp>
 
 #include "sim/render/rng.h"
+#include "sim/render/sobol.h"
 
 namespace tof::render {
 
@@ -68,29 +69,76 @@ constexpr std::uint64_t sample_dimension(DimBlock block, std::uint64_t slot, uns
   return l.base + l.stride * slot + offset;
 }
 
-// Independent uniform numbers in [0, 1) for one (pixel, sample index) at a time. Every value is
-// a pure function of (seed, pixel, index, block, slot, offset): the order in which a path asks
+// Which numbers the sampler hands out (RenderSettings::sampler).
+enum class SamplerKind {
+  // Owen-scrambled Sobol (Burley 2020, sobol.h; docs/rendering.md, "Sampler"): the film, the
+  // BSDF direction and the phase-function direction of each slot are 2D pairs, every other
+  // number a 1D point; the first 2^m samples of a pixel form a (0,m,2)-net in every pair and are
+  // stratified in every 1D dimension. Pairs and dimensions are decorrelated by their own index
+  // shuffle and scramble seeds, hashed from (seed, pixel, dimension).
+  Sobol,
+  // Independent uniforms (rng.h), the renderer's sampler up to version 0.10: for tests that
+  // need independent samples.
+  Independent,
+};
+
+// True when (block, offset) is the first of a 2D pair: the film point, a bounce's BSDF
+// direction, a medium event's phase direction; its partner is offset + 1.
+constexpr bool pair_first(DimBlock block, unsigned offset) {
+  return (block == DimBlock::Film && offset == dims::kFilmX) || (block == DimBlock::Bounce && offset == dims::kDir1) ||
+         (block == DimBlock::Medium && offset == dims::kPhase1);
+}
+constexpr bool pair_second(DimBlock block, unsigned offset) { return offset > 0 && pair_first(block, offset - 1); }
+
+// Uniform numbers in [0, 1) for one (pixel, sample index) at a time. Every value is a pure
+// function of (kind, seed, pixel, index, block, slot, offset): the order in which a path asks
 // for its numbers does not matter, and results do not depend on the thread schedule.
 class Sampler {
  public:
-  explicit Sampler(std::uint64_t seed) : seed_(seed), stream_(seed, 0, 0) {}
+  explicit Sampler(std::uint64_t seed, SamplerKind kind = SamplerKind::Independent)
+      : seed_(seed), kind_(kind), stream_(seed, 0, 0) {}
   // Selects the stream of sample `index` of pixel `pixel` (row-major pixel index).
-  void start_pixel_sample(std::uint64_t pixel, std::uint64_t index) { stream_ = SampleStream(seed_, pixel, index); }
+  void start_pixel_sample(std::uint64_t pixel, std::uint64_t index) {
+    stream_ = SampleStream(seed_, pixel, index);
+    pixel_key_ = mix64(mix64(seed_ ^ 0x5851f42d4c957f2dULL) ^ pixel);
+    index_ = static_cast<std::uint32_t>(index);
+  }
   // The film jitter in [0, 1)^2 of the current sample.
-  glm::dvec2 get_pixel_2d() const {
-    return {get_1d(DimBlock::Film, 0, dims::kFilmX), get_1d(DimBlock::Film, 0, dims::kFilmY)};
-  }
+  glm::dvec2 get_pixel_2d() const { return get_2d(DimBlock::Film, 0, dims::kFilmX); }
   double get_1d(DimBlock block, std::uint64_t slot, unsigned offset) const {
-    return stream_.get(sample_dimension(block, slot, offset));
+    const std::uint64_t d = sample_dimension(block, slot, offset);
+    if (kind_ == SamplerKind::Independent) return stream_.get(d);
+    if (pair_second(block, offset)) return to_unit(sobol_2d(d - 1).second);
+    if (pair_first(block, offset)) return to_unit(sobol_2d(d).first);
+    const std::uint64_t h = dim_hash(d);
+    return to_unit(owen_sobol_1d(index_, static_cast<std::uint32_t>(h), static_cast<std::uint32_t>(h >> 32)));
   }
-  // Offsets `offset` and `offset + 1` of the slot.
+  // Offsets `offset` and `offset + 1` of the slot (one pair's point when they form a pair).
   glm::dvec2 get_2d(DimBlock block, std::uint64_t slot, unsigned offset) const {
+    if (kind_ == SamplerKind::Sobol && pair_first(block, offset)) {
+      const auto p = sobol_2d(sample_dimension(block, slot, offset));
+      return {to_unit(p.first), to_unit(p.second)};
+    }
     return {get_1d(block, slot, offset), get_1d(block, slot, offset + 1)};
   }
+  SamplerKind kind() const { return kind_; }
 
  private:
+  // 64 hashed bits of dimension d of the current pixel: the shuffle seed (low half) and the
+  // scramble seed (high half) of its Owen-scrambled Sobol points.
+  std::uint64_t dim_hash(std::uint64_t d) const { return mix64(pixel_key_ + (d + 1) * kGolden64); }
+  // The pair whose first dimension is d; the second coordinate's scramble seed is a further
+  // hash of the same bits.
+  std::pair<std::uint32_t, std::uint32_t> sobol_2d(std::uint64_t d) const {
+    const std::uint64_t h = dim_hash(d);
+    const std::uint32_t seed_y = static_cast<std::uint32_t>((h ^ (h >> 31)) * 0x94D049BB133111EBULL >> 32);
+    return owen_sobol_2d(index_, static_cast<std::uint32_t>(h), static_cast<std::uint32_t>(h >> 32), seed_y);
+  }
   std::uint64_t seed_;
+  SamplerKind kind_;
   SampleStream stream_;
+  std::uint64_t pixel_key_ = 0;
+  std::uint32_t index_ = 0;
 };
 
 // The uniforms of one surface vertex: bounce k (1-based, non-delta scattering events) and
@@ -100,6 +148,8 @@ class VertexSampler {
   VertexSampler(const Sampler& s, int bounce, int vertex)
       : s_(s), bounce_(static_cast<std::uint64_t>(bounce - 1)), vertex_(static_cast<std::uint64_t>(vertex)) {}
   double bounce(unsigned offset) const { return s_.get_1d(DimBlock::Bounce, bounce_, offset); }
+  // Offsets `offset`, `offset + 1` of the bounce slot (the BSDF direction pair for kDir1).
+  glm::dvec2 bounce_2d(unsigned offset) const { return s_.get_2d(DimBlock::Bounce, bounce_, offset); }
   double vertex(DimBlock block, unsigned offset) const { return s_.get_1d(block, vertex_, offset); }
 
  private:

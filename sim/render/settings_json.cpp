@@ -46,7 +46,8 @@ json settings_to_json(const RenderSettings& s) {
               {"return_depth", s.return_depth},
               {"path_classes", s.path_classes},
               {"bounce_classes", s.bounce_classes},
-              {"rough_transmission", s.rough_transmission}};
+              {"rough_transmission", s.rough_transmission},
+              {"sampler", s.sampler == RenderSampler::Sobol ? "sobol" : "independent"}};
 }
 
 RenderSettings settings_from_json(const json& j, const std::string& where, const std::string& pointer) {
@@ -89,6 +90,8 @@ RenderSettings settings_from_json(const json& j, const std::string& where, const
   r.get("path_classes", s.path_classes);
   r.get("bounce_classes", s.bounce_classes);
   r.get("rough_transmission", s.rough_transmission);
+  r.get_enum<RenderSampler>("sampler", s.sampler,
+                            {{"sobol", RenderSampler::Sobol}, {"independent", RenderSampler::Independent}});
   r.get_enum<BrdfModel>("brdf", s.brdf, {{"gltf", BrdfModel::Gltf}, {"lambertian", BrdfModel::Lambertian}});
   r.finish();
   try {

@@ -91,23 +91,33 @@ constexpr std::uint32_t hash_combine32(std::uint32_t seed, std::uint32_t v) {
   return fmix32(seed ^ (fmix32(v) + 0x9e3779b9u + (seed << 6) + (seed >> 2)));
 }
 
-// One-dimensional shuffled, Owen-scrambled Sobol sample `index` for `seed` (Burley, "Practical
-// Hash-based Owen Scrambling"): the index is Owen-scrambled by seed (a shuffle that keeps every
+// One-dimensional shuffled, Owen-scrambled Sobol sample `index` (Burley, "Practical Hash-based
+// Owen Scrambling"): the index is Owen-scrambled by `shuffle_seed` (a shuffle that keeps every
 // aligned block of 2^m indices a block), then the van der Corput value is Owen-scrambled by
-// hash_combine32(seed, 0). The first 2^m indices hold one point per interval of width 2^-m.
+// `scramble_seed`. The first 2^m indices hold one point per interval of width 2^-m, whatever
+// the seeds. (nested_uniform_scramble of a bit-reversed value is reverse(LK(value)).)
+constexpr std::uint32_t owen_sobol_1d(std::uint32_t index, std::uint32_t shuffle_seed, std::uint32_t scramble_seed) {
+  return reverse_bits32(laine_karras_permutation(nested_uniform_scramble(index, shuffle_seed), scramble_seed));
+}
+// The same with the seeds hashed from one: shuffle by seed, scramble by hash_combine32(seed, 0).
 constexpr std::uint32_t owen_sobol_1d(std::uint32_t index, std::uint32_t seed) {
-  const std::uint32_t shuffled = nested_uniform_scramble(index, seed);
-  return nested_uniform_scramble(sobol32(shuffled, 0), hash_combine32(seed, 0));
+  return owen_sobol_1d(index, seed, hash_combine32(seed, 0));
 }
 
-// Two-dimensional shuffled, Owen-scrambled Sobol sample `index` for `seed` (Burley, "Practical
-// Hash-based Owen Scrambling"): the index is Owen-scrambled by seed, then Sobol dims 0 and 1 are
-// Owen-scrambled by hash_combine32(seed, 0) and hash_combine32(seed, 1). The first 2^m indices form a
-// (0,m,2)-net in base 2 for every seed.
+// Two-dimensional shuffled, Owen-scrambled Sobol sample `index` (Burley, "Practical Hash-based
+// Owen Scrambling"): the index is Owen-scrambled by `shuffle_seed`, then Sobol dims 0 and 1 are
+// Owen-scrambled by `seed_x` and `seed_y`. The first 2^m indices form a (0,m,2)-net in base 2
+// for all seeds.
+constexpr std::pair<std::uint32_t, std::uint32_t> owen_sobol_2d(std::uint32_t index, std::uint32_t shuffle_seed,
+                                                                std::uint32_t seed_x, std::uint32_t seed_y) {
+  const std::uint32_t shuffled = nested_uniform_scramble(index, shuffle_seed);
+  return {reverse_bits32(laine_karras_permutation(shuffled, seed_x)),
+          nested_uniform_scramble(sobol32(shuffled, 1), seed_y)};
+}
+// The same with the seeds hashed from one: shuffle by seed, dims scrambled by
+// hash_combine32(seed, 0) and hash_combine32(seed, 1).
 constexpr std::pair<std::uint32_t, std::uint32_t> owen_sobol_2d(std::uint32_t index, std::uint32_t seed) {
-  const std::uint32_t shuffled = nested_uniform_scramble(index, seed);
-  return {nested_uniform_scramble(sobol32(shuffled, 0), hash_combine32(seed, 0)),
-          nested_uniform_scramble(sobol32(shuffled, 1), hash_combine32(seed, 1))};
+  return owen_sobol_2d(index, seed, hash_combine32(seed, 0), hash_combine32(seed, 1));
 }
 
 // The fixed-point value x as a double x * 2^-32, exact, in [0, 1) and never 1 (the largest is

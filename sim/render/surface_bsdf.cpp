@@ -16,8 +16,9 @@ ScatterSample SurfaceBsdf::sample_rough(const glm::dvec3& wo, const Frame& frame
                                         const VertexSampler& u, int cur, double n_cur) const {
   ScatterSample s;
   s.medium_after = cur;
-  const BsdfSample bs = rough_dielectric_sample(rough_lobe(cur, n_cur), wo, u.vertex(DimBlock::Delta, dims::kReflect),
-                                                u.bounce(dims::kDir1), u.bounce(dims::kDir2));
+  const glm::dvec2 ud = u.bounce_2d(dims::kDir1);
+  const BsdfSample bs =
+      rough_dielectric_sample(rough_lobe(cur, n_cur), wo, u.vertex(DimBlock::Delta, dims::kReflect), ud.x, ud.y);
   if (!bs.valid) return s;
   s.wi = frame.to_world(bs.wi);
   s.through = bs.wi.z < 0;

@@ -111,7 +111,8 @@ inline bool SurfaceBsdf::sample_elastic(const glm::dvec3& wo, const Frame& frame
   if (diffuse_t.active()) {
     pt = transmit_probability();
     if (u.vertex(DimBlock::DiffuseTransmission, dims::kTransmitChoice) < pt) {
-      const BsdfSample bs = diffuse_t.sample(wo, u.bounce(dims::kDir1), u.bounce(dims::kDir2));
+      const glm::dvec2 ud = u.bounce_2d(dims::kDir1);
+      const BsdfSample bs = diffuse_t.sample(wo, ud.x, ud.y);
       s.wi = frame.to_world(bs.wi);
       if (glm::dot(s.wi, ng) >= 0) return false;
       s.weight = bs.weight / pt;
@@ -119,7 +120,8 @@ inline bool SurfaceBsdf::sample_elastic(const glm::dvec3& wo, const Frame& frame
       return true;
     }
   }
-  const BsdfSample bs = brdf.sample(wo, u.bounce(dims::kLobe), u.bounce(dims::kDir1), u.bounce(dims::kDir2));
+  const glm::dvec2 ud = u.bounce_2d(dims::kDir1);
+  const BsdfSample bs = brdf.sample(wo, u.bounce(dims::kLobe), ud.x, ud.y);
   if (!bs.valid) return false;
   s.wi = frame.to_world(bs.wi);
   if (glm::dot(s.wi, ng) <= 0) return false;  // shading normal sent it through the surface
@@ -139,7 +141,8 @@ inline ScatterSample SurfaceBsdf::sample(const glm::dvec3& wo, const Frame& fram
     const double pf = fluorescent_probability();
     if (u.vertex(DimBlock::Fluorescence, dims::kFluorChoice) < pf) {
       if (!fluor_room) return s;
-      const BsdfSample bs = fluor.sample(wo, u.bounce(dims::kDir1), u.bounce(dims::kDir2));
+      const glm::dvec2 ud = u.bounce_2d(dims::kDir1);
+      const BsdfSample bs = fluor.sample(wo, ud.x, ud.y);
       if (!bs.valid) return s;
       s.wi = frame.to_world(bs.wi);
       if (glm::dot(s.wi, ng) <= 0) return s;

@@ -19,6 +19,10 @@ void add_rig_options(CLI::App* sub, RigOptions& o) {
   sub->add_option("--width", o.width, "Image width in pixels (overrides the rig)");
   sub->add_option("--height", o.height, "Image height in pixels (overrides the rig)");
   sub->add_option("--spp", o.spp, "Samples per pixel (overrides the rig)");
+  sub->add_option("--sampler", o.sampler,
+                  "Random numbers of the path tracer: sobol (Owen-scrambled, the default) or independent "
+                  "(overrides the rig; docs/rendering.md)")
+      ->check(CLI::IsMember({"sobol", "independent"}));
   sub->add_option("--seed", o.seed_text,
                   "Random seed in [0, 2^64 - 1]; the same seed gives the same outputs for any --threads");
   sub->add_option("--threads", o.threads, "Worker threads (0 = all cores)");
@@ -40,6 +44,8 @@ Rig rig_with_overrides(const RigOptions& o) {
   if (o.width) rig.width = *o.width;
   if (o.height) rig.height = *o.height;
   if (o.spp) rig.render.spp = *o.spp;
+  if (!o.sampler.empty())
+    rig.render.sampler = o.sampler == "sobol" ? render::RenderSampler::Sobol : render::RenderSampler::Independent;
   return rig;
 }
 

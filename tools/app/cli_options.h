@@ -28,6 +28,7 @@ glm::dvec3 parse_vec3(const std::vector<double>& v, const char* option);
 struct RigOptions {
   std::string rig;
   std::optional<int> width, height, spp, threads;
+  std::string sampler;  // "" = the rig's
   std::string seed_text = "1";
   std::uint64_t seed() const { return parse_seed(seed_text, "--seed"); }
 };

@@ -17,6 +17,7 @@ add_executable(render_tests
   lobes_test.cpp
   sampler_test.cpp
   sobol_test.cpp
+  convergence_test.cpp
 )
 target_link_libraries(render_tests PRIVATE tof::render GTest::gtest_main tof_warnings)
 gtest_discover_tests(render_tests DISCOVERY_TIMEOUT 60)

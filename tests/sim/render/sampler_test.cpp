@@ -2,9 +2,11 @@
 // stable stream dimensions, and every value is a pure function of its name.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdint>
 #include <set>
 #include <tuple>
+#include <vector>
 
 #include "sim/render/rng.h"
 #include "sim/render/sampler.h"
@@ -96,6 +98,77 @@ TEST(Sampler, VertexSamplerNamesBounceAndVertex) {
   EXPECT_EQ(u.bounce(dims::kDir1), s.get_1d(DimBlock::Bounce, 2, dims::kDir1));
   EXPECT_EQ(u.vertex(DimBlock::Delta, dims::kReflect), s.get_1d(DimBlock::Delta, 11, dims::kReflect));
   EXPECT_EQ(u.vertex(DimBlock::Fluorescence, dims::kDelay), s.get_1d(DimBlock::Fluorescence, 11, dims::kDelay));
+}
+
+// Sobol mode: for every pixel, the first 2^m samples of each 2D pair the integrator uses (film,
+// a bounce's BSDF direction, a medium event's phase direction) form a (0,m,2)-net in base 2 (every
+// elementary interval of area 2^-m holds one point), and every 1D dimension (lobe choice,
+// roulette, delta choice) puts one point in each interval of width 2^-m.
+TEST(Sampler, SobolPrefixesAreNetsInEveryPairAndStratifiedIn1D) {
+  auto is_net = [](const std::vector<glm::dvec2>& p, int m) {
+    for (int a = 0; a <= m; ++a) {
+      const int b = m - a;
+      std::vector<int> count(std::size_t{1} << m, 0);
+      for (const glm::dvec2& q : p) {
+        const int i = static_cast<int>(q.x * (1 << a)), j = static_cast<int>(q.y * (1 << b));
+        if (++count[(static_cast<std::size_t>(i) << b) | static_cast<std::size_t>(j)] > 1) return false;
+      }
+    }
+    return true;
+  };
+  auto stratified = [](const std::vector<double>& v, int m) {
+    std::vector<int> count(std::size_t{1} << m, 0);
+    for (double x : v)
+      if (++count[static_cast<std::size_t>(x * (1 << m))] > 1) return false;
+    return true;
+  };
+  Sampler s(3, SamplerKind::Sobol);
+  for (std::uint64_t pixel : {0ull, 1ull, 777ull, 123456ull})
+    for (int m : {0, 1, 4, 7, 10}) {
+      const int n = 1 << m;
+      std::vector<glm::dvec2> film, dir, phase;
+      std::vector<double> roulette, delta;
+      for (int i = 0; i < n; ++i) {
+        s.start_pixel_sample(pixel, static_cast<std::uint64_t>(i));
+        film.push_back(s.get_pixel_2d());
+        const VertexSampler u(s, 2, 1);
+        dir.push_back(u.bounce_2d(dims::kDir1));
+        EXPECT_EQ(dir.back().x, u.bounce(dims::kDir1));  // one pair, asked either way
+        EXPECT_EQ(dir.back().y, u.bounce(dims::kDir2));
+        phase.push_back(s.get_2d(DimBlock::Medium, 5, dims::kPhase1));
+        roulette.push_back(u.bounce(dims::kRoulette));
+        delta.push_back(u.vertex(DimBlock::Delta, dims::kDeltaChoice));
+      }
+      EXPECT_TRUE(is_net(film, m)) << "film, pixel " << pixel << " m " << m;
+      EXPECT_TRUE(is_net(dir, m)) << "bsdf direction, pixel " << pixel << " m " << m;
+      EXPECT_TRUE(is_net(phase, m)) << "phase direction, pixel " << pixel << " m " << m;
+      EXPECT_TRUE(stratified(roulette, m)) << "roulette, pixel " << pixel << " m " << m;
+      EXPECT_TRUE(stratified(delta, m)) << "delta choice, pixel " << pixel << " m " << m;
+    }
+}
+
+// Sobol mode: pixels and dimensions are decorrelated (each has its own shuffle and scramble),
+// and a value is a pure function of (seed, pixel, index, name).
+TEST(Sampler, SobolStreamsDifferByPixelAndDimensionAndRepeat) {
+  Sampler a(9, SamplerKind::Sobol), b(9, SamplerKind::Sobol), c(10, SamplerKind::Sobol);
+  constexpr int n = 4096;
+  double sxy = 0, sx = 0, sy = 0, sxx = 0, syy = 0;
+  for (int i = 0; i < n; ++i) {
+    a.start_pixel_sample(40, static_cast<std::uint64_t>(i));
+    b.start_pixel_sample(41, static_cast<std::uint64_t>(i));
+    const double x = a.get_1d(DimBlock::Bounce, 0, dims::kLobe), y = b.get_1d(DimBlock::Bounce, 0, dims::kLobe);
+    sxy += x * y, sx += x, sy += y, sxx += x * x, syy += y * y;
+    EXPECT_NE(a.get_1d(DimBlock::Bounce, 0, dims::kLobe), a.get_1d(DimBlock::Bounce, 0, dims::kRoulette));
+    c.start_pixel_sample(40, static_cast<std::uint64_t>(i));
+    if (i > 0) {
+      EXPECT_NE(x, c.get_1d(DimBlock::Bounce, 0, dims::kLobe));
+    }
+  }
+  const double r = (n * sxy - sx * sy) / std::sqrt((n * sxx - sx * sx) * (n * syy - sy * sy));
+  EXPECT_LT(std::abs(r), 0.05);  // two neighbouring pixels' lobe choices are uncorrelated
+  b.start_pixel_sample(40, 17);
+  a.start_pixel_sample(40, 17);
+  EXPECT_EQ(a.get_1d(DimBlock::Medium, 3, dims::kDistance), b.get_1d(DimBlock::Medium, 3, dims::kDistance));
 }
 
 }  // namespace

@@ -38,7 +38,11 @@ TEST(SettingsJson, RoundTrip) {
   s.return_depth = 2;
   s.path_classes = true;
   s.bounce_classes = {2, 5, 9};
+  s.sampler = RenderSampler::Independent;  // not the default
   const RenderSettings r = settings_from_json(json::parse(settings_to_json(s).dump()));
+  EXPECT_EQ(r.sampler, RenderSampler::Independent);
+  EXPECT_EQ(settings_from_json(json{{"sampler", "sobol"}}).sampler, RenderSampler::Sobol);
+  EXPECT_NE(error_of(json{{"sampler", "halton"}}).find("sampler"), std::string::npos);
   EXPECT_EQ(r.bounce_classes, (std::vector<int>{2, 5, 9}));
   EXPECT_NE(error_of(json{{"bounce_classes", {2, 2}}})
                 .find("/render: render settings: bounce_classes must be strictly ascending"),
