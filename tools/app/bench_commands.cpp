@@ -8,6 +8,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <fmt/format.h>
@@ -49,6 +50,27 @@ void run_bench_render(const BenchOptions& o) {
   std::printf("  pure Embree : %8.3f s  %10s            %10.4g rays/s (%llu rays, same BVH, random rays)\n",
               b.embree_seconds, "", b.embree_rays_per_second, static_cast<unsigned long long>(b.embree_rays));
   std::printf("  ratio       : path tracer rays/s / Embree rays/s = %.3f\n", b.ratio);
+
+  // The sampler and the histogram, each against its baseline in this run (sim/render/bench.h).
+  const render::SamplerTransientBench t = render::bench_sampler_transient(scene, view.camera, view.emitter, rs);
+  std::printf(
+      "sampler (relative variance per pixel from two seeds; total / direct / inter_reflection / "
+      "phasor at the highest frequency):\n");
+  for (const auto& [name, e] : {std::pair{"sobol", t.sobol}, std::pair{"independent", t.independent}})
+    std::printf("  %-11s : %8.3f s  var %.3e / %.3e / %.3e / %.3e\n", name, e.seconds, e.total, e.direct, e.inter,
+                e.phasor_high);
+  std::printf(
+      "  ratio       : (variance x time) independent / sobol = %.3f (total), %.3f (direct), %.3f "
+      "(inter_reflection)\n",
+      t.variance_time_ratio,
+      t.sobol.direct > 0 ? t.independent.direct * t.independent.seconds / (t.sobol.direct * t.sobol.seconds) : 0,
+      t.sobol.inter > 0 ? t.independent.inter * t.independent.seconds / (t.sobol.inter * t.sobol.seconds) : 0);
+  std::printf("transient (sparse histogram, %d bins, %llu (pixel, bin) entries hold light):\n", t.transient_bins,
+              static_cast<unsigned long long>(t.transient_entries));
+  std::printf("  time        : %.3f s with, %.3f s without: ratio %.3f\n", t.transient_seconds, t.phasor_seconds,
+              t.transient_time_ratio);
+  std::printf("  result size : %.4g MB with, %.4g MB without: ratio %.3f\n", t.transient_bytes / 1e6,
+              t.phasor_bytes / 1e6, t.transient_memory_ratio);
 }
 
 }  // namespace
