@@ -34,3 +34,12 @@ add_test(NAME Install.ConsumerFindsPackageAndSolves
                  -DWORK=${CMAKE_BINARY_DIR}/install-test -DWITH_TOF=${TOF_WITH_TOF} -DSANITIZE=${TOF_SANITIZE}
                  -P ${PROJECT_SOURCE_DIR}/tests/install/run_consumer.cmake)
 
+
+# The Python module (python/), by Debian's pytest on /usr/bin/python3 (not in sanitizer builds:
+# an ASan-instrumented module cannot load into the uninstrumented interpreter).
+if(NOT TOF_SOLVERS_ONLY AND NOT TOF_SANITIZE)
+  add_test(NAME Python.Module COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tests/python)
+  set_tests_properties(Python.Module PROPERTIES ENVIRONMENT
+    "PYTHONPATH=${CMAKE_BINARY_DIR}/python;TOF_BIN=$<TARGET_FILE:tof>;TOF_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+    TIMEOUT 300)
+endif()

@@ -2,7 +2,8 @@
 # Installs the Debian 12 packages the build, the tests and the demo need, and nothing when
 # they are all present (no apt-get call at all then). Run as root or with sudo available.
 #   tools/setup.sh            build + test + demo dependencies (ffmpeg and a font for the video
-#                             tests, python3-jsonschema for the dataset index test)
+#                             tests, python3-jsonschema for the dataset index test, pybind11,
+#                             the Python headers and pytest for the Python module)
 #   tools/setup.sh --plot     also the charting tools (matplotlib)
 set -euo pipefail
 
@@ -11,6 +12,7 @@ packages=(
   libgtest-dev libembree-dev libtinygltf-dev libopenimageio-dev
   libeigen3-dev libtbb-dev libglm-dev libcli11-dev nlohmann-json3-dev libfmt-dev
   python3-numpy python3-jsonschema ffmpeg fonts-dejavu-core
+  pybind11-dev python3-dev python3-pytest
 )
 if [[ "${1:-}" == "--plot" ]]; then
   packages+=(python3-matplotlib)

@@ -1,7 +1,10 @@
 #include "tools/app/cli_options.h"
 
+#include <cmath>
 #include <stdexcept>
 #include <string>
+
+#include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
 
@@ -47,6 +50,80 @@ Rig rig_with_overrides(const RigOptions& o) {
   if (!o.sampler.empty())
     rig.render.sampler = o.sampler == "sobol" ? render::RenderSampler::Sobol : render::RenderSampler::Independent;
   return rig;
+}
+
+RenderJob make_render_job(const RenderOptions& o) {
+  check_range(o.max_bounces, "--max-bounces", 1, 1024);
+  check_range(o.phase_steps, "--phase-steps", 3, sensor::kMaxPhaseSteps);
+  check_range(o.bins, "--bins", 1, render::kMaxBins);
+  for (std::size_t i = 0; i < o.frequencies.size(); ++i)
+    if (!(o.frequencies[i] > 0 && o.frequencies[i] <= render::kMaxFrequencyHz))
+      throw std::invalid_argument("--frequencies: value " + std::to_string(i + 1) + " (" +
+                                  fmt::format("{}", o.frequencies[i]) + "): expected a frequency in (0, 1e13] Hz");
+  if (!o.baseline.empty()) {
+    const glm::dvec3 b = parse_vec3(o.baseline, "--baseline");
+    for (int i = 0; i < 3; ++i)
+      if (!(std::abs(b[i]) <= render::kMaxBaselineM))
+        throw std::invalid_argument("--baseline: expected offsets in [-1000, 1000] m, got " + fmt::format("{}", b[i]));
+  }
+  if (o.yfov && !(*o.yfov > 0 && *o.yfov < 180))
+    throw std::invalid_argument("--yfov: expected an angle in (0, 180) degrees");
+  RenderJob job;
+  job.scene_path = o.scene;
+  job.out_dir = o.out;
+  job.rig = rig_with_overrides(o);
+  Rig& rig = job.rig;
+  if (o.max_bounces) rig.render.max_bounces = *o.max_bounces;
+  if (o.phase_steps) {
+    rig.lockin.phase_steps = *o.phase_steps;
+    rig.lockin.phase_offsets.clear();
+  }
+  if (!o.frequencies.empty()) {
+    rig.frequencies_hz = o.frequencies;
+    if (!rig.lockin.phase_offsets.empty() && rig.lockin.phase_offsets.size() != o.frequencies.size())
+      rig.lockin.phase_offsets.clear();  // the rig's per-frequency offsets no longer apply
+  }
+  if (!o.baseline.empty()) rig.emitter.baseline_m = parse_vec3(o.baseline, "--baseline");
+  validate(rig);
+  job.seed = o.seed();
+  job.threads = o.threads.value_or(0);
+  job.transient = rig.render.transient;  // the rig's histogram, overridden by the options
+  job.transient.enabled = job.transient.enabled || o.transient || !o.t_start.empty() || !o.bin_width.empty() || o.bins;
+  job.transient_format = o.transient_format == "sparse" ? TransientFormat::Sparse
+                         : o.transient_format == "both" ? TransientFormat::Both
+                                                        : TransientFormat::Dense;
+  auto length_option = [](const std::string& text, const char* option) {
+    try {
+      return parse_path_length(text);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(std::string(option) + ": " + e.what());
+    }
+  };
+  if (!o.t_start.empty()) {
+    job.transient.start_m = length_option(o.t_start, "--t-start");
+    if (!(job.transient.start_m >= 0 && job.transient.start_m <= 1e9))
+      throw std::invalid_argument(
+          "--t-start: expected a path length in [0, 1e9] m (or the time it takes light), got '" + o.t_start + "'");
+  }
+  if (!o.bin_width.empty()) {
+    job.transient.bin_width_m = length_option(o.bin_width, "--bin-width");
+    if (!(job.transient.bin_width_m >= render::kMinBinWidthM && job.transient.bin_width_m <= 1e9))
+      throw std::invalid_argument(
+          "--bin-width: expected a bin width in [1e-6, 1e9] m of path length (3.3 fs and up), got '" + o.bin_width +
+          "'");
+  }
+  if (o.bins) job.transient.bins = *o.bins;
+  if (!o.camera_position.empty() || !o.camera_target.empty()) {
+    CameraSpec c = rig.camera.value_or(CameraSpec{});
+    if (o.camera_position.empty() || o.camera_target.empty())
+      throw std::invalid_argument("--camera-position and --camera-target go together");
+    c.position = parse_vec3(o.camera_position, "--camera-position");
+    c.target = parse_vec3(o.camera_target, "--camera-target");
+    if (o.yfov) c.yfov_deg = *o.yfov;
+    job.camera_override = c;
+  }
+  job.write_exr = !o.no_exr;
+  return job;
 }
 
 }  // namespace tof::app

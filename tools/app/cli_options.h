@@ -11,6 +11,7 @@
 #include <glm/vec3.hpp>
 
 #include "camera/rig.h"
+#include "tools/app/render_job.h"
 #include "tools/app/units.h"
 
 namespace CLI {
@@ -34,6 +35,24 @@ struct RigOptions {
 };
 
 void add_rig_options(CLI::App* sub, RigOptions& o);
+
+// `tof render`'s options (also what tof.render takes from Python, by the same names).
+struct RenderOptions : RigOptions {
+  std::string scene, out;
+  std::optional<int> max_bounces, phase_steps;
+  std::vector<double> frequencies;
+  bool transient = false;
+  std::string transient_format = "dense";
+  std::string t_start, bin_width;
+  std::optional<int> bins;
+  std::vector<double> camera_position, camera_target, baseline;
+  std::optional<double> yfov;
+  bool no_exr = false;
+};
+
+// The render job of `options` (rig, overrides, histogram, camera), checked with errors that name
+// the option; out_dir and write_exr from the options, no note or progress.
+RenderJob make_render_job(const RenderOptions& options);
 
 // An integer option's range, checked where it enters so that the error names the option.
 void check_range(const std::optional<int>& v, const char* option, long long lo, long long hi);

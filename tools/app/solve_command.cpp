@@ -27,21 +27,7 @@ struct SolveCommand {
 };
 
 void run_solve(SolveCommand& c) {
-  solvers::SolverSettings& s = c.job.settings;
-  if (c.K == "auto") {
-    s.auto_K = true;
-  } else {
-    try {
-      std::size_t used = 0;
-      s.K = std::stoi(c.K, &used);
-      if (used != c.K.size()) throw std::invalid_argument("trailing characters");
-    } catch (const std::exception&) {
-      throw std::invalid_argument("--K: expected a positive integer or 'auto', got '" + c.K + "'");
-    }
-  }
-  const auto crit = solvers::parse_criterion(c.criterion);
-  if (!crit) throw std::invalid_argument("--criterion: expected mdl, aic or threshold, got '" + c.criterion + "'");
-  s.criterion = *crit;
+  set_K_and_criterion(c.job, c.K, c.criterion);
   const SolveSummary sum = run_solve_job(c.job);
   std::fputs(format_summary(c.job, sum).c_str(), stdout);
 }

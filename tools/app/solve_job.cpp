@@ -254,4 +254,22 @@ std::string format_summary(const SolveJob& job, const SolveSummary& s) {
   return out;
 }
 
+void set_K_and_criterion(SolveJob& job, const std::string& K, const std::string& criterion) {
+  solvers::SolverSettings& s = job.settings;
+  if (K == "auto") {
+    s.auto_K = true;
+  } else {
+    try {
+      std::size_t used = 0;
+      s.K = std::stoi(K, &used);
+      if (used != K.size()) throw std::invalid_argument("trailing characters");
+    } catch (const std::exception&) {
+      throw std::invalid_argument("--K: expected a positive integer or 'auto', got '" + K + "'");
+    }
+  }
+  const auto crit = solvers::parse_criterion(criterion);
+  if (!crit) throw std::invalid_argument("--criterion: expected mdl, aic or threshold, got '" + criterion + "'");
+  s.criterion = *crit;
+}
+
 }  // namespace tof::app

@@ -41,6 +41,11 @@ struct SolveSummary {
 // solvers::solve's message: the option name or the measurement source, and what).
 SolveSummary run_solve_job(const SolveJob& job);
 
+// --K (a positive integer or "auto") and --criterion (mdl, aic, threshold) into the job's
+// settings; std::invalid_argument naming the option otherwise. The words `tof solve` and
+// tof.solve (Python) take.
+void set_K_and_criterion(SolveJob& job, const std::string& K, const std::string& criterion);
+
 std::string format_summary(const SolveJob& job, const SolveSummary& s);
 
 }  // namespace tof::app
