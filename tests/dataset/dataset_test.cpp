@@ -28,14 +28,17 @@ fs::path write_manifest(const fs::path& dir, int items, int final_spp) {
   fs::create_directories(dir);
   const fs::path m = dir / "manifest.json";
   std::ofstream(m) << R"({
-  "name": "test", "seed": 7, "items": )" << items << R"(,
-  "scenes": [")" << tof_test::source("scenes/corner.gltf") << R"(", ")"
-                 << tof_test::source("scenes/plane.gltf") << R"("],
-  "rigs": [")" << tof_test::source("scenes/rigs/quick.json") << R"("],
+  "name": "test", "seed": 7, "items": )"
+                   << items << R"(,
+  "scenes": [")" << tof_test::source("scenes/corner.gltf")
+                   << R"(", ")" << tof_test::source("scenes/plane.gltf") << R"("],
+  "rigs": [")" << tof_test::source("scenes/rigs/quick.json")
+                   << R"("],
   "poses": {"sampler": "random", "position_min": [1.2, 0.6, 1.2], "position_max": [2.2, 1.4, 2.2],
             "target_jitter_m": 0.1, "yfov_deg": [40, 60]},
   "materials": {"albedo": [0.2, 0.9], "roughness": [0.3, 1.0]},
-  "quality_spp": {"preview": 4, "final": )" << final_spp << R"(}
+  "quality_spp": {"preview": 4, "final": )"
+                   << final_spp << R"(}
 })";
   return m;
 }
@@ -63,8 +66,8 @@ TEST(Dataset, ShardsAreDisjointAndTheirUnionIsTheUnshardedRun) {
   EXPECT_EQ(count_rendered(whole.output), 7);
   int total = 0;
   for (int k = 0; k < 3; ++k) {
-    const auto r = run_tof("dataset " + manifest.string() + " --out " + (dir / "sharded").string() + " --threads 1 --shard " +
-                           std::to_string(k) + "/3");
+    const auto r = run_tof("dataset " + manifest.string() + " --out " + (dir / "sharded").string() +
+                           " --threads 1 --shard " + std::to_string(k) + "/3");
     ASSERT_EQ(r.status, 0) << r.output;
     // Items i with i mod 3 == k: 0 3 6 | 1 4 | 2 5.
     EXPECT_EQ(count_rendered(r.output), k == 0 ? 3 : 2) << r.output;
@@ -93,7 +96,8 @@ TEST(Dataset, KilledMidItemLeavesNoPartialItemAndARerunCompletesTheRest) {
   ASSERT_EQ(r.status, 0) << r.output;
 
   const std::string bin = TOF_BIN, m = manifest.string(), o = out.string();
-  const char* argv[] = {bin.c_str(), "dataset", m.c_str(), "--out", o.c_str(), "--quality", "final", "--threads", "1", nullptr};
+  const char* argv[] = {bin.c_str(), "dataset", m.c_str(),   "--out", o.c_str(),
+                        "--quality", "final",   "--threads", "1",     nullptr};
   pid_t pid = 0;
   ASSERT_EQ(posix_spawn(&pid, bin.c_str(), nullptr, nullptr, const_cast<char**>(argv), environ), 0);
   // Wait until item 1 is rendering (its temporary folder exists), then kill without warning.
@@ -148,6 +152,70 @@ TEST(Dataset, IndexValidatesAgainstItsDocumentedSchema) {
   fs::remove_all(dir);
 }
 
+// Training items: the default outputs are the camera's DN frames, depth and mask; noise_draws
+// draws the sensor noise N times over one render (so the draws share the clean signal: without
+// noise they are identical, and with it their mean is nearer the clean frames than one draw is,
+// by about sqrt(N)); the split gives round(f N) items per part, the same for every shard.
+TEST(Dataset, NoiseDrawsOutputsAndSplit) {
+  const fs::path dir = tof_test::temp_dir("dataset_draws");
+  fs::create_directories(dir);
+  auto manifest = [&](const std::string& name, const std::string& extra) {
+    const fs::path m = dir / (name + ".json");
+    std::ofstream(m) << R"({"name": ")" << name << R"(", "seed": 4, "items": 4, "scenes": [")"
+                     << tof_test::source("scenes/plane.gltf") << R"("], "rigs": [")"
+                     << tof_test::source("scenes/rigs/kinect-v2.json") << R"("], "quality_spp": {"preview": 1},)"
+                     << extra << "}";
+    return m;
+  };
+  // Kinect v2 at 512x424 would take a while: the plane at 1 spp keeps it short.
+  const fs::path m1 =
+      manifest("draws", R"("noise_draws": 6, "outputs": ["frames_dn", "frames_clean", "depth_gt", "mask"],
+      "split": {"train": 0.5, "val": 0.25, "test": 0.25, "seed": 9})");
+  const auto r = run_tof("dataset " + m1.string() + " --out " + (dir / "d").string() + " --threads 2");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("noise draws: 6 per render"), std::string::npos) << r.output;
+  const std::string check =
+      "/usr/bin/python3 -c \"\n"
+      "import json, numpy as np\n"
+      "d = '" +
+      (dir / "d").string() +
+      "'\n"
+      "idx = [json.loads(l) for l in open(d + '/index.jsonl')]\n"
+      "assert sorted(e['split'] for e in idx) == ['test', 'train', 'train', 'val'], idx\n"
+      "for e in idx:\n"
+      "    assert e['noise_draws'] == 6 and sorted(e['files']) == ['depth_gt.npy', 'frames_clean.npy', "
+      "'frames_dn.npy', 'mask.npy']\n"
+      "    raw = np.load(d + '/' + e['name'] + '/frames_dn.npy'); assert raw.dtype == np.uint16\n"
+      "    f = raw.astype(float)\n"
+      "    meta = json.load(open(d + '/' + e['name'] + '/meta.json'))\n"
+      "    g = meta['sensor']['adc_gain_e_per_dn']\n"
+      "    clean = np.load(d + '/' + e['name'] + '/frames_clean.npy') / g\n"
+      "    assert f.shape == (6,) + clean.shape\n"
+      "    assert all((f[i] != f[0]).any() for i in range(1, 6))\n"
+      "    lit = clean > 20\n"
+      "    e1 = np.sqrt(np.mean((f[0] - clean)[lit] ** 2)); e6 = np.sqrt(np.mean((f.mean(0) - clean)[lit] ** 2))\n"
+      "    print(e['name'], e['split'], 'rms error of one draw %.3f DN, of the mean of 6 %.3f DN' % (e1, e6))\n"
+      "    assert e6 < 0.6 * e1, (e1, e6)\n"
+      "\"";
+  const auto c = run_shell(check);
+  EXPECT_EQ(c.status, 0) << c.output;
+  std::printf("%s", c.output.c_str());
+  // Without noise the draws are the same frames: the render is shared, only the noise is drawn.
+  const fs::path m2 = manifest("quiet", R"("noise_draws": 3, "noise": {"enabled": false})");
+  ASSERT_EQ(run_tof("dataset " + m2.string() + " --out " + (dir / "q").string() + " --threads 2").status, 0);
+  const auto q =
+      run_shell("/usr/bin/python3 -c \"import numpy as np; f = np.load('" + (dir / "q").string() +
+                "/item_000000/frames_dn.npy'); assert f.shape[0] == 3 and (f == f[0]).all() and f.max() > 0\"");
+  EXPECT_EQ(q.status, 0) << q.output;
+  // An unknown output is refused by its JSON pointer before any render.
+  const fs::path m3 = manifest("bad", R"("outputs": ["frames_dn", "depth"])");
+  const auto b = run_tof("dataset " + m3.string() + " --out " + (dir / "b").string());
+  EXPECT_NE(b.status, 0);
+  EXPECT_NE(b.output.find("bad.json: /outputs/1: unknown array \"depth\""), std::string::npos) << b.output;
+  EXPECT_FALSE(fs::exists(dir / "b" / "item_000000"));
+  fs::remove_all(dir);
+}
+
 TEST(Dataset, ManifestErrorsNameTheFileAndPointer) {
   const fs::path dir = tof_test::temp_dir("dataset_errors");
   fs::create_directories(dir);
@@ -156,7 +224,8 @@ TEST(Dataset, ManifestErrorsNameTheFileAndPointer) {
                    << tof_test::source("scenes/rigs/quick.json") << R"("], "poses": {"sampler": "orbit"}})";
   const auto r = run_tof("dataset " + m.string() + " --out " + (dir / "d").string());
   EXPECT_NE(r.status, 0);
-  EXPECT_NE(r.output.find("bad.json: /poses/sampler: expected one of scene, list, random"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("bad.json: /poses/sampler: expected one of scene, list, random"), std::string::npos)
+      << r.output;
   EXPECT_FALSE(fs::exists(dir / "d"));
   const fs::path good = write_manifest(dir / "good", 2, 16);
   const auto s = run_tof("dataset " + good.string() + " --out " + (dir / "d").string() + " --shard 3/3");

@@ -11,6 +11,9 @@
 #include <sstream>
 #include <stdexcept>
 
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
 #include "sim/render/rng.h"
 #include "sim/scene/gltf_loader.h"
 #include "tof/json_fields.h"
@@ -91,6 +94,30 @@ std::string temp_item_name(int index) {
   char buf[40];
   std::snprintf(buf, sizeof buf, ".item_%06d.tmp", index);
   return buf;
+}
+
+// "outputs": a list of array names, or "all"; absent: the training default (docs/datasets.md).
+void read_outputs(json::Fields& f, const nlohmann::json& j, Manifest& m) {
+  if (!j.contains("outputs")) {
+    bool sensors = true;
+    for (const std::string& r : m.rigs) sensors = sensors && load_rig(r).sensor.has_value();
+    m.outputs = {sensors ? "frames_dn" : "frames", "depth_gt", "mask"};
+  } else if (j.at("outputs").is_string()) {
+    std::string all;
+    f.get("outputs", all);
+    if (all != "all") f.fail("outputs", "expected \"all\" or a list of array names, got \"" + all + "\"");
+  } else {
+    f.get("outputs", m.outputs);
+    if (m.outputs.empty()) f.fail("outputs", "expected at least one array name (or \"all\")");
+    for (std::size_t i = 0; i < m.outputs.size(); ++i)
+      if (std::find(output_names().begin(), output_names().end(), m.outputs[i]) == output_names().end())
+        f.fail("outputs", i,
+               "unknown array \"" + m.outputs[i] + "\" (known: " + fmt::format("{}", fmt::join(output_names(), ", ")) +
+                   ")");
+  }
+  if (m.transient && !m.outputs.empty() &&
+      std::find(m.outputs.begin(), m.outputs.end(), "transient") == m.outputs.end())
+    m.outputs.push_back("transient");
 }
 
 Manifest load_manifest(const std::string& path) {
@@ -176,6 +203,29 @@ Manifest load_manifest(const std::string& path) {
     f.fail("quality", "expected a key of quality_spp, got \"" + m.quality + "\"");
   f.get("transient", m.transient);
   f.get("exr", m.exr);
+  read_outputs(f, j, m);
+  f.get_int("noise_draws", m.noise_draws, 1);
+  if (m.noise_draws > kMaxNoiseDraws)
+    f.fail("noise_draws",
+           "expected an integer in [1, " + std::to_string(kMaxNoiseDraws) + "], got " + std::to_string(m.noise_draws));
+  if (m.noise_draws > 1 && !m.outputs.empty() &&
+      std::find(m.outputs.begin(), m.outputs.end(), "frames_dn") == m.outputs.end())
+    f.fail("noise_draws", "the draws are stored in frames_dn, which outputs does not list");
+  if (m.noise_draws > 1)
+    for (const std::string& r : m.rigs)
+      if (!load_rig(r).sensor)
+        f.fail("noise_draws", "rig " + r + " has no \"sensor\" object: there is no noise to draw");
+  if (auto s = f.object("split")) {
+    Manifest::Split sp;
+    for (auto [key, v] : {std::pair{"train", &sp.train}, std::pair{"val", &sp.val}, std::pair{"test", &sp.test}})
+      s->get_checked(
+          key, *v, [](double x) { return x >= 0 && x <= 1; }, "a fraction in [0, 1]");
+    s->get("seed", sp.seed);
+    if (std::abs(sp.train + sp.val + sp.test - 1.0) > 1e-9)
+      s->fail("test", "expected train + val + test = 1, got " + fmt::format("{}", sp.train + sp.val + sp.test));
+    s->finish();
+    m.split = sp;
+  }
   f.finish();
   return m;
 }
@@ -208,7 +258,30 @@ nlohmann::json manifest_to_json(const Manifest& m) {
   j["noise"] = {{"enabled", opt(m.noise.enabled)},
                 {"exposure_s", opt(m.noise.exposure_s)},
                 {"read_noise_e", opt(m.noise.read_noise_e)}};
+  j["outputs"] = m.outputs.empty() ? nlohmann::json("all") : nlohmann::json(m.outputs);
+  j["noise_draws"] = m.noise_draws;
+  j["split"] = m.split ? nlohmann::json{{"train", m.split->train},
+                                        {"val", m.split->val},
+                                        {"test", m.split->test},
+                                        {"seed", m.split->seed}}
+                       : nlohmann::json(nullptr);
   return j;
+}
+
+std::vector<std::string> item_splits(const Manifest& m) {
+  if (!m.split) return {};
+  // Items ranked by a hash of (split seed, index): the first round(train N) are train, the next
+  // round(val N) val, the rest test. A pure function of (items, fractions, seed): every shard
+  // computes the same split.
+  std::vector<std::pair<std::uint64_t, int>> rank(static_cast<std::size_t>(m.items));
+  for (int i = 0; i < m.items; ++i) rank[i] = {mix64(m.split->seed ^ mix64(static_cast<std::uint64_t>(i) + 1)), i};
+  std::sort(rank.begin(), rank.end());
+  const auto n_train = static_cast<std::size_t>(std::llround(m.split->train * m.items));
+  const auto n_val = static_cast<std::size_t>(std::llround(m.split->val * m.items));
+  std::vector<std::string> out(rank.size());
+  for (std::size_t pos = 0; pos < rank.size(); ++pos)
+    out[rank[pos].second] = pos < n_train ? "train" : pos < n_train + n_val ? "val" : "test";
+  return out;
 }
 
 ItemPlan plan_item(const Manifest& m, int index) {
@@ -249,8 +322,9 @@ Shard parse_shard(const std::string& text) {
 namespace {
 
 // Renders one item into `tmp` (a fresh folder) and writes its item.json.
-void render_item(const Manifest& m, const ItemPlan& plan, const std::string& quality, int threads,
-                 const std::string& tmp, std::map<std::string, std::shared_ptr<const scene::Scene>>& scenes) {
+RenderJobSummary render_item(const Manifest& m, const ItemPlan& plan, const std::string& quality, int threads,
+                             const std::string& tmp, std::map<std::string, std::shared_ptr<const scene::Scene>>& scenes,
+                             const std::string& split) {
   auto& cached = scenes[plan.scene];
   if (!cached) cached = std::make_shared<const scene::Scene>(scene::load_gltf(plan.scene));
   auto s = std::make_shared<scene::Scene>(*cached);
@@ -276,6 +350,8 @@ void render_item(const Manifest& m, const ItemPlan& plan, const std::string& qua
   job.crop_transient = true;
   job.write_transient = m.transient;
   job.write_exr = m.exr;
+  if (!m.outputs.empty()) job.outputs = std::set<std::string>(m.outputs.begin(), m.outputs.end());
+  job.noise_draws = m.noise_draws;
   job.record_timing = false;  // item files must not depend on the machine or the shard
   job.atomic_folder = false;  // tmp is this item's own temporary folder, renamed by run_dataset
   if (plan.camera) {
@@ -289,7 +365,7 @@ void render_item(const Manifest& m, const ItemPlan& plan, const std::string& qua
     job.camera_override_origin = fs::path(m.file).filename().string() + " item " + std::to_string(plan.index) + " pose";
     job.camera_override_pointer = "/poses";
   }
-  run_render_job(job, {});
+  const RenderJobSummary rs = run_render_job(job, {});
 
   const nlohmann::json meta = json::read_file((fs::path(tmp) / "meta.json").string());
   nlohmann::json item = {{"index", plan.index},
@@ -303,7 +379,9 @@ void render_item(const Manifest& m, const ItemPlan& plan, const std::string& qua
                          {"intrinsics", meta.at("intrinsics")},
                          {"camera_to_world", meta.at("camera_to_world")},
                          {"channels", meta.at("channels")},
-                         {"frequencies_hz", meta.at("rig_frequencies_hz")}};
+                         {"frequencies_hz", meta.at("rig_frequencies_hz")},
+                         {"noise_draws", m.noise_draws}};
+  item["split"] = m.split ? nlohmann::json(split) : nlohmann::json(nullptr);
   if (plan.camera) {
     const CameraSpec& c = *job.camera_override;
     item["pose"] = {
@@ -322,6 +400,7 @@ void render_item(const Manifest& m, const ItemPlan& plan, const std::string& qua
   for (const auto& [name, info] : meta.at("arrays").items()) files[name] = info;
   item["files"] = files;
   io::write_file_atomic((fs::path(tmp) / "item.json").string(), item.dump(2) + "\n");
+  return rs;
 }
 
 void write_index(const std::string& out_dir, int& lines) {
@@ -379,6 +458,7 @@ DatasetSummary run_dataset(const Manifest& m, const DatasetOptions& o, const Dat
     for (int i = o.shard.index; i < m.items; i += o.shard.count) mine.push_back(i);
     sum.planned = static_cast<int>(mine.size());
     std::map<std::string, std::shared_ptr<const scene::Scene>> scenes;
+    const std::vector<std::string> splits = item_splits(m);
     int done = 0;
     for (int i : mine) {
       const fs::path final_dir = fs::path(o.out_dir) / item_name(i);
@@ -389,7 +469,10 @@ DatasetSummary run_dataset(const Manifest& m, const DatasetOptions& o, const Dat
         fs::remove_all(tmp);
         io::ensure_directory(tmp.string());  // exists while the item renders: a kill leaves only it
         try {
-          render_item(m, plan_item(m, i), quality, o.threads, tmp.string(), scenes);
+          const RenderJobSummary rs = render_item(m, plan_item(m, i), quality, o.threads, tmp.string(), scenes,
+                                                  splits.empty() ? "" : splits[i]);
+          sum.render_seconds += rs.render_seconds;
+          sum.draw_seconds += rs.draw_seconds;
         } catch (...) {
           std::error_code ec;
           fs::remove_all(tmp, ec);  // a failed item leaves nothing behind (a kill leaves only tmp)

@@ -61,7 +61,21 @@ struct Manifest {
   std::vector<std::pair<std::string, int>> spp{{"preview", 16}, {"final", 256}};
   bool transient = false;  // store transient.npy, cropped to the bins holding light
   bool exr = false;        // also the EXR files of `tof render`
+  // The arrays each item stores (RenderJob::outputs names); empty: every array of a render
+  // folder ("outputs": "all"). Default: frames_dn (frames when a rig has no sensor), depth_gt, mask.
+  std::vector<std::string> outputs;
+  int noise_draws = 1;  // sensor noise draws of each item's one render (frames_dn's leading axis)
+  // Deterministic train / val / test split (fractions summing to 1, by a seeded permutation of
+  // the item indices); absent: no split in the index.
+  struct Split {
+    double train = 0, val = 0, test = 0;
+    std::uint64_t seed = 0;
+  };
+  std::optional<Split> split;
 };
+
+// The split of every item ("train", "val" or "test", by index) under m.split; empty without a split.
+std::vector<std::string> item_splits(const Manifest& m);
 
 // Reads and validates a manifest. Errors name the file and JSON pointer; unknown keys are errors.
 Manifest load_manifest(const std::string& path);
@@ -94,7 +108,9 @@ struct DatasetSummary {
   int planned = 0, rendered = 0, skipped = 0;
   int indexed = 0;  // lines of index.jsonl (finished items of every shard)
   double seconds = 0;
-  long peak_rss_kb = 0;  // getrusage ru_maxrss of this process
+  long peak_rss_kb = 0;       // getrusage ru_maxrss of this process
+  double render_seconds = 0;  // the items' captures (render + sensor), summed
+  double draw_seconds = 0;    // their further noise draws (noise_draws - 1 each), summed
 };
 
 using DatasetProgressFn = std::function<void(int done, int total, double seconds)>;

@@ -49,6 +49,10 @@ void add_dataset_command(CLI::App& app) {
         "index.jsonl lists %d of %d items\n",
         m.name.c_str(), opt.shard.index, opt.shard.count, s.rendered, s.skipped, format_duration(s.seconds).c_str(),
         s.rendered > 0 ? 3600.0 * s.rendered / s.seconds : 0.0, s.peak_rss_kb / 1024.0, s.indexed, m.items);
+    if (m.noise_draws > 1 && s.rendered > 0)
+      std::printf("noise draws: %d per render; captures %.3g s per item, each further draw %.3g s (%.3g x a capture)\n",
+                  m.noise_draws, s.render_seconds / s.rendered, s.draw_seconds / (s.rendered * (m.noise_draws - 1.0)),
+                  s.draw_seconds / ((m.noise_draws - 1.0) * std::max(s.render_seconds, 1e-12)));
   });
 }
 

@@ -1,17 +1,21 @@
 #include "tools/app/render_job.h"
 
 #include <algorithm>
+#include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <optional>
 #include <stdexcept>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <nlohmann/json.hpp>
 
 #include "sim/render/settings_json.h"
 #include "sim/scene/gltf_loader.h"
 #include "tof/conventions.h"
 #include "tof/json_fields.h"
+#include "tof/rng.h"
 #include "tof/solvers/snr.h"
 #include "tools/app/version.h"
 #include "tools/io/atomic_file.h"
@@ -84,9 +88,13 @@ TransientWindow transient_window(const render::RenderResult& res, bool crop) {
 struct NpyWriter {
   std::string dir;
   nlohmann::json arrays;
+  const std::set<std::string>* only = nullptr;  // RenderJob::outputs; null: every array
+  // Whether array `name` ("phasors.npy") is wanted.
+  bool wants(const std::string& name) const { return !only || only->count(name.substr(0, name.size() - 4)); }
   template <class T>
   void operator()(const char* name, const Shape& shape, const std::vector<T>& data, const char* axes,
                   const char* unit) {
+    if (!wants(name)) return;
     io::write_npy((fs::path(dir) / name).string(), shape, data);
     arrays[name] = {{"shape", shape}, {"axes", axes}, {"unit", unit}};
   }
@@ -103,7 +111,7 @@ void write_capture_npy(const camera::Capture& c, const RenderJob& job, const Tra
   if (job.write_transient && !res.transient.empty()) {
     const SparseTransient& t = res.transient;
     const char* unit = "W m^-2 sr^-1 per W sr^-1 per bin";
-    if (job.transient_format != TransientFormat::Sparse) {
+    if (job.transient_format != TransientFormat::Sparse && npy.wants("transient.npy")) {
       // Dense export, streamed row by row from the sparse histogram (rows (c, pixel), bins [lo, hi)).
       const Shape shape{C, Hs, Ws, tw.hi - tw.lo};
       std::vector<float> row(tw.T);
@@ -152,6 +160,44 @@ void write_capture_npy(const camera::Capture& c, const RenderJob& job, const Tra
   }
   npy("object_id.npy", Shape{Hs, Ws}, res.gt.object_id, "H,W", "glTF node index, -1 = miss");
   npy("material_id.npy", Shape{Hs, Ws}, res.gt.material_id, "H,W", "glTF material index, -1 = miss/default");
+}
+
+// frames_dn.npy (the frames as uint16 DN; with noise_draws > 1 a leading axis of draws) and
+// mask.npy (1 = a surface with ground truth and no saturated sample). Returns the seconds the
+// further draws took.
+double write_dataset_arrays(const camera::Capture& c, const RenderJob& job, NpyWriter& npy) {
+  const std::size_t Hs = c.render.height, Ws = c.render.width, npix = Hs * Ws;
+  // Only when asked by name: a plain render folder (outputs unset) does not hold them.
+  auto asked = [&](const char* n) { return npy.only && npy.only->count(n); };
+  if (asked("mask")) {
+    std::vector<std::uint8_t> mask(npix);
+    for (std::size_t p = 0; p < npix; ++p)
+      mask[p] = c.render.gt.range[p] > 0 && (c.saturation.mask.empty() || c.saturation.mask[p] == 0);
+    npy("mask.npy", Shape{Hs, Ws}, mask, "H,W", "1 = a surface with ground truth and no saturated sample");
+  }
+  if (!asked("frames_dn")) return 0;
+  if (!c.frames.has_sensor)
+    throw std::invalid_argument(job.rig.file +
+                                ": outputs: frames_dn needs a rig with a sensor (frames in DN); this "
+                                "rig's frames are in radiance units: ask for frames");
+  const std::uint64_t first = camera::noise_seed(job.seed);
+  std::vector<std::uint16_t> dn;
+  auto append = [&](const std::vector<float>& f) {
+    for (float v : f) dn.push_back(static_cast<std::uint16_t>(std::clamp(std::lround(v), 0L, 65535L)));
+  };
+  append(c.frames.frames);
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int d = 1; d < job.noise_draws; ++d)
+    append(camera::make_camera_frames(job.rig, c.render, noise_draw_seed(first, d)).frames);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  Shape shape = c.frames.shape;
+  std::string axes = c.frames.axes;
+  if (job.noise_draws > 1) {
+    shape.insert(shape.begin(), static_cast<std::size_t>(job.noise_draws));
+    axes = "D," + axes;
+  }
+  npy("frames_dn.npy", shape, dn, axes.c_str(), "DN (ADC counts, the camera's integers); D: noise draws of one render");
+  return seconds;
 }
 
 // frames.exr channels in frames.npy order.
@@ -294,12 +340,14 @@ nlohmann::json capture_meta(const camera::Capture& c, const RenderJob& job, cons
 void write_measurement_outputs(const camera::Capture& c, const std::string& dir, NpyWriter& npy, nlohmann::json& meta) {
   const Measurement& m = c.measurement;
   const std::size_t Hs = m.H, Ws = m.W, npix = Hs * Ws;
-  io::write_measurements(dir, m);
-  npy.arrays["measurements.npy"] = {{"shape", {Hs, Ws, static_cast<std::size_t>(m.S)}},
-                                    {"axes", "H,W,S"},
-                                    {"unit", m.units},
-                                    {"kind", kind_name(m.kind)}};
-  if (!m.noise_sigma_map.empty())
+  if (npy.wants("measurements.npy")) {
+    io::write_measurements(dir, m);
+    npy.arrays["measurements.npy"] = {{"shape", {Hs, Ws, static_cast<std::size_t>(m.S)}},
+                                      {"axes", "H,W,S"},
+                                      {"unit", m.units},
+                                      {"kind", kind_name(m.kind)}};
+  }
+  if (!m.noise_sigma_map.empty() && npy.wants("measurements.npy"))
     npy.arrays["noise_sigma.npy"] = {
         {"shape", Shape{Hs, Ws}}, {"axes", "H,W"}, {"unit", "std of one measurement value (measurements.json units)"}};
   const std::vector<float> snr = solvers::signal_to_noise(m);
@@ -358,9 +406,11 @@ RenderJobSummary render_into(const RenderJob& job, const render::ProgressFn& pro
   camera::CaptureOptions options = job;
   // Errors name the final meta.json (the temporary folder is gone after a failure).
   options.measurement_source = (fs::path(job.out_dir) / "meta.json").string();
+  const auto t0 = std::chrono::steady_clock::now();
   const camera::Capture c = camera::capture(*loaded, job.rig, options, progress);
 
   RenderJobSummary summary;
+  summary.render_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   summary.camera_source = c.view.camera_source;
   summary.emitter_source = c.view.emitter_source;
   summary.scene_warnings = loaded->warnings;
@@ -373,7 +423,9 @@ RenderJobSummary render_into(const RenderJob& job, const render::ProgressFn& pro
   if (!made_folder) io::ensure_directory(out_dir);
   NpyWriter npy{out_dir, nlohmann::json()};
   const TransientWindow tw = transient_window(c.render, job.crop_transient);
+  npy.only = job.outputs ? &*job.outputs : nullptr;
   write_capture_npy(c, job, tw, npy);
+  summary.draw_seconds = write_dataset_arrays(c, job, npy);
   const std::vector<std::string> frame_names = exr_frame_names(c, job.rig);
   if (job.write_exr) write_capture_exr(c, frame_names, out_dir);
   // meta.json last: its presence marks a complete run.
@@ -398,7 +450,54 @@ bool is_replaceable_render_folder(const std::string& dir) {
   }
 }
 
+std::uint64_t noise_draw_seed(std::uint64_t first, int d) {
+  return d == 0 ? first : mix64(first + static_cast<std::uint64_t>(d) * kGolden64);
+}
+
+const std::vector<std::string>& output_names() {
+  static const std::vector<std::string> names{"phasors",
+                                              "steady",
+                                              "transient",
+                                              "transient_offsets",
+                                              "transient_bins",
+                                              "transient_values",
+                                              "frames",
+                                              "frames_clean",
+                                              "frames_electrons",
+                                              "saturation",
+                                              "saturation_mask",
+                                              "amplitude_est",
+                                              "phase_est",
+                                              "range_est",
+                                              "range_gt",
+                                              "depth_gt",
+                                              "distance_gt",
+                                              "normal_gt",
+                                              "base_color_gt",
+                                              "returns_gt",
+                                              "returns_count",
+                                              "object_id",
+                                              "material_id",
+                                              "measurements",
+                                              "snr",
+                                              "low_signal_mask",
+                                              "range_unwrapped",
+                                              "confidence_unwrapped",
+                                              "status_unwrapped",
+                                              "frames_dn",
+                                              "mask"};
+  return names;
+}
+
 RenderJobSummary run_render_job(const RenderJob& job, const render::ProgressFn& progress) {
+  if (job.outputs)
+    for (const std::string& n : *job.outputs)
+      if (std::find(output_names().begin(), output_names().end(), n) == output_names().end())
+        throw std::invalid_argument("outputs: unknown array '" + n +
+                                    "' (known: " + fmt::format("{}", fmt::join(output_names(), ", ")) + ")");
+  if (job.noise_draws < 1 || job.noise_draws > kMaxNoiseDraws)
+    throw std::invalid_argument("noise_draws: expected an integer in [1, " + std::to_string(kMaxNoiseDraws) +
+                                "], got " + std::to_string(job.noise_draws));
   // The final settings, checked before any work (camera::capture_settings: ranges, then the
   // memory the render, sensor and outputs need).
   const render::RenderSettings rs = camera::capture_settings(job.rig, job);

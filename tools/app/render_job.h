@@ -5,6 +5,7 @@
 
 #include <functional>
 #include <memory>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -51,6 +52,14 @@ struct RenderJob : camera::CaptureOptions {
   // or empty). false: write straight into out_dir, which the caller made and commits itself
   // (tof dataset's item folders).
   bool atomic_folder = true;
+  // The arrays to write, by file name without ".npy" (docs/formats.md); unset: every array of a
+  // render folder. Two more are written only when listed: "frames_dn" (the frames as the
+  // camera's integer DN, uint16; sensor rigs) and "mask" (H,W uint8, 1 = a surface with ground
+  // truth and no saturated sample). An unknown name is refused before the render.
+  std::optional<std::set<std::string>> outputs;
+  // Sensor noise draws of the one render (>= 1): with N > 1, frames_dn.npy gets a leading axis N,
+  // draw d with the noise seed noise_draw_seed(noise_seed(seed), d) (draw 0 = the capture's own).
+  int noise_draws = 1;
   // Told one line before the render starts: the memory estimate (MemoryEstimate::summary).
   std::function<void(const std::string&)> note;
 };
@@ -64,7 +73,17 @@ struct RenderJobSummary {
   // Sensor rigs: fraction of pixels with a saturated or clipped sample (saturation_mask.npy != 0),
   // also in meta.json "saturation"; a warning above kSaturationWarnFraction. -1: no sensor model.
   double saturated_fraction = -1;
+  double render_seconds = 0;  // the capture (render + sensor + estimates)
+  double draw_seconds = 0;    // the noise_draws - 1 further sensor draws
 };
+
+inline constexpr int kMaxNoiseDraws = 1000;
+
+// The noise seed of draw d of a capture whose own noise seed is `first` (draw 0 = first).
+std::uint64_t noise_draw_seed(std::uint64_t first, int d);
+
+// The names `RenderJob::outputs` accepts (every array a render folder can hold).
+const std::vector<std::string>& output_names();
 
 // True when `dir` may be replaced by a new render: it is empty or holds a meta.json of format
 // "tof-render".

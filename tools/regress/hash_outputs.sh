@@ -186,7 +186,9 @@ cat > "$work/manifest/regress.json" << EOF
   },
   "materials": { "albedo": [0.2, 0.9], "roughness": [0.3, 1.0] },
   "quality_spp": { "preview": 4, "final": 16 },
-  "quality": "preview"
+  "quality": "preview",
+  "outputs": "all",
+  "split": { "train": 0.5, "val": 0.25, "test": 0.25, "seed": 1 }
 }
 EOF
 run dataset dataset "$work/manifest/regress.json" "${thr[@]}" --out "$o/dataset"
