@@ -12,6 +12,7 @@
 #include "camera/measurement.h"
 #include "camera/memory.h"
 #include "tof/check.h"
+#include "tof/conventions.h"
 #include "tof/solvers/four_bucket.h"
 #include "tof/solvers/unwrap.h"
 
@@ -119,6 +120,11 @@ Viewpoint resolve_viewpoint(const scene::Scene& scene, const Rig& rig, const std
     throw std::runtime_error(scene.file +
                              ": the default scene has no perspective camera node; give one in the rig "
                              "(/camera) or with --camera-position/--camera-target");
+  }
+  // The rig's lens (or the command line's --yfov, which sets it); named when it changed the camera.
+  if (rig.yfov_deg && std::abs(v.camera.yfov - *rig.yfov_deg * kPi / 180.0) > 1e-12 * v.camera.yfov) {
+    v.camera.yfov = *rig.yfov_deg * kPi / 180.0;
+    v.camera_source += " with the field of view of rig " + (rig.file.empty() ? std::string("(built in)") : rig.file);
   }
   if (scene.emitter) {
     v.emitter = *scene.emitter;

@@ -106,6 +106,8 @@ void validate(const Rig& rig) {
           "expected an offset in [-1000, 1000] m, got " + nlohmann::json(e.baseline_m[i]).dump());
   if (rig.camera && !(rig.camera->yfov_deg > 0 && rig.camera->yfov_deg < 180))
     bad("/camera/yfov_deg", "expected an angle in (0, 180) degrees");
+  if (rig.yfov_deg && !(*rig.yfov_deg > 0 && *rig.yfov_deg < 180))
+    bad("/yfov_deg", "expected an angle in (0, 180) degrees, got " + nlohmann::json(*rig.yfov_deg).dump());
   check_memory(rig, settings_for_rig(rig));  // the rig's own histogram; capture_settings checks the final one
 }
 
@@ -116,6 +118,8 @@ Rig rig_from_json(const nlohmann::json& j, const std::string& file) {
   f.get("name", rig.name);
   f.get("width", rig.width);
   f.get("height", rig.height);
+  double yfov = 0;
+  if (f.get("yfov_deg", yfov)) rig.yfov_deg = yfov;
   f.get("frequencies_hz", rig.frequencies_hz);
   f.get("phase_steps", rig.lockin.phase_steps);
   f.get("phase_offsets_rad", rig.lockin.phase_offsets);
@@ -152,6 +156,7 @@ nlohmann::json rig_to_json(const Rig& rig) {
   j["name"] = rig.name;
   j["width"] = rig.width;
   j["height"] = rig.height;
+  if (rig.yfov_deg) j["yfov_deg"] = *rig.yfov_deg;
   j["frequencies_hz"] = rig.frequencies_hz;
   j["phase_steps"] = rig.lockin.phase_steps;
   if (!rig.lockin.phase_offsets.empty()) j["phase_offsets_rad"] = rig.lockin.phase_offsets;

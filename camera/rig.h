@@ -60,6 +60,10 @@ struct Rig {
   sensor::LockInSettings lockin;
   render::CameraEmitterSettings emitter;
   std::optional<CameraSpec> camera;  // used only when the scene has no camera
+  // The lens's vertical field of view in degrees, imposed over whichever camera is used (the
+  // scene's, the rig's or a pose; tof render --yfov sets it): with width and height it fixes
+  // the intrinsics (docs/formats.md, "Rig files"). Unset: the camera's own.
+  std::optional<double> yfov_deg;
   RigRender render;
   // The full sensor model (docs/sensor.md): codes, electrons, noise. Absent: the minimal
   // noise-free lock-in.

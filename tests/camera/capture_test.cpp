@@ -183,6 +183,38 @@ TEST(Capture, ThreadCountDoesNotChangeTheBytes) {
 
 // The viewpoint: the override beats the rig's camera; without any camera the error names the
 // scene; the measurement's errors name the capture's source.
+// A rig's yfov_deg is its lens: it replaces the field of view of whichever camera is used, so
+// the intrinsics are fy = (H / 2) / tan(yfov / 2) whatever the scene or pose says; the source says so.
+TEST(Capture, RigFieldOfViewIsImposedOverAnyCamera) {
+  camera::Rig rig = plane_rig(8, 6);
+  rig.file = "k.json";
+  rig.yfov_deg = 60.0;
+  const tof::scene::Scene s = plane_scene();
+  camera::CameraSpec pose;
+  pose.position = {0, 0, 1};
+  pose.yfov_deg = 20.0;
+  for (const auto& over : {std::optional<camera::CameraSpec>{}, std::optional<camera::CameraSpec>{pose}}) {
+    const camera::Viewpoint v = camera::resolve_viewpoint(s, rig, over, "pose", "/poses/0");
+    EXPECT_NEAR(v.camera.yfov, tof::kPi / 3, 1e-15);
+    EXPECT_NE(v.camera_source.find("with the field of view of rig k.json"), std::string::npos) << v.camera_source;
+    const tof::render::Intrinsics K = tof::render::intrinsics_for(v.camera, 8, 6);
+    EXPECT_NEAR(K.fy, 3.0 / std::tan(tof::kPi / 6), 1e-12);
+  }
+  const nlohmann::json j = camera::rig_to_json(rig);
+  EXPECT_EQ(j.at("yfov_deg"), 60.0);
+  EXPECT_EQ(camera::rig_from_json(j, "again.json").yfov_deg, 60.0);
+  nlohmann::json bad = j;
+  bad["yfov_deg"] = 180;
+  try {
+    camera::rig_from_json(bad, "bad.json");
+    FAIL() << "no error";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.json: /yfov_deg: expected an angle in (0, 180) degrees"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(Capture, ViewpointAndErrorsNameTheirSource) {
   camera::Rig rig = plane_rig(4, 3);
   rig.file = "r.json";

@@ -168,35 +168,14 @@ TEST(Dataset, NoiseDrawsOutputsAndSplit) {
     return m;
   };
   // Kinect v2 at 512x424 would take a while: the plane at 1 spp keeps it short.
-  const fs::path m1 =
-      manifest("draws", R"("noise_draws": 6, "outputs": ["frames_dn", "frames_clean", "depth_gt", "mask"],
+  const fs::path m1 = manifest(
+      "draws", R"("noise_draws": 6, "outputs": ["frames_dn", "frames_flat", "frames_clean", "depth_gt", "mask"],
       "split": {"train": 0.5, "val": 0.25, "test": 0.25, "seed": 9})");
   const auto r = run_tof("dataset " + m1.string() + " --out " + (dir / "d").string() + " --threads 2");
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("noise draws: 6 per render"), std::string::npos) << r.output;
-  const std::string check =
-      "/usr/bin/python3 -c \"\n"
-      "import json, numpy as np\n"
-      "d = '" +
-      (dir / "d").string() +
-      "'\n"
-      "idx = [json.loads(l) for l in open(d + '/index.jsonl')]\n"
-      "assert sorted(e['split'] for e in idx) == ['test', 'train', 'train', 'val'], idx\n"
-      "for e in idx:\n"
-      "    assert e['noise_draws'] == 6 and sorted(e['files']) == ['depth_gt.npy', 'frames_clean.npy', "
-      "'frames_dn.npy', 'mask.npy']\n"
-      "    raw = np.load(d + '/' + e['name'] + '/frames_dn.npy'); assert raw.dtype == np.uint16\n"
-      "    f = raw.astype(float)\n"
-      "    meta = json.load(open(d + '/' + e['name'] + '/meta.json'))\n"
-      "    g = meta['sensor']['adc_gain_e_per_dn']\n"
-      "    clean = np.load(d + '/' + e['name'] + '/frames_clean.npy') / g\n"
-      "    assert f.shape == (6,) + clean.shape\n"
-      "    assert all((f[i] != f[0]).any() for i in range(1, 6))\n"
-      "    lit = clean > 20\n"
-      "    e1 = np.sqrt(np.mean((f[0] - clean)[lit] ** 2)); e6 = np.sqrt(np.mean((f.mean(0) - clean)[lit] ** 2))\n"
-      "    print(e['name'], e['split'], 'rms error of one draw %.3f DN, of the mean of 6 %.3f DN' % (e1, e6))\n"
-      "    assert e6 < 0.6 * e1, (e1, e6)\n"
-      "\"";
+  const std::string check = "/usr/bin/python3 " + tof_test::source("tests/dataset/check_draws.py") + " " +
+                            (dir / "d").string() + " 6 test,train,train,val";
   const auto c = run_shell(check);
   EXPECT_EQ(c.status, 0) << c.output;
   std::printf("%s", c.output.c_str());

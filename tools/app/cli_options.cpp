@@ -119,7 +119,10 @@ RenderJob make_render_job(const RenderOptions& o) {
       throw std::invalid_argument("--camera-position and --camera-target go together");
     c.position = parse_vec3(o.camera_position, "--camera-position");
     c.target = parse_vec3(o.camera_target, "--camera-target");
-    if (o.yfov) c.yfov_deg = *o.yfov;
+    if (o.yfov) {
+      c.yfov_deg = *o.yfov;
+      rig.yfov_deg = *o.yfov;  // the command line's lens replaces the rig's (docs/formats.md)
+    }
     job.camera_override = c;
   }
   job.write_exr = !o.no_exr;

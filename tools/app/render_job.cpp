@@ -1,6 +1,7 @@
 #include "tools/app/render_job.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -162,6 +163,44 @@ void write_capture_npy(const camera::Capture& c, const RenderJob& job, const Tra
   npy("material_id.npy", Shape{Hs, Ws}, res.gt.material_id, "H,W", "glTF material index, -1 = miss/default");
 }
 
+// frames_flat.npy: the Kinect v2 frames in FLAT's layout (docs/datasets.md, "FLAT layout"):
+// (H, W, 9) int32 per draw, channel k = 3 g + p with frequency groups g = (middle, lowest,
+// highest) of the rig's three (80, 16, 120 MHz for Kinect v2) and phase steps p in the rig's
+// order, the differential value dn_p - mean_p(dn) of the three steps (the 2-tap pixel's A - B,
+// no offset), times FLAT's row sign (+1 on row 0, alternating, mirrored about the middle row).
+void write_frames_flat(const camera::Capture& c, const RenderJob& job, const std::vector<std::uint16_t>& dn,
+                       NpyWriter& npy) {
+  const std::vector<double>& f = job.rig.frequencies_hz;
+  if (c.frames.axes.rfind("F,Q", 0) != 0 || f.size() != 3 || job.rig.lockin.phase_steps != 3)
+    throw std::invalid_argument(job.rig.file +
+                                ": outputs: frames_flat needs a lock-in rig with 3 frequencies and 3 "
+                                "phase steps (FLAT's Kinect v2 layout), this rig has " +
+                                std::to_string(f.size()) + " and " + std::to_string(job.rig.lockin.phase_steps));
+  std::array<std::size_t, 3> by_f{0, 1, 2};
+  std::sort(by_f.begin(), by_f.end(), [&](std::size_t a, std::size_t b) { return f[a] < f[b]; });
+  const std::array<std::size_t, 3> group{by_f[1], by_f[0], by_f[2]};  // FLAT: 80, 16, 120 MHz
+  const std::size_t H = c.render.height, W = c.render.width, npix = H * W, D = dn.size() / (9 * npix);
+  auto row_sign = [&](std::size_t r) {
+    const std::size_t m = std::min(r, H - 1 - r);
+    return m % 2 == 0 ? 1 : -1;
+  };
+  std::vector<std::int32_t> out(dn.size());
+  for (std::size_t d = 0; d < D; ++d)
+    for (std::size_t p = 0; p < npix; ++p)
+      for (std::size_t g = 0; g < 3; ++g) {
+        const std::uint16_t* s = dn.data() + d * 9 * npix + group[g] * 3 * npix + p;  // (F, Q, H, W)
+        const long sum = static_cast<long>(s[0]) + s[npix] + s[2 * npix];
+        for (std::size_t q = 0; q < 3; ++q) {
+          const double v = (3.0 * s[q * npix] - static_cast<double>(sum)) / 3.0;
+          out[(d * npix + p) * 9 + 3 * g + q] = static_cast<std::int32_t>(std::lround(v)) * row_sign(p / W);
+        }
+      }
+  Shape shape{H, W, 9};
+  if (job.noise_draws > 1) shape.insert(shape.begin(), D);
+  npy("frames_flat.npy", shape, out, job.noise_draws > 1 ? "D,H,W,9" : "H,W,9",
+      "DN, differential (dn_q - mean_q dn), FLAT channel order k = 3 g + q (g: 80, 16, 120 MHz), FLAT row sign");
+}
+
 // frames_dn.npy (the frames as uint16 DN; with noise_draws > 1 a leading axis of draws) and
 // mask.npy (1 = a surface with ground truth and no saturated sample). Returns the seconds the
 // further draws took.
@@ -175,7 +214,7 @@ double write_dataset_arrays(const camera::Capture& c, const RenderJob& job, NpyW
       mask[p] = c.render.gt.range[p] > 0 && (c.saturation.mask.empty() || c.saturation.mask[p] == 0);
     npy("mask.npy", Shape{Hs, Ws}, mask, "H,W", "1 = a surface with ground truth and no saturated sample");
   }
-  if (!asked("frames_dn")) return 0;
+  if (!asked("frames_dn") && !asked("frames_flat")) return 0;
   if (!c.frames.has_sensor)
     throw std::invalid_argument(job.rig.file +
                                 ": outputs: frames_dn needs a rig with a sensor (frames in DN); this "
@@ -197,6 +236,7 @@ double write_dataset_arrays(const camera::Capture& c, const RenderJob& job, NpyW
     axes = "D," + axes;
   }
   npy("frames_dn.npy", shape, dn, axes.c_str(), "DN (ADC counts, the camera's integers); D: noise draws of one render");
+  if (asked("frames_flat")) write_frames_flat(c, job, dn, npy);
   return seconds;
 }
 
@@ -485,6 +525,7 @@ const std::vector<std::string>& output_names() {
                                               "confidence_unwrapped",
                                               "status_unwrapped",
                                               "frames_dn",
+                                              "frames_flat",
                                               "mask"};
   return names;
 }

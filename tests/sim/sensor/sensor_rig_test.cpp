@@ -44,7 +44,7 @@ TEST(Rigs, AllParseAndListTheFrequenciesTheyNeed) {
   // The lead's parser accepts these top-level keys plus "sensor" (report): anything else is an error.
   const std::set<std::string> allowed{
       "name",   "width",   "height", "frequencies_hz", "phase_steps", "phase_offsets_rad",
-      "render", "emitter", "camera", "sensor"};
+      "render", "emitter", "camera", "sensor",         "yfov_deg"};
   for (const char* name : kRigs) {
     const auto j = load(name);
     for (auto it = j.begin(); it != j.end(); ++it) EXPECT_TRUE(allowed.count(it.key())) << name << ": " << it.key();
