@@ -73,11 +73,25 @@ if(TOF_FUZZ)
   add_subdirectory(fuzz)
 endif()
 
-# Installation (docs/install.md): the solvers library and its headers as the exported CMake
-# package `tof` (find_package(tof) -> tof::solvers, tof::conventions), and the `tof` command.
+# Installation (docs/install.md): the libraries and their headers as the exported CMake package
+# `tof` (find_package(tof) -> tof::solvers, tof::conventions, tof::sim, tof::camera ...), the
+# `tof` command and the Python module.
 install(TARGETS tof_conventions tof_solvers EXPORT tofTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY common/include/ solvers/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+# The simulator and the camera (tof::sim = scene + render + sensor, tof::camera, tof::json): their
+# public headers keep their source paths under the same include root (sim/render/render.h ...);
+# module-internal headers (the integrator, Embree's file pair, the glTF parser's) stay behind.
+set(TOF_WITH_SIM OFF)
+if(NOT TOF_SOLVERS_ONLY)
+  set(TOF_WITH_SIM ON)
+  install(TARGETS tof_json tof_scene tof_render tof_sensor tof_sim tof_camera EXPORT tofTargets
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(FILES sim/scene/scene.h sim/scene/gltf_loader.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/sim/scene)
+  install(FILES sim/render/render.h sim/render/settings_json.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/sim/render)
+  install(DIRECTORY sim/sensor/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/sim/sensor FILES_MATCHING PATTERN "*.h")
+  install(DIRECTORY camera/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/camera FILES_MATCHING PATTERN "*.h")
+endif()
 set(TOF_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/tof)
 install(EXPORT tofTargets NAMESPACE tof:: DESTINATION ${TOF_CMAKE_DIR})
 include(CMakePackageConfigHelpers)

@@ -10,7 +10,8 @@ add_library(tof_camera
   capture.cpp
 )
 add_library(tof::camera ALIAS tof_camera)
-target_include_directories(tof_camera PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(tof_camera PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(tof_camera
   PUBLIC tof::scene tof::render tof::sensor tof::solvers tof::json tof::conventions
-  PRIVATE tof_warnings)
+  PRIVATE $<BUILD_INTERFACE:tof_warnings>)
+set_target_properties(tof_camera PROPERTIES EXPORT_NAME camera)

@@ -21,7 +21,8 @@ add_library(tof_render
   bench.cpp
 )
 add_library(tof::render ALIAS tof_render)
-target_include_directories(tof_render PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(tof_render PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(tof_render
   PUBLIC tof::scene tof::conventions tof::json
-  PRIVATE embree TBB::tbb tof_warnings)
+  PRIVATE embree TBB::tbb $<BUILD_INTERFACE:tof_warnings>)
+set_target_properties(tof_render PROPERTIES EXPORT_NAME render)

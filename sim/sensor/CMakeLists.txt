@@ -11,5 +11,6 @@ add_library(tof_sensor
   sensor_json.cpp
 )
 add_library(tof::sensor ALIAS tof_sensor)
-target_include_directories(tof_sensor PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(tof_sensor PUBLIC tof::conventions tof::json PRIVATE tof_warnings)
+target_include_directories(tof_sensor PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(tof_sensor PUBLIC tof::conventions tof::json PRIVATE $<BUILD_INTERFACE:tof_warnings>)
+set_target_properties(tof_sensor PROPERTIES EXPORT_NAME sensor)

@@ -12,6 +12,9 @@ endfunction()
 run(${CMAKE_COMMAND} --install ${BUILD} --prefix ${WORK}/prefix)
 set(expected lib/cmake/tof/tofConfig.cmake include/tof/solvers/front_door.h include/tof/measurement.h)
 if(WITH_TOF)
+  list(APPEND expected include/sim/render/render.h include/camera/capture.h include/sim/sensor/lockin.h)
+endif()
+if(WITH_TOF)
   list(APPEND expected bin/tof)
   if(NOT SANITIZE)
     list(APPEND expected lib/python3/dist-packages/tof/__init__.py)
@@ -31,8 +34,11 @@ run(${CMAKE_COMMAND} -S ${SRC}/tests/install/consumer -B ${WORK}/build -DCMAKE_P
     -DCMAKE_BUILD_TYPE=Release "-DCMAKE_CXX_FLAGS=${flags}")
 run(${CMAKE_COMMAND} --build ${WORK}/build)
 run(${WORK}/build/consumer)
+if(WITH_TOF)
+  run(${WORK}/build/sim_consumer)
+endif()
 # The installed Python module imports from the prefix alone and solves (docs/python.md).
 if(WITH_TOF AND NOT SANITIZE)
-  run(${CMAKE_COMMAND} -E env PYTHONPATH=${WORK}/prefix/lib/python3/dist-packages /usr/bin/python3 -c
-      "import numpy as np, tof; f = np.arange(1, 5) * 1e7; m = tof.Measurement.phasor(np.exp(-4j * np.pi * f * 2.0 / 299792458.0).reshape(1, 1, 4), f); s = tof.solve(m, method='four-bucket'); assert abs(s.ranges[0, 0, 0] - 2.0) < 1e-4, s.ranges; print('python: import tof from the prefix, range', s.ranges[0, 0, 0])")
+  run(${CMAKE_COMMAND} -E env PYTHONPATH=${WORK}/prefix/lib/python3/dist-packages /usr/bin/python3
+      ${SRC}/tests/install/check_python.py)
 endif()
