@@ -35,3 +35,22 @@ TEST(Video, RenderedTransientDecodesWithTheReportedFramesAndSize) {
   EXPECT_TRUE(fs::exists(dir / "s.png"));
   fs::remove_all(dir);
 }
+
+// A render that kept only the sparse histogram rows (--transient-format sparse) gives the same
+// streak image, byte for byte, as the same render's dense transient.npy.
+TEST(Video, SparseOnlyRenderGivesTheSameStreak) {
+  const fs::path dir = tof_test::temp_dir("video_sparse");
+  const std::string render = "render " + tof_test::source("scenes/corner.gltf") +
+                             " --width 20 --height 14 --spp 2 --transient --bins 64 --seed 4 --out ";
+  ASSERT_EQ(run_tof(render + (dir / "d").string()).status, 0);
+  const auto r = run_tof(render + (dir / "s").string() + " --transient-format sparse");
+  ASSERT_EQ(r.status, 0) << r.output;
+  ASSERT_FALSE(fs::exists(dir / "s" / "transient.npy"));
+  for (const char* f : {"d", "s"}) {
+    const auto s = run_tof("streak " + (dir / f).string() + " --row 7 --out " + (dir / f).string() + "/streak.exr");
+    ASSERT_EQ(s.status, 0) << s.output;
+  }
+  const auto cmp = run_shell("cmp " + (dir / "d" / "streak.exr").string() + " " + (dir / "s" / "streak.exr").string());
+  EXPECT_EQ(cmp.status, 0) << cmp.output;
+  fs::remove_all(dir);
+}

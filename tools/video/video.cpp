@@ -11,6 +11,8 @@
 #include <OpenImageIO/imagebufalgo.h>
 #include <OpenImageIO/imageio.h>
 
+#include "tof/sparse_transient.h"
+
 #include "tof/conventions.h"
 #include "tof/json_fields.h"
 #include "tools/io/atomic_file.h"
@@ -121,6 +123,10 @@ int TransientVolume::channel_index(const std::string& name) const {
   return -1;
 }
 
+namespace {
+void add_distance_gt(TransientVolume& v, const std::string& dir);
+}  // namespace
+
 TransientVolume read_transient(const std::string& dir) {
   TransientVolume v;
   v.dir = dir;
@@ -143,20 +149,42 @@ TransientVolume read_transient(const std::string& dir) {
   v.H = static_cast<std::size_t>(H);
   v.T = static_cast<std::size_t>(bins);
   const std::string tp = (fs::path(dir) / "transient.npy").string();
+  const fs::path offsets = fs::path(dir) / "transient_offsets.npy";
+  if (!fs::exists(tp) && fs::exists(offsets)) {
+    // Only the sparse rows were written (--transient-format sparse): expanded here.
+    SparseTransient st;
+    st.channels = static_cast<int>(v.channels.size());
+    st.pixels = v.H * v.W;
+    st.bins = static_cast<int>(v.T);
+    st.offsets = io::read_npy(offsets.string()).as<std::uint64_t>();
+    st.bin = io::read_npy((fs::path(dir) / "transient_bins.npy").string()).as<std::uint32_t>();
+    st.values = io::read_npy((fs::path(dir) / "transient_values.npy").string()).as<float>();
+    st.check(offsets.parent_path().string() + "/transient_{offsets,bins,values}.npy");
+    v.data = st.dense();
+    add_distance_gt(v, dir);
+    return v;
+  }
   const io::NpyArray a = io::read_npy(tp);
   const std::vector<std::size_t> want{v.channels.size(), v.H, v.W, v.T};
   if (a.shape != want)
     throw std::runtime_error(tp + ": expected shape (" + std::to_string(want[0]) + ", " + std::to_string(want[1]) +
                              ", " + std::to_string(want[2]) + ", " + std::to_string(want[3]) + ") as meta.json says");
   v.data = a.as<float>();
+  add_distance_gt(v, dir);
+  return v;
+}
+
+namespace {
+// The ground-truth distances beside the histogram, when the folder has them.
+void add_distance_gt(TransientVolume& v, const std::string& dir) {
   const fs::path dp = fs::path(dir) / "distance_gt.npy";
   if (fs::exists(dp)) {
     v.distance_gt = io::read_npy(dp.string()).as<float>();
     if (v.distance_gt.size() != v.H * v.W)
       throw std::runtime_error(dp.string() + ": expected (H, W) as meta.json says");
   }
-  return v;
 }
+}  // namespace
 
 void VideoSettings::validate() const {
   if (!(fps > 0 && fps <= 1000)) throw std::invalid_argument("video fps: expected a number in (0, 1000]");
