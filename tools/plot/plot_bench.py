@@ -393,11 +393,16 @@ SCENES_BEGIN = "<!-- scenes:begin (tools/plot/plot_scenes.py) -->"
 SCENES_END = "<!-- scenes:end -->"
 
 
-def kept_scene_sections(path):
+def kept_block(path, begin, end):
+    """The block between the markers begin and end in the report at path (empty when absent)."""
     old = open(path).read() if os.path.exists(path) else ""
-    if SCENES_BEGIN in old and SCENES_END in old:
-        return SCENES_BEGIN + old.split(SCENES_BEGIN, 1)[1].split(SCENES_END, 1)[0] + SCENES_END
-    return SCENES_BEGIN + "\n" + SCENES_END
+    if begin in old and end in old:
+        return begin + old.split(begin, 1)[1].split(end, 1)[0] + end
+    return begin + "\n" + end
+
+
+def kept_scene_sections(path):
+    return kept_block(path, SCENES_BEGIN, SCENES_END)
 
 
 # The renderer's benchmark (`tof bench render`, measured by hand: docs/rendering.md, "Sampler"
@@ -407,10 +412,7 @@ RENDER_END = "<!-- renderer:end -->"
 
 
 def kept_render_section(path):
-    old = open(path).read() if os.path.exists(path) else ""
-    if RENDER_BEGIN in old and RENDER_END in old:
-        return RENDER_BEGIN + old.split(RENDER_BEGIN, 1)[1].split(RENDER_END, 1)[0] + RENDER_END
-    return RENDER_BEGIN + "\n" + RENDER_END
+    return kept_block(path, RENDER_BEGIN, RENDER_END)
 
 
 def write_results(path, csv_dir, fig_dir, data, figs, commands_file, repo):

@@ -9,18 +9,28 @@ namespace {
 
 // The pure Embree loop casts exactly the render's ray count (bench.h contract), and the
 // derived rates are consistent with the counts and times.
-TEST(Bench, SameRayCountAndConsistentRates) {
+// A back wall and a floor (inter-reflection between them) seen by a camera above the floor.
+scene::Scene corner_scene() {
   scene::Scene s;
   const int m = test::add_material(s, glm::vec3(0.7f), 0.0f, 1.0f);
   test::add_quad(s, {-2, -2, -2}, {4, 0, 0}, {0, 4, 0}, m);
   test::add_quad(s, {-2, -2, 0}, {4, 0, 0}, {0, 0, -2}, m);
-  const scene::Camera cam = test::look_at({0, 0.5, 0.5}, {0, 0, -2}, 1.0);
+  return s;
+}
+
+RenderSettings small_settings(int w, int h, int spp) {
   RenderSettings st;
-  st.width = 16;
-  st.height = 16;
-  st.spp = 4;
+  st.width = w;
+  st.height = h;
+  st.spp = spp;
   st.threads = 2;
-  const BenchResult b = bench_render(s, cam, make_camera_emitter(cam, {}), st);
+  return st;
+}
+
+TEST(Bench, SameRayCountAndConsistentRates) {
+  const scene::Scene s = corner_scene();
+  const scene::Camera cam = test::look_at({0, 0.5, 0.5}, {0, 0, -2}, 1.0);
+  const BenchResult b = bench_render(s, cam, make_camera_emitter(cam, {}), small_settings(16, 16, 4));
   EXPECT_EQ(b.embree_rays, b.render.camera_rays + b.render.extension_rays + b.render.shadow_rays);
   EXPECT_EQ(b.render.samples, 16u * 16u * 4u);
   EXPECT_GT(b.render.extension_rays, 0u);
@@ -34,16 +44,9 @@ TEST(Bench, SameRayCountAndConsistentRates) {
 // each sampler's noise is seen (two seeds differ), and the histogram run kept entries. No speed
 // threshold.
 TEST(Bench, SamplerAndTransientRatiosAreTheirQuotients) {
-  scene::Scene s;
-  const int m = test::add_material(s, glm::vec3(0.7f), 0.0f, 1.0f);
-  test::add_quad(s, {-2, -2, -2}, {4, 0, 0}, {0, 4, 0}, m);
-  test::add_quad(s, {-2, -2, 0}, {4, 0, 0}, {0, 0, -2}, m);
+  const scene::Scene s = corner_scene();
   const scene::Camera cam = test::look_at({0, 0.5, 0.5}, {0, 0, -2}, 1.0);
-  RenderSettings st;
-  st.width = 12;
-  st.height = 10;
-  st.spp = 8;
-  st.threads = 2;
+  RenderSettings st = small_settings(12, 10, 8);
   st.frequencies_hz = {20e6, 100e6};
   const SamplerTransientBench b = bench_sampler_transient(s, cam, make_camera_emitter(cam, {}), st);
   for (const NoiseEstimate* e : {&b.sobol, &b.independent}) {
