@@ -105,11 +105,6 @@ std::string render_scene(const std::string& scene, const std::string& out, const
   f.get("exr", exr);
   f.finish();
   o.no_exr = !exr;
-  if (o.transient_format != "dense" && o.transient_format != "sparse" && o.transient_format != "both")
-    throw std::invalid_argument("tof.render: transient_format: expected dense, sparse or both, got '" +
-                                o.transient_format + "'");
-  if (!o.sampler.empty() && o.sampler != "sobol" && o.sampler != "independent")
-    throw std::invalid_argument("tof.render: sampler: expected sobol or independent, got '" + o.sampler + "'");
   app::RenderJob job = app::make_render_job(o);
   app::run_render_job(job, {});
   return out;

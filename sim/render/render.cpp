@@ -157,7 +157,7 @@ void render_tile(const Integrator& integ, const RenderSettings& s, const std::ve
   const double inv_spp = 1.0 / s.spp;
   PixelAccum acc;
   acc.init(F, res.axis.bins, &kf, res.axis, s.bounce_classes);
-  Sampler sampler(s.seed, s.sampler == RenderSampler::Sobol ? SamplerKind::Sobol : SamplerKind::Independent);
+  Sampler sampler(s.seed, s.sampler);
   for (int y = y0; y < y1; ++y)
     for (int x = x0; x < x1; ++x) {
       const std::size_t pix = static_cast<std::size_t>(y) * W + x;

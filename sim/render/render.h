@@ -98,7 +98,8 @@ struct CameraEmitterSettings {
   double exponent = 1.0;
 };
 
-// The sampler of the render (sampler.h, SamplerKind).
+// The sampler of the render (sampler.h): Owen-scrambled Sobol points, or independent uniforms
+// (the renderer's only sampler up to version 0.10; for tests that need independent samples).
 enum class RenderSampler { Sobol, Independent };
 
 struct RenderSettings {

@@ -11,6 +11,7 @@
 
 #include <glm/glm.hpp>
 
+#include "sim/render/render.h"
 #include "sim/render/rng.h"
 #include "sim/render/sobol.h"
 
@@ -69,19 +70,6 @@ constexpr std::uint64_t sample_dimension(DimBlock block, std::uint64_t slot, uns
   return l.base + l.stride * slot + offset;
 }
 
-// Which numbers the sampler hands out (RenderSettings::sampler).
-enum class SamplerKind {
-  // Owen-scrambled Sobol (Burley 2020, sobol.h; docs/rendering.md, "Sampler"): the film, the
-  // BSDF direction and the phase-function direction of each slot are 2D pairs, every other
-  // number a 1D point; the first 2^m samples of a pixel form a (0,m,2)-net in every pair and are
-  // stratified in every 1D dimension. Pairs and dimensions are decorrelated by their own index
-  // shuffle and scramble seeds, hashed from (seed, pixel, dimension).
-  Sobol,
-  // Independent uniforms (rng.h), the renderer's sampler up to version 0.10: for tests that
-  // need independent samples.
-  Independent,
-};
-
 // True when (block, offset) is the first of a 2D pair: the film point, a bounce's BSDF
 // direction, a medium event's phase direction; its partner is offset + 1.
 constexpr bool pair_first(DimBlock block, unsigned offset) {
@@ -90,24 +78,37 @@ constexpr bool pair_first(DimBlock block, unsigned offset) {
 }
 constexpr bool pair_second(DimBlock block, unsigned offset) { return offset > 0 && pair_first(block, offset - 1); }
 
-// Uniform numbers in [0, 1) for one (pixel, sample index) at a time. Every value is a pure
-// function of (kind, seed, pixel, index, block, slot, offset): the order in which a path asks
-// for its numbers does not matter, and results do not depend on the thread schedule.
+// Uniform numbers in [0, 1) for one (pixel, sample index) at a time, from the sampler `kind`
+// names (render.h, RenderSampler). Sobol: the film, the BSDF direction and the phase-function
+// direction of each slot are 2D pairs (Burley 2020, sobol.h; docs/rendering.md, "Sampler"), every
+// other number a 1D point; the first 2^m samples of a pixel form a (0,m,2)-net in every pair and
+// are stratified in every 1D dimension, pairs and dimensions decorrelated by their own index
+// shuffle and scramble seeds hashed from (seed, pixel, dimension). Independent: the uniforms of
+// rng.h. Every value is a pure function of (kind, seed, pixel, index, block, slot, offset): the
+// order in which a path asks for its numbers does not matter, and results do not depend on the
+// thread schedule.
 class Sampler {
  public:
-  explicit Sampler(std::uint64_t seed, SamplerKind kind = SamplerKind::Independent)
+  explicit Sampler(std::uint64_t seed, RenderSampler kind = RenderSampler::Independent)
       : seed_(seed), kind_(kind), stream_(seed, 0, 0) {}
-  // Selects the stream of sample `index` of pixel `pixel` (row-major pixel index).
+  // Selects the stream of sample `index` of pixel `pixel` (row-major pixel index); only the
+  // state the kind reads is computed (this runs once per camera sample).
   void start_pixel_sample(std::uint64_t pixel, std::uint64_t index) {
-    stream_ = SampleStream(seed_, pixel, index);
-    pixel_key_ = mix64(mix64(seed_ ^ 0x5851f42d4c957f2dULL) ^ pixel);
+    if (kind_ == RenderSampler::Independent) {
+      stream_ = SampleStream(seed_, pixel, index);
+      return;
+    }
+    if (pixel != pixel_) {
+      pixel_ = pixel;
+      pixel_key_ = mix64(mix64(seed_ ^ 0x5851f42d4c957f2dULL) ^ pixel);
+    }
     index_ = static_cast<std::uint32_t>(index);
   }
   // The film jitter in [0, 1)^2 of the current sample.
   glm::dvec2 get_pixel_2d() const { return get_2d(DimBlock::Film, 0, dims::kFilmX); }
   double get_1d(DimBlock block, std::uint64_t slot, unsigned offset) const {
     const std::uint64_t d = sample_dimension(block, slot, offset);
-    if (kind_ == SamplerKind::Independent) return stream_.get(d);
+    if (kind_ == RenderSampler::Independent) return stream_.get(d);
     if (pair_second(block, offset)) return to_unit(sobol_2d(d - 1).second);
     if (pair_first(block, offset)) return to_unit(sobol_2d(d).first);
     const std::uint64_t h = dim_hash(d);
@@ -115,13 +116,12 @@ class Sampler {
   }
   // Offsets `offset` and `offset + 1` of the slot (one pair's point when they form a pair).
   glm::dvec2 get_2d(DimBlock block, std::uint64_t slot, unsigned offset) const {
-    if (kind_ == SamplerKind::Sobol && pair_first(block, offset)) {
+    if (kind_ == RenderSampler::Sobol && pair_first(block, offset)) {
       const auto p = sobol_2d(sample_dimension(block, slot, offset));
       return {to_unit(p.first), to_unit(p.second)};
     }
     return {get_1d(block, slot, offset), get_1d(block, slot, offset + 1)};
   }
-  SamplerKind kind() const { return kind_; }
 
  private:
   // 64 hashed bits of dimension d of the current pixel: the shuffle seed (low half) and the
@@ -135,9 +135,9 @@ class Sampler {
     return owen_sobol_2d(index_, static_cast<std::uint32_t>(h), static_cast<std::uint32_t>(h >> 32), seed_y);
   }
   std::uint64_t seed_;
-  SamplerKind kind_;
+  RenderSampler kind_;
   SampleStream stream_;
-  std::uint64_t pixel_key_ = 0;
+  std::uint64_t pixel_ = ~0ull, pixel_key_ = 0;
   std::uint32_t index_ = 0;
 };
 

@@ -47,8 +47,11 @@ Rig rig_with_overrides(const RigOptions& o) {
   if (o.width) rig.width = *o.width;
   if (o.height) rig.height = *o.height;
   if (o.spp) rig.render.spp = *o.spp;
-  if (!o.sampler.empty())
+  if (!o.sampler.empty()) {
+    if (o.sampler != "sobol" && o.sampler != "independent")
+      throw std::invalid_argument("--sampler: expected sobol or independent, got '" + o.sampler + "'");
     rig.render.sampler = o.sampler == "sobol" ? render::RenderSampler::Sobol : render::RenderSampler::Independent;
+  }
   return rig;
 }
 
@@ -89,6 +92,8 @@ RenderJob make_render_job(const RenderOptions& o) {
   job.threads = o.threads.value_or(0);
   job.transient = rig.render.transient;  // the rig's histogram, overridden by the options
   job.transient.enabled = job.transient.enabled || o.transient || !o.t_start.empty() || !o.bin_width.empty() || o.bins;
+  if (o.transient_format != "dense" && o.transient_format != "sparse" && o.transient_format != "both")
+    throw std::invalid_argument("--transient-format: expected dense, sparse or both, got '" + o.transient_format + "'");
   job.transient_format = o.transient_format == "sparse" ? TransientFormat::Sparse
                          : o.transient_format == "both" ? TransientFormat::Both
                                                         : TransientFormat::Dense;

@@ -96,12 +96,11 @@ std::string temp_item_name(int index) {
   return buf;
 }
 
-// "outputs": a list of array names, or "all"; absent: the training default (docs/datasets.md).
-void read_outputs(json::Fields& f, const nlohmann::json& j, Manifest& m) {
+// "outputs": a list of array names, or "all"; absent: the training default (docs/datasets.md),
+// frames in DN when every rig has a sensor.
+void read_outputs(json::Fields& f, const nlohmann::json& j, bool all_rigs_have_sensors, Manifest& m) {
   if (!j.contains("outputs")) {
-    bool sensors = true;
-    for (const std::string& r : m.rigs) sensors = sensors && load_rig(r).sensor.has_value();
-    m.outputs = {sensors ? "frames_dn" : "frames", "depth_gt", "mask"};
+    m.outputs = {all_rigs_have_sensors ? "frames_dn" : "frames", "depth_gt", "mask"};
   } else if (j.at("outputs").is_string()) {
     std::string all;
     f.get("outputs", all);
@@ -138,10 +137,13 @@ Manifest load_manifest(const std::string& path) {
     m.scenes[i] = resolve(path, m.scenes[i]);
     if (!fs::is_regular_file(m.scenes[i])) f.fail("scenes", i, "no such file: " + m.scenes[i]);
   }
+  // Each rig read once (errors name the rig file and pointer); the checks below need only
+  // whether it has a sensor.
+  std::vector<std::string> sensorless;
   for (std::size_t i = 0; i < m.rigs.size(); ++i) {
     m.rigs[i] = resolve(path, m.rigs[i]);
     if (!fs::is_regular_file(m.rigs[i])) f.fail("rigs", i, "no such file: " + m.rigs[i]);
-    load_rig(m.rigs[i]);  // errors name the rig file and pointer
+    if (!load_rig(m.rigs[i]).sensor) sensorless.push_back(m.rigs[i]);
   }
   if (auto p = f.object("poses")) {
     p->get_enum("sampler", m.poses.kind,
@@ -186,9 +188,8 @@ Manifest load_manifest(const std::string& path) {
             "read_noise_e", v, [](double x) { return x >= 0; }, "electrons >= 0"))
       m.noise.read_noise_e = v;
     n->finish();
-    for (std::size_t i = 0; i < m.rigs.size(); ++i)
-      if (!load_rig(m.rigs[i]).sensor)
-        f.fail("noise", "rig " + m.rigs[i] + " has no \"sensor\" object, so there is no noise chain to set");
+    if (!sensorless.empty())
+      f.fail("noise", "rig " + sensorless[0] + " has no \"sensor\" object, so there is no noise chain to set");
   }
   if (auto q = f.object("quality_spp")) {
     m.spp.clear();
@@ -203,7 +204,7 @@ Manifest load_manifest(const std::string& path) {
     f.fail("quality", "expected a key of quality_spp, got \"" + m.quality + "\"");
   f.get("transient", m.transient);
   f.get("exr", m.exr);
-  read_outputs(f, j, m);
+  read_outputs(f, j, sensorless.empty(), m);
   f.get_int("noise_draws", m.noise_draws, 1);
   if (m.noise_draws > kMaxNoiseDraws)
     f.fail("noise_draws",
@@ -211,10 +212,8 @@ Manifest load_manifest(const std::string& path) {
   if (m.noise_draws > 1 && !m.outputs.empty() &&
       std::find(m.outputs.begin(), m.outputs.end(), "frames_dn") == m.outputs.end())
     f.fail("noise_draws", "the draws are stored in frames_dn, which outputs does not list");
-  if (m.noise_draws > 1)
-    for (const std::string& r : m.rigs)
-      if (!load_rig(r).sensor)
-        f.fail("noise_draws", "rig " + r + " has no \"sensor\" object: there is no noise to draw");
+  if (m.noise_draws > 1 && !sensorless.empty())
+    f.fail("noise_draws", "rig " + sensorless[0] + " has no \"sensor\" object: there is no noise to draw");
   if (auto s = f.object("split")) {
     Manifest::Split sp;
     for (auto [key, v] : {std::pair{"train", &sp.train}, std::pair{"val", &sp.val}, std::pair{"test", &sp.test}})

@@ -381,15 +381,16 @@ void write_measurement_outputs(const camera::Capture& c, const std::string& dir,
   const Measurement& m = c.measurement;
   const std::size_t Hs = m.H, Ws = m.W, npix = Hs * Ws;
   if (npy.wants("measurements.npy")) {
-    io::write_measurements(dir, m);
+    io::write_measurements(dir, m);  // with noise_sigma.npy when the noise is known per pixel
     npy.arrays["measurements.npy"] = {{"shape", {Hs, Ws, static_cast<std::size_t>(m.S)}},
                                       {"axes", "H,W,S"},
                                       {"unit", m.units},
                                       {"kind", kind_name(m.kind)}};
+    if (!m.noise_sigma_map.empty())
+      npy.arrays["noise_sigma.npy"] = {{"shape", Shape{Hs, Ws}},
+                                       {"axes", "H,W"},
+                                       {"unit", "std of one measurement value (measurements.json units)"}};
   }
-  if (!m.noise_sigma_map.empty() && npy.wants("measurements.npy"))
-    npy.arrays["noise_sigma.npy"] = {
-        {"shape", Shape{Hs, Ws}}, {"axes", "H,W"}, {"unit", "std of one measurement value (measurements.json units)"}};
   const std::vector<float> snr = solvers::signal_to_noise(m);
   if (!snr.empty()) {
     std::vector<std::uint8_t> low(npix);

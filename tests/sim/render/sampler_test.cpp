@@ -122,7 +122,7 @@ TEST(Sampler, SobolPrefixesAreNetsInEveryPairAndStratifiedIn1D) {
       if (++count[static_cast<std::size_t>(x * (1 << m))] > 1) return false;
     return true;
   };
-  Sampler s(3, SamplerKind::Sobol);
+  Sampler s(3, RenderSampler::Sobol);
   for (std::uint64_t pixel : {0ull, 1ull, 777ull, 123456ull})
     for (int m : {0, 1, 4, 7, 10}) {
       const int n = 1 << m;
@@ -150,7 +150,7 @@ TEST(Sampler, SobolPrefixesAreNetsInEveryPairAndStratifiedIn1D) {
 // Sobol mode: pixels and dimensions are decorrelated (each has its own shuffle and scramble),
 // and a value is a pure function of (seed, pixel, index, name).
 TEST(Sampler, SobolStreamsDifferByPixelAndDimensionAndRepeat) {
-  Sampler a(9, SamplerKind::Sobol), b(9, SamplerKind::Sobol), c(10, SamplerKind::Sobol);
+  Sampler a(9, RenderSampler::Sobol), b(9, RenderSampler::Sobol), c(10, RenderSampler::Sobol);
   constexpr int n = 4096;
   double sxy = 0, sx = 0, sy = 0, sxx = 0, syy = 0;
   for (int i = 0; i < n; ++i) {
