@@ -1,51 +1,28 @@
-// Transient videos and streaks (tools/video). Expected values follow from the definitions of
-// docs/formats.md (bin t holds start + t w <= L < start + (t + 1) w) and of camera unwarping
-// (L' = L - d, d the camera-to-surface distance), not from the code's output.
+// Transient videos and contact sheets (tools/video). Expected values follow from the
+// definitions of docs/formats.md (bin t holds start + t w <= L < start + (t + 1) w), of
+// camera unwarping (L' = L - d, d the camera-to-surface distance), of the time range and of
+// the layout constants (tools/video/layout.h, docs/videos.md), not from the code's output.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <string>
 
-#include <nlohmann/json.hpp>
-
+#include "tests/video/fake_render.h"
 #include "tof/conventions.h"
 #include "tools/io/atomic_file.h"
-#include "tools/io/exr.h"
-#include "tools/io/npy.h"
+#include "tools/video/layout.h"
 #include "tools/video/video.h"
 
 namespace fs = std::filesystem;
 using namespace tof;
+using tof_test::FakeRender;
+using tof_test::RampRender;
+namespace L = tof::video::layout;
 
 namespace {
-
-// A render folder as `tof render --transient` writes it, with hand-placed light: pixel (0, 0)
-// holds weight 1 in bin 5 and pixel (0, 1) weight 2 in bin 12 of channel 0; channel 1 holds
-// pixel (1, 0)'s weight 4 in bin 8. start 1 m, bins of 0.1 m, 20 bins.
-struct FakeRender {
-  fs::path dir;
-  static constexpr std::size_t C = 2, H = 2, W = 2, T = 20;
-  explicit FakeRender(const std::string& name, bool with_transient = true) {
-    dir = fs::temp_directory_path() / ("tof_video_test_" + name);
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-    nlohmann::json meta = {{"width", W}, {"height", H}, {"channels", {"total", "direct"}}};
-    meta["transient"] = with_transient ? nlohmann::json{{"start_m", 1.0}, {"bin_width_m", 0.1}, {"bins", T}} : nullptr;
-    io::write_file_atomic((dir / "meta.json").string(), meta.dump());
-    std::vector<float> t(C * H * W * T, 0.0f);
-    auto at = [&](std::size_t c, std::size_t y, std::size_t x, std::size_t b) -> float& {
-      return t[((c * H + y) * W + x) * T + b];
-    };
-    at(0, 0, 0, 5) = 1;
-    at(0, 0, 1, 12) = 2;
-    at(1, 1, 0, 8) = 4;
-    io::write_npy((dir / "transient.npy").string(), {C, H, W, T}, t);
-    io::write_npy((dir / "distance_gt.npy").string(), {H, W}, std::vector<float>{0.25f, 0.5f, 0.4f, 0.0f});
-  }
-  ~FakeRender() { fs::remove_all(dir); }
-};
 
 std::string run(const std::string& cmd) {
   std::string out;
@@ -55,6 +32,19 @@ std::string run(const std::string& cmd) {
   while (std::fgets(buf, sizeof buf, p)) out += buf;
   ::pclose(p);
   return out;
+}
+
+int even(int v) { return v + v % 2; }
+
+// The message of what `f` throws, or "" when it does not.
+template <class F>
+std::string error_of(F&& f) {
+  try {
+    f();
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "";
 }
 
 }  // namespace
@@ -119,45 +109,159 @@ TEST(Video, EncodesTheExpectedFramesAndSize) {
   s.bins_per_frame = 2;
   s.scale = 3;
   const video::VideoRenderer v(vol, s);
-  // Light in bins 5..12 over both channels: 8 bins / 2 = 4 frames.
+  // Light in bins 5..12 (the total panel's energy ends in bin 12): 8 bins / 2 = 4 frames.
   ASSERT_EQ(v.frames(), 4);
   const fs::path mp4 = r.dir / "t.mp4", png = r.dir / "png";
   video::write_video(v, mp4.string(), png.string());
   ASSERT_TRUE(fs::exists(mp4));
-  // Two panels of 2 x 3 = 6 pixels, a 4-pixel gap (16 wide); 18-pixel label bar + 6 + 20-pixel
-  // time bar = 44 high (tools/video/video.cpp layout constants; both even).
+  // Two panels of 2 x 3 = 6 pixels and a gap: narrower than kMinWidth, so kMinWidth wide; the
+  // label bar, 6 panel rows, the time bar and the colour bar block high, both rounded to even.
+  const int width = even(std::max(2 * 6 + L::kGap, L::kMinWidth));
+  const int height = even(L::kLabelBar + 6 + L::kTimeBar + L::kBarBlock);
   const std::string probe =
       run("ffprobe -v error -count_frames -select_streams v:0 -show_entries "
           "stream=nb_read_frames,width,height -of csv=p=0 '" +
           mp4.string() + "'");
-  EXPECT_EQ(probe, "16,44,4\n");
+  EXPECT_EQ(probe, std::to_string(width) + "," + std::to_string(height) + ",4\n");
   std::size_t pngs = 0;
   for (const auto& e : fs::directory_iterator(png)) pngs += e.path().extension() == ".png";
   EXPECT_EQ(pngs, 4u);
+  // The PNG frames are the frames, byte for byte.
+  const auto f2 = tof_test::read_image(png / "frame_00002.png");
+  const video::Rgb8Image want = v.frame(2);
+  ASSERT_EQ(f2.width, want.width);
+  ASSERT_EQ(f2.height, want.height);
+  EXPECT_TRUE(std::memcmp(f2.pixels.data(), want.rgb.data(), want.rgb.size()) == 0);
   for (const auto& e : fs::directory_iterator(r.dir))
     EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
 }
 
-TEST(Video, StreakConservesEachPixelsWeight) {
-  FakeRender r("streak");
+TEST(Video, FrameShowsThePanelStripAtTheDocumentedOffset) {
+  RampRender r("layout");
   const auto vol = video::read_transient(r.dir.string());
-  video::StreakSettings s;
-  s.row = 0;
-  const fs::path exr = r.dir / "streak.exr";
-  video::write_streak(vol, s, exr.string());
-  int w = 0, h = 0;
-  std::vector<std::string> names;
-  const auto xt = io::read_exr(exr.string(), w, h, names);
-  ASSERT_EQ(w, 2);
-  ASSERT_EQ(h, 8);  // bins 5..12 of row 0
-  double col0 = 0, col1 = 0;
-  for (int t = 0; t < h; ++t)
-    col0 += xt[static_cast<std::size_t>(t) * 2], col1 += xt[static_cast<std::size_t>(t) * 2 + 1];
-  EXPECT_NEAR(col0, 1.0, 1e-6);
-  EXPECT_NEAR(col1, 2.0, 1e-6);
-  EXPECT_NEAR(xt[0], 1.0, 1e-6);          // bin 5 is the first row
-  EXPECT_NEAR(xt[7 * 2 + 1], 2.0, 1e-6);  // bin 12 the last
-  EXPECT_NO_THROW(video::write_streak(vol, s, (r.dir / "streak.png").string()));
+  video::VideoSettings s;
+  s.scale = 3;  // panels 9 x 6 pixels
+  const video::VideoRenderer v(vol, s);
+  for (int i : {0, v.frames() / 2}) {
+    const video::Rgb8Image f = v.frame(i), strip = v.panels(i);
+    ASSERT_EQ(strip.width, 2 * 9 + L::kGap);
+    ASSERT_EQ(strip.height, 6);
+    EXPECT_EQ(video::crop(f, {0, L::kLabelBar, strip.width, L::kLabelBar + strip.height}).rgb, strip.rgb) << i;
+  }
+  s.scale = 1;  // 2 panel rows
+  EXPECT_EQ(video::VideoRenderer(vol, s).frame(0).height, even(L::kLabelBar + 2 + L::kTimeBar + L::kBarBlock));
+  // Panel pixels are the tone curve of the frame values: the total panel's pixel (0, 0) in
+  // frame 3 (bin 4 + 3 = 7 from the first lit bin 4) holds (t + 1) = 8 at x = 0, y = 0.
+  s.scale = 1;
+  s.tone.exposure = 100;
+  const video::VideoRenderer fixed(vol, s);
+  EXPECT_NEAR(fixed.frame_path_length_m(3), RampRender::kStart + 7 * RampRender::kBin, 1e-12);
+  const video::Rgb8Image strip = fixed.panels(3);
+  EXPECT_EQ(strip.at(0, 0)[0], std::lround(255 * (1 + std::log10(8.0 / 100) / 3)));  // gray: 255 y
+}
+
+TEST(Video, TimeRangeEndsWhereTheEnergyFractionIsReached) {
+  // Total: weight 1 in each of bins 2, 3, 4 of pixel (0, 0) and a faint tail 1e-4 in bin 18;
+  // direct: light in bin 1 (the first bin holding light of the shown channels).
+  const fs::path dir = tof_test::fresh_dir("range");
+  std::vector<float> t(2 * 1 * 1 * 20, 0.0f);
+  t[2] = t[3] = t[4] = 1;
+  t[18] = 1e-4f;
+  t[20 + 1] = 0.5f;
+  tof_test::write_render(dir, 1, 1, 20, 0.0, 0.03, {"total", "direct"}, t, {1.0f});
+  const auto vol = video::read_transient(dir.string());
+  video::VideoSettings s;
+  // Cumulative total energy 1, 2, 3 after bins 2, 3, 4, of 3.0001: 0.999 of it (2.9997) is
+  // reached in bin 4, so the range is bins [1, 5).
+  const video::VideoRenderer v(vol, s);
+  EXPECT_EQ(v.range().first_bin, 1u);
+  EXPECT_EQ(v.range().end_bin, 5u);
+  EXPECT_EQ(v.frames(), 4);
+  EXPECT_NEAR(v.range().energy_kept, 3.0 / (3.0 + 1e-4), 1e-7);
+  EXPECT_NEAR(v.frame_path_length_m(0), 0.03, 1e-12);
+  s.energy_fraction = 0.5;  // 1.50005: reached in bin 3
+  EXPECT_EQ(video::VideoRenderer(vol, s).range().end_bin, 4u);
+  s.energy_fraction = 1;  // every bin holding light: up to the tail in bin 18
+  const video::VideoRenderer all(vol, s);
+  EXPECT_EQ(all.range().end_bin, 19u);
+  EXPECT_EQ(all.frames(), 18);
+  EXPECT_NEAR(all.range().energy_kept, 1.0, 1e-12);
+  s.crop = false;  // the whole axis
+  EXPECT_EQ(video::VideoRenderer(vol, s).frames(), 20);
+  fs::remove_all(dir);
+}
+
+TEST(Video, ExposureIsGlobalFixedOrPerFrame) {
+  FakeRender r("exposure");
+  const auto vol = video::read_transient(r.dir.string());
+  video::VideoSettings s;
+  s.channels = {"total"};
+  // 8 frames (bins 5..12). The positive frame values of the video are {1, 2}: the 99.5th
+  // percentile (nearest rank below, index floor(0.995 (2 - 1)) = 0) is 1.
+  const video::VideoRenderer global(vol, s);
+  ASSERT_EQ(global.frames(), 8);
+  EXPECT_EQ(global.exposure(), 1.0);
+  EXPECT_EQ(global.frame_exposure(7), 1.0);
+  EXPECT_EQ(global.colour_bar(0).note.find("per-frame"), std::string::npos);
+  s.normalize_per_frame = true;  // frame 0 holds {1}, frame 7 {2}, frames 1..6 nothing (1)
+  const video::VideoRenderer per(vol, s);
+  EXPECT_EQ(per.frame_exposure(0), 1.0);
+  EXPECT_EQ(per.frame_exposure(3), 1.0);
+  EXPECT_EQ(per.frame_exposure(7), 2.0);
+  for (int i = 0; i < per.frames(); ++i)
+    EXPECT_NE(per.colour_bar(i).note.find("per-frame normalised"), std::string::npos) << i;
+  // Frame 7's pixel (0, 1) is its own exposure: white (log map, tone 1); globally also white.
+  EXPECT_EQ(per.panels(7).at(2, 0)[0], 255);
+  s.normalize_per_frame = false;
+  s.tone.exposure = 20;  // fixed: 2 is one decade below, tone 1 - 1/3
+  const video::VideoRenderer fixed(vol, s);
+  EXPECT_EQ(fixed.frame_exposure(7), 20.0);
+  EXPECT_EQ(fixed.panels(7).at(2, 0)[0], std::lround(255 * (1 - 1.0 / 3)));
+  EXPECT_EQ(fixed.unit(), "W m^-2 sr^-1 per 334 ps");  // 0.1 m / c = 333.56 ps
+}
+
+TEST(VideoSheet, FramesAreEvenlySpaced) {
+  // i_k = round(k (F - 1) / (N - 1)), halves up; N = 1: round((F - 1) / 2).
+  EXPECT_EQ(video::sheet_frames(8, 4), (std::vector<int>{0, 2, 5, 7}));   // 0, 2.33, 4.67, 7
+  EXPECT_EQ(video::sheet_frames(100, 3), (std::vector<int>{0, 50, 99}));  // 49.5 rounds up
+  EXPECT_EQ(video::sheet_frames(5, 5), (std::vector<int>{0, 1, 2, 3, 4}));
+  EXPECT_EQ(video::sheet_frames(10, 1), (std::vector<int>{5}));  // 4.5
+  EXPECT_EQ(video::sheet_frames(9, 1), (std::vector<int>{4}));
+  EXPECT_EQ(video::sheet_frames(1, 1), (std::vector<int>{0}));
+}
+
+TEST(VideoSheet, TilesEqualTheFramesPanelsByteForByte) {
+  RampRender r("sheet");
+  const auto vol = video::read_transient(r.dir.string());
+  video::VideoSettings s;
+  s.scale = 4;  // two panels of 12 x 8
+  const video::VideoRenderer v(vol, s);
+  const int F = v.frames();
+  // Total's light in bins 4 .. 22 (pixel (1, 2): t < 20 + 2 + 1); the last bin's 6 x 23 = 138
+  // is more than 0.1 % of the total energy, so all 19 bins are kept.
+  ASSERT_EQ(F, 19);
+  video::SheetSettings sh;
+  sh.tiles = 5;  // ceil(sqrt(5)) = 3 columns, 2 rows; frames round(k 18 / 4) = 0, 5, 9, 14, 18
+  const fs::path out = r.dir / "sheet.png";
+  video::write_sheet(v, sh, out.string());
+  const auto img = tof_test::read_image(out);
+  const int tw = 2 * 12 + L::kGap, th = 8, cell = std::max(tw, L::kMinCellWidth), C = 3, R = 2;
+  ASSERT_EQ(img.width, std::max(C * cell + (C - 1) * L::kSheetGap, L::kMinWidth));
+  ASSERT_EQ(img.height, L::kLabelBar + R * (th + L::kTimeBar) + L::kBarBlock);
+  ASSERT_EQ(img.channels, 3);
+  const int frames[5] = {0, 5, 9, 14, 18};
+  for (int k = 0; k < 5; ++k) {
+    const video::Rgb8Image f = v.frame(frames[k]);
+    const int x0 = (k % C) * (cell + L::kSheetGap), y0 = L::kLabelBar + (k / C) * (th + L::kTimeBar);
+    int differing = 0;
+    for (int y = 0; y < th; ++y)
+      for (int x = 0; x < tw; ++x) differing += std::memcmp(img.at(x0 + x, y0 + y), f.at(x, L::kLabelBar + y), 3) != 0;
+    EXPECT_EQ(differing, 0) << "tile " << k << " (frame " << frames[k] << ")";
+  }
+  // The sheet's tiles are not blank: frame 9 (bin 13) is lit.
+  EXPECT_GT(v.frame(9).at(0, L::kLabelBar)[0], 0);
+  sh.columns = 5;  // one row
+  EXPECT_EQ(video::contact_sheet(v, sh).height, L::kLabelBar + (th + L::kTimeBar) + L::kBarBlock);
 }
 
 TEST(Video, BadInputNamesTheProblemAndLeavesNothing) {
@@ -176,9 +280,35 @@ TEST(Video, BadInputNamesTheProblemAndLeavesNothing) {
   s.channels = {};
   s.fps = 0;
   EXPECT_THROW(video::VideoRenderer(vol, s), std::invalid_argument);
-  // An output folder that is a file: an error naming it, and no final or temporary file.
   s.fps = 30;
+  // Each bad setting is named with its option.
+  auto message = [&](auto change) {
+    video::VideoSettings b = s;
+    change(b);
+    return error_of([&] { video::VideoRenderer(vol, b); });
+  };
+  EXPECT_NE(message([](auto& b) { b.energy_fraction = 0; }).find("--energy-fraction"), std::string::npos);
+  EXPECT_NE(message([](auto& b) { b.energy_fraction = 1.5; }).find("--energy-fraction"), std::string::npos);
+  EXPECT_NE(message([](auto& b) { b.tone.shape.decades = 0; }).find("--decades"), std::string::npos);
+  EXPECT_NE(message([](auto& b) { b.tone.exposure = -1; }).find("--exposure"), std::string::npos);
+  EXPECT_NE(message([](auto& b) { b.tone.exposure = 1, b.normalize_per_frame = true; }).find("--normalize-per-frame"),
+            std::string::npos);
   const video::VideoRenderer v(vol, s);
+  video::SheetSettings sh;
+  EXPECT_NE(error_of([&] { video::contact_sheet(v, sh); }).find("--sheet"), std::string::npos);  // 0 tiles
+  sh.tiles = 40;
+  EXPECT_NE(error_of([&] { video::contact_sheet(v, sh); }).find("only 8 frames"), std::string::npos);
+  sh.tiles = 2;
+  sh.columns = 3;
+  EXPECT_NE(error_of([&] { video::contact_sheet(v, sh); }).find("--sheet-columns"), std::string::npos);
+  sh.columns = 0;
+  EXPECT_NE(error_of([&] { video::write_sheet(v, sh, (ok.dir / "sheet.mp4").string()); }).find("PNG"),
+            std::string::npos);
+  video::VideoSettings pf = s;
+  pf.normalize_per_frame = true;
+  EXPECT_NE(error_of([&] { video::contact_sheet(video::VideoRenderer(vol, pf), sh); }).find("--normalize-per-frame"),
+            std::string::npos);
+  // An output folder that is a file: an error naming it, and no final or temporary file.
   io::write_file_atomic((ok.dir / "blocker").string(), "x");
   const fs::path out = ok.dir / "blocker" / "t.mp4";
   try {
@@ -187,6 +317,8 @@ TEST(Video, BadInputNamesTheProblemAndLeavesNothing) {
   } catch (const std::exception& e) {
     EXPECT_NE(std::string(e.what()).find("blocker"), std::string::npos) << e.what();
   }
+  EXPECT_NE(error_of([&] { video::write_sheet(v, sh, (ok.dir / "blocker" / "s.png").string()); }).find("blocker"),
+            std::string::npos);
   std::size_t entries = 0;
   for (const auto& e : fs::directory_iterator(ok.dir))
     entries += e.path().filename().string().find(".tmp") != std::string::npos;

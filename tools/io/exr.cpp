@@ -67,7 +67,7 @@ bool strip_exr_attribute(std::string& file, const std::string& attribute) {
 }
 
 void write_exr(const std::string& path, int width, int height, const std::vector<std::string>& channel_names,
-               const std::vector<float>& planar) {
+               const std::vector<float>& planar, const std::vector<ExrAttribute>& attributes) {
   const std::size_t nc = channel_names.size();
   const std::size_t npix = static_cast<std::size_t>(width) * height;
   if (nc == 0 || planar.size() != nc * npix)
@@ -85,6 +85,11 @@ void write_exr(const std::string& path, int width, int height, const std::vector
   spec.channelnames = channel_names;
   spec.alpha_channel = -1;
   spec.attribute("compression", "zip");
+  for (const ExrAttribute& a : attributes) {
+    if (const auto* text = std::get_if<std::string>(&a.value)) spec.attribute(a.name, *text);
+    if (const auto* number = std::get_if<double>(&a.value)) spec.attribute(a.name, OIIO::TypeDesc::DOUBLE, number);
+    if (const auto* integer = std::get_if<int>(&a.value)) spec.attribute(a.name, *integer);
+  }
   bool ok = out->open(tmp, spec) && out->write_image(OIIO::TypeDesc::FLOAT, interleaved.data());
   std::string err = ok ? "" : out->geterror();
   ok = out->close() && ok;

@@ -2,15 +2,22 @@
 #pragma once
 
 #include <string>
+#include <variant>
 #include <vector>
 
 namespace tof::io {
 
-// Writes a (C,H,W) planar float array as one EXR with C named channels (row 0 = top).
-// Throws std::runtime_error naming the file on failure; nothing is left under `path` then.
-// The header carries no capture date: the same pixels give the same bytes.
+// A header attribute of write_exr: a string, a double or an int (e.g. "tof:start_s").
+struct ExrAttribute {
+  std::string name;
+  std::variant<std::string, double, int> value;
+};
+
+// Writes a (C,H,W) planar float array as one EXR with C named channels (row 0 = top) and the
+// given extra header attributes. Throws std::runtime_error naming the file on failure; nothing
+// is left under `path` then. The header carries no capture date: the same pixels give the same bytes.
 void write_exr(const std::string& path, int width, int height, const std::vector<std::string>& channel_names,
-               const std::vector<float>& planar);
+               const std::vector<float>& planar, const std::vector<ExrAttribute>& attributes = {});
 
 // Removes the attribute `attribute` from a single-part scanline EXR held in `file`, shifting
 // the chunk offset table to match. Returns false (file unchanged) when the layout is not that.

@@ -1,11 +1,12 @@
-// Transient videos and streak images from a `tof render --transient` folder.
+// Transient videos and contact sheets from a `tof render --transient` folder (docs/videos.md).
 //
-// Contract: every frame of one video uses one exposure (fixed before the first frame is drawn,
-// so the video does not flicker); panels are the requested channels side by side, each labelled,
-// with the frame's time stamp. Time is optical path length L over c (docs/conventions.md); with
-// `unwarp` each pixel's camera-to-surface leg (distance_gt.npy) is removed, so a frame shows
-// light arriving at the surfaces at one world time instead of reaching the camera.
-// Outputs are written to temporary names and renamed when complete (tools/io/atomic_file.h).
+// Contract: a frame is the requested channels' panels side by side (each labelled), the
+// frame's time stamp and path length, and a colour bar in radiance units (layout.h). Unless
+// the user asks for per-frame normalisation, every frame uses one exposure, fixed before the
+// first frame is drawn, so the video does not flicker. Time is optical path length L over c
+// (docs/conventions.md); with `unwarp` each pixel's camera-to-surface leg (distance_gt.npy) is
+// removed, so a frame shows light arriving at the surfaces at one world time instead of
+// reaching the camera. Outputs are written to temporary names and renamed when complete.
 #pragma once
 
 #include <cstdint>
@@ -13,25 +14,12 @@
 #include <string>
 #include <vector>
 
+#include "tools/video/colour_bar.h"
+#include "tools/video/draw.h"
+#include "tools/video/tone_map.h"
+#include "tools/video/transient.h"
+
 namespace tof::video {
-
-// The transient of a render folder: transient.npy (C, H, W, T) and its time axis from meta.json.
-struct TransientVolume {
-  std::string dir;
-  std::vector<std::string> channels;
-  std::size_t H = 0, W = 0, T = 0;
-  double start_m = 0, bin_width_m = 0;  // bin t holds start + t w <= L < start + (t + 1) w
-  std::vector<float> data;              // (C, H, W, T)
-  std::vector<float> distance_gt;       // (H, W) camera centre to visible surface, m; 0 = miss
-  const float* pixel(std::size_t c, std::size_t y, std::size_t x) const { return &data[((c * H + y) * W + x) * T]; }
-  int channel_index(const std::string& name) const;  // -1 when absent
-};
-
-// Reads DIR/meta.json, DIR/transient.npy and DIR/distance_gt.npy. Throws std::runtime_error
-// (or json::JsonError) naming the file and what was expected, e.g. a render without --transient.
-TransientVolume read_transient(const std::string& dir);
-
-enum class Colormap { Gray, Cubehelix };
 
 struct VideoSettings {
   std::vector<std::string> channels;  // empty: total, then direct, inter_reflection, subsurface,
@@ -39,31 +27,42 @@ struct VideoSettings {
   Colormap colormap = Colormap::Gray;
   bool unwarp = false;
   double fps = 30;
-  int scale = 2;                      // integer upscaling of each panel (nearest neighbour)
-  int bins_per_frame = 1;             // time bins summed into one frame
-  double exposure_percentile = 99.5;  // of the positive values of the total (first) panel
-  double gamma = 2.2;                 // display gamma of the tone curve
-  bool crop = true;                   // time range = the bins holding light (any shown channel),
-                                      // not the whole histogram axis
-  void validate() const;              // throws std::invalid_argument naming the field
-};
-
-struct Rgb8Image {
-  int width = 0, height = 0;
-  std::vector<std::uint8_t> rgb;  // row-major, 3 bytes per pixel
+  int scale = 2;                     // integer upscaling of each panel (nearest neighbour)
+  int bins_per_frame = 1;            // time bins summed into one frame
+  ToneSettings tone;                 // exposure from the first panel's positive frame values
+  bool normalize_per_frame = false;  // E = each frame's own percentile (frames say so)
+  bool crop = true;                  // time range from where the light is (transient.h), not the whole axis
+  double energy_fraction = 0.999;    // of the first panel's energy kept by the range, (0, 1]
+  void validate() const;             // throws std::invalid_argument naming the field and option
 };
 
 // Draws the frames of one video. Construction fixes the channels, the time range and the
-// exposure; frame(i) is a pure function of i.
+// exposure(s); panels(i) and frame(i) are pure functions of i.
 class VideoRenderer {
  public:
   VideoRenderer(const TransientVolume& vol, const VideoSettings& s);
   int frames() const { return frames_; }
-  double exposure() const { return exposure_; }
+  // The exposure E of frame i (the same for every frame unless normalize_per_frame).
+  double frame_exposure(int i) const {
+    return s_.normalize_per_frame ? exposures_[static_cast<std::size_t>(i)] : exposure_;
+  }
+  double exposure() const { return exposure_; }  // the video's (global) exposure
+  double frame_length_m() const { return s_.bins_per_frame * vol_.bin_width_m; }
+  double frame_path_length_m(int i) const { return L_start_ + i * frame_length_m(); }  // start of frame i
   double frame_time_s(int i) const;  // start of frame i (unwarped time with `unwarp`)
-  Rgb8Image frame(int i) const;
+  const TimeRange& range() const { return range_; }
   const std::vector<std::string>& channels() const { return names_; }
+  const VideoSettings& settings() const { return s_; }
   double fps() const { return s_.fps; }
+
+  // The panel strip of frame i: P panels of W s x H s with kGap black columns between them,
+  // no text. frame(i) and the contact sheet both show exactly these pixels.
+  Rgb8Image panels(int i) const;
+  Rgb8Image frame(int i) const;  // layout.h, "Video frame"
+  ColourBar colour_bar(int i) const;
+  // "W m^-2 sr^-1 per 33.4 ps": the unit of a frame's values (radiance summed over the frame).
+  std::string unit() const;
+
   // The first panel's weight of pixel (y, x) over (unwarped) path lengths [L0, L1), metres.
   float value_at(std::size_t y, std::size_t x, double L0, double L1) const { return value(0, y, x, L0, L1); }
 
@@ -73,9 +72,11 @@ class VideoRenderer {
   VideoSettings s_;
   std::vector<int> panels_;  // channel indices
   std::vector<std::string> names_;
+  TimeRange range_;
   double L_start_ = 0;  // path length of frame 0, m
   int frames_ = 0;
   double exposure_ = 1;
+  std::vector<double> exposures_;  // per frame, with normalize_per_frame
 };
 
 using ProgressFn = std::function<void(std::int64_t done, std::int64_t total)>;
@@ -85,24 +86,21 @@ using ProgressFn = std::function<void(std::int64_t done, std::int64_t total)>;
 void write_video(const VideoRenderer& r, const std::string& out_mp4, const std::string& png_dir,
                  const ProgressFn& progress = {});
 
-struct StreakSettings {
-  int row = -1;  // image row; < 0: the middle row
-  std::string channel = "total";
-  Colormap colormap = Colormap::Gray;
-  bool unwarp = false;
-  bool crop = true;
-  double exposure_percentile = 99.5;
-  double gamma = 2.2;
-  void validate() const;
+// Contact sheet: `tiles` frames in a grid of `columns` (0: ceil(sqrt(tiles))) columns.
+struct SheetSettings {
+  int tiles = 0;
+  int columns = 0;
+  void validate() const;  // throws std::invalid_argument naming the field and option
 };
 
-// The x-t image of one row: width W, height T (time grows downwards). `out` ending in .exr gets
-// the raw float values (one channel "Y"); any other extension OpenImageIO writes gets the
-// tone-mapped image.
-void write_streak(const TransientVolume& vol, const StreakSettings& s, const std::string& out);
+// The frames a sheet of n tiles shows out of `frames`: i_k = round(k (F - 1) / (n - 1)),
+// k = 0 .. n - 1; n = 1: the middle frame round((F - 1) / 2). Halves round up.
+std::vector<int> sheet_frames(int frames, int n);
 
-// Perceptual colour of v in [0, 1]: gray, or cubehelix (D. A. Green 2011, Bull. Astr. Soc.
-// India 39, 289, eq. 2; start 0.5, rotations -1.5, hue 1.2), whose luminance rises monotonically.
-void colormap(Colormap m, double v, std::uint8_t rgb[3]);
+// The sheet image (layout.h, "Contact sheet"); tile k is panels(sheet_frames(F, n)[k]).
+// Throws std::invalid_argument when the video has fewer frames than tiles, or when frames are
+// normalised one by one (a sheet has one colour bar).
+Rgb8Image contact_sheet(const VideoRenderer& r, const SheetSettings& s);
+void write_sheet(const VideoRenderer& r, const SheetSettings& s, const std::string& out_png);
 
 }  // namespace tof::video
