@@ -88,7 +88,7 @@ if(NOT TOF_SOLVERS_ONLY)
   install(TARGETS tof_json tof_scene tof_render tof_sensor tof_sim tof_camera EXPORT tofTargets
           ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
   install(FILES sim/scene/scene.h sim/scene/gltf_loader.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/sim/scene)
-  install(FILES sim/render/render.h sim/render/settings_json.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/sim/render)
+  install(FILES sim/render/render.h sim/render/settings_json.h sim/render/noise_target.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/sim/render)
   install(DIRECTORY sim/sensor/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/sim/sensor FILES_MATCHING PATTERN "*.h")
   install(DIRECTORY camera/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/camera FILES_MATCHING PATTERN "*.h")
 endif()

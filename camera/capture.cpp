@@ -144,7 +144,8 @@ render::RenderSettings capture_settings(const Rig& rig, const CaptureOptions& o)
   rs.threads = o.threads;
   const bool sensor_transient = rs.transient.enabled;
   rs.transient = o.transient;
-  rs.transient.enabled = rs.transient.enabled || sensor_transient;
+  rs.transient.enabled = rs.transient.enabled || sensor_transient || o.noise_target.has_value();
+  if (o.noise_target) o.noise_target->validate();
   check_memory(rig, rs);
   render::validate(rs);
   return rs;
@@ -175,10 +176,20 @@ Capture capture(const scene::Scene& scene, const Rig& rig, const CaptureOptions&
   Capture c;
   c.settings = capture_settings(rig, o);
   c.view = resolve_viewpoint(scene, rig, o.camera_override, o.camera_override_origin, o.camera_override_pointer);
-  c.render = render::render(scene, c.view.camera, c.view.emitter, c.settings, progress);
+  if (o.noise_target) {
+    render::NoiseTargetReport rep;
+    c.render = render::render_to_noise_target(scene, c.view.camera, c.view.emitter, c.settings, *o.noise_target, rep,
+                                              progress, o.on_noise_pass);
+    c.settings.spp = rep.spp;  // what the histogram holds
+    c.noise_report = rep;
+  } else {
+    c.render = render::render(scene, c.view.camera, c.view.emitter, c.settings, progress);
+  }
   const render::RenderResult& res = c.render;
   const std::size_t npix = static_cast<std::size_t>(res.width) * res.height;
   c.warnings = res.warnings;
+  if (c.noise_report && !c.noise_report->reached)
+    c.warnings.push_back(render::noise_target_summary(*o.noise_target, *c.noise_report));
   warn_lost_light(res, c.warnings);
 
   // The camera sees the total channel. Noise draws use their own seed stream (docs/sensor.md).

@@ -12,6 +12,7 @@
 
 #include "camera/frames.h"
 #include "camera/rig.h"
+#include "sim/render/noise_target.h"
 #include "sim/render/render.h"
 #include "tof/measurement.h"
 
@@ -38,6 +39,10 @@ struct CaptureOptions {
   std::string camera_override_origin = "command line", camera_override_pointer = "/camera";
   // Names the capture in the measurement's errors and source (`tof render`: its meta.json).
   std::string measurement_source = "capture";
+  // Set: the histogram is rendered to this noise target (render::render_to_noise_target), the
+  // rig's spp being the first pass's; the histogram is enabled.
+  std::optional<render::NoiseTargetSettings> noise_target;
+  render::NoisePassFn on_noise_pass;  // told after each noise-target pass (may be empty)
 };
 
 // The final render settings of a capture (the rig's, its sensor's needs, the options' seed,
@@ -72,6 +77,7 @@ struct Capture {
   Viewpoint view;
   render::RenderSettings settings;  // capture_settings
   render::RenderResult render;
+  std::optional<render::NoiseTargetReport> noise_report;  // with CaptureOptions::noise_target
   CameraFrames frames;
   Estimates estimates;                 // empty for coded and impulse rigs
   std::optional<Unwrapped> unwrapped;  // lock-in rigs with >= 2 frequencies

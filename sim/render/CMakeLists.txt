@@ -15,6 +15,7 @@ add_library(tof_render
   ground_truth.cpp
   render.cpp
   render_setup.cpp
+  noise_target.cpp
   path_classes.cpp
   medium.cpp
   settings_json.cpp

@@ -163,7 +163,7 @@ void render_tile(const Integrator& integ, const RenderSettings& s, const std::ve
       const std::size_t pix = static_cast<std::size_t>(y) * W + x;
       acc.reset();
       for (int n = 0; n < s.spp; ++n) {
-        sampler.start_pixel_sample(pix, static_cast<std::uint64_t>(n));
+        sampler.start_pixel_sample(pix, static_cast<std::uint64_t>(s.first_sample) + n);
         const glm::dvec2 u = sampler.get_pixel_2d();
         integ.trace(x + u.x, y + u.y, sampler, acc, st.rays);
       }

@@ -106,6 +106,10 @@ struct RenderSettings {
   int width = 160;
   int height = 120;
   int spp = 64;
+  // The samples of each pixel's sequence this render traces: [first_sample, first_sample + spp).
+  // Renders of disjoint ranges with one seed are parts of one longer render: their spp-weighted
+  // mean is that render's estimate (render_to_noise_target, noise_target.h, adds passes so).
+  int first_sample = 0;
   std::uint64_t seed = 1;
   int threads = 0;                     // 0 = all hardware threads; results do not depend on it
   int max_bounces = 6;                 // scattering events per path (1 = direct only)

@@ -44,6 +44,8 @@ void validate(const RenderSettings& s) {
   if (s.width <= 0) bad("width must be > 0, got " + str(s.width));
   if (s.height <= 0) bad("height must be > 0, got " + str(s.height));
   if (s.spp <= 0 || s.spp > kMaxSpp) bad("spp must be in [1, " + str(kMaxSpp) + "], got " + str(s.spp));
+  if (s.first_sample < 0 || s.first_sample > kMaxSpp - s.spp)
+    bad("first_sample must be in [0, " + str(kMaxSpp) + " - spp], got " + str(s.first_sample));
   if (s.threads < 0) bad("threads must be >= 0 (0 = all), got " + str(s.threads));
   if (s.max_bounces < 1) bad("max_bounces must be >= 1, got " + str(s.max_bounces));
   if (s.rr_start < 1) bad("rr_start must be >= 1, got " + str(s.rr_start));

@@ -29,6 +29,7 @@ json settings_to_json(const RenderSettings& s) {
   return json{{"width", s.width},
               {"height", s.height},
               {"spp", s.spp},
+              {"first_sample", s.first_sample},
               {"seed", s.seed},
               {"threads", s.threads},
               {"max_bounces", s.max_bounces},
@@ -58,6 +59,7 @@ RenderSettings settings_from_json(const json& j, const std::string& where, const
   r.get_int("spp", s.spp, 1);
   if (s.spp > kMaxSpp)
     r.fail("spp", "expected an integer in [1, " + std::to_string(kMaxSpp) + "], got " + std::to_string(s.spp));
+  r.get_int("first_sample", s.first_sample, 0);
   r.get("seed", s.seed);
   r.get_int("threads", s.threads, 0);
   r.get_int("max_bounces", s.max_bounces, 1);

@@ -294,3 +294,41 @@ TEST(Cli, BadSceneFailsCleanlyAndLeavesNothing) {
 }
 
 }  // namespace
+
+// --noise-target through the CLI: meta.json records the passes and the final spp, the samples
+// in stats match it, a target met on corner.gltf's total channel is reported, and the noise
+// knobs without the target are refused naming the options.
+TEST(Cli, NoiseTargetRecordsItsPassesInMeta) {
+  const fs::path dir = tof_test::temp_dir("noise_target");
+  const auto r = tof_test::run_tof("render " + tof_test::source("scenes/corner.gltf") +
+                                   " --width 24 --height 18 --spp 4 --bins 32 --noise-target 0.3 --noise-channel total"
+                                   " --noise-window-bins 2 --threads 2 --out " +
+                                   (dir / "r").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("noise target 0.3 of total (2-bin windows, 90 th percentile) reached"), std::string::npos)
+      << r.output;
+  const auto meta = tof_test::read_json(dir / "r" / "meta.json");
+  const auto& nt = meta["noise_target"];
+  ASSERT_TRUE(nt.is_object()) << meta.dump(1);
+  EXPECT_TRUE(nt["reached"].get<bool>());
+  EXPECT_EQ(nt["stop"], "target");
+  EXPECT_LE(nt["noise"].get<double>(), 0.3);
+  EXPECT_EQ(nt["window_bins"], 2);
+  ASSERT_GE(nt["passes"].size(), 1u);
+  EXPECT_EQ(nt["passes"].back()["spp"], nt["spp"]);
+  EXPECT_EQ(meta["spp"], nt["spp"]);
+  EXPECT_EQ(meta["stats"]["samples"].get<long long>(), 24LL * 18 * nt["spp"].get<long long>());
+  EXPECT_TRUE(fs::exists(dir / "r" / "transient.npy"));  // the target turns the histogram on
+
+  const auto bad = tof_test::run_tof("render " + tof_test::source("scenes/corner.gltf") +
+                                     " --width 8 --height 6 --max-spp 64 --out " + (dir / "bad").string());
+  EXPECT_NE(bad.status, 0);
+  EXPECT_NE(bad.output.find("go with --noise-target"), std::string::npos) << bad.output;
+  EXPECT_FALSE(fs::exists(dir / "bad"));
+  const auto zero = tof_test::run_tof("render " + tof_test::source("scenes/corner.gltf") +
+                                      " --width 8 --height 6 --noise-target 0 --out " + (dir / "zero").string());
+  EXPECT_NE(zero.status, 0);
+  EXPECT_NE(zero.output.find("--noise-target: noise target: relative_noise must be in (0, 10)"), std::string::npos)
+      << zero.output;
+  fs::remove_all(dir);
+}

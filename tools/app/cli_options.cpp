@@ -130,6 +130,27 @@ RenderJob make_render_job(const RenderOptions& o) {
     }
     job.camera_override = c;
   }
+  const bool noise_knob =
+      o.max_seconds || o.noise_percentile || o.noise_window_bins || o.max_spp || !o.noise_channel.empty();
+  if (noise_knob && !o.noise_target)
+    throw std::invalid_argument(
+        "--noise-channel, --noise-window-bins, --noise-percentile, --max-spp and --max-seconds go with --noise-target");
+  if (o.noise_target) {
+    render::NoiseTargetSettings t;
+    t.relative_noise = *o.noise_target;
+    t.channel = o.noise_channel;
+    t.window_bins = o.noise_window_bins.value_or(t.window_bins);
+    t.percentile = o.noise_percentile.value_or(t.percentile);
+    t.max_spp = o.max_spp.value_or(t.max_spp);
+    t.max_seconds = o.max_seconds.value_or(t.max_seconds);
+    try {
+      t.validate();
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(std::string("--noise-target: ") + e.what());
+    }
+    job.noise_target = t;
+    job.transient.enabled = true;
+  }
   job.write_exr = !o.no_exr;
   return job;
 }

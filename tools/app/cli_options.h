@@ -48,6 +48,10 @@ struct RenderOptions : RigOptions {
   std::vector<double> camera_position, camera_target, baseline;
   std::optional<double> yfov;
   bool no_exr = false;
+  // --noise-target P and its knobs (render::NoiseTargetSettings; unset: the struct's defaults).
+  std::optional<double> noise_target, max_seconds, noise_percentile;
+  std::optional<int> noise_window_bins, max_spp;
+  std::string noise_channel;
 };
 
 // The render job of `options` (rig, overrides, histogram, camera), checked with errors that name

@@ -56,4 +56,14 @@ void ProgressBar::finish() {
   }
 }
 
+void ProgressBar::restart(std::string label) {
+  finish();
+  std::lock_guard<std::mutex> lock(mutex_);
+  label_ = std::move(label);
+  finished_ = false;
+  start_ = std::chrono::steady_clock::now();
+  last_ = start_ - std::chrono::seconds(1);
+  last_done_ = last_total_ = 0;
+}
+
 }  // namespace tof::app

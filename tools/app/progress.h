@@ -16,6 +16,8 @@ class ProgressBar {
   ~ProgressBar();
   void update(std::int64_t done, std::int64_t total);
   void finish();
+  // Ends the current bar's line and starts a new bar (the next pass of a multi-pass run).
+  void restart(std::string label);
   bool enabled() const { return enabled_; }
 
  private:

@@ -28,12 +28,20 @@ void run_render(const RenderOptions& o) {
   };
 
   ProgressBar bar("render");
+  if (job.noise_target)
+    job.on_noise_pass = [&bar](const render::NoisePass& p, const render::NoiseTargetSettings& t) {
+      bar.restart("render (next pass)");
+      std::printf("noise target %.3g: %d spp, noise %.3g (%d windows) after %.2f s\n", t.relative_noise, p.spp, p.noise,
+                  p.counted, p.seconds);
+      std::fflush(stdout);
+    };
   const auto summary = run_render_job(job, [&](std::int64_t d, std::int64_t t) { bar.update(d, t); });
   bar.finish();
   for (const std::string& w : summary.scene_warnings) std::fprintf(stderr, "tof: warning: %s\n", w.c_str());
   const auto& st = summary.stats;
+  if (summary.noise_target_line.size()) std::printf("%s\n", summary.noise_target_line.c_str());
   std::printf("rendered %s: %dx%d, %d spp, %zu frequencies, camera from %s, emitter %s\n", o.scene.c_str(),
-              summary.width, summary.height, rig.render.spp, rig.frequencies_hz.size(), summary.camera_source.c_str(),
+              summary.width, summary.height, summary.spp, rig.frequencies_hz.size(), summary.camera_source.c_str(),
               summary.emitter_source.c_str());
   std::printf("%.2f s, %.3g rays/s (%llu camera, %llu extension, %llu shadow); outputs in %s\n", st.seconds,
               (st.camera_rays + st.extension_rays + st.shadow_rays) / std::max(st.seconds, 1e-9),
@@ -71,6 +79,17 @@ void add_render_command(CLI::App& app) {
   render->add_option("--baseline", ro->baseline, "Emitter offset from the camera centre X,Y,Z (camera frame, m)")
       ->delimiter(',');
   render->add_flag("--no-exr", ro->no_exr, "Write .npy arrays only");
+  render->add_option("--noise-target", ro->noise_target,
+                     "Render the histogram in passes until its frame noise is at most P (relative, e.g. 0.1; "
+                     "docs/rendering.md, Noise target); --spp is the first pass");
+  render->add_option("--noise-channel", ro->noise_channel,
+                     "Channel the noise target applies to (default inter_reflection, else total)");
+  render->add_option("--noise-window-bins", ro->noise_window_bins, "Bins per frame window of the noise target (1)");
+  render->add_option("--noise-percentile", ro->noise_percentile,
+                     "Percentile of the frame noise over the windows holding light that must meet the target (90)");
+  render->add_option("--max-spp", ro->max_spp, "Noise target: at most this many samples per pixel (16384)");
+  render->add_option("--max-seconds", ro->max_seconds,
+                     "Noise target: stop before a pass that would end later (0: none)");
   render->callback([ro] { run_render(*ro); });
 }
 

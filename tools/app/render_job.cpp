@@ -346,6 +346,33 @@ nlohmann::json capture_meta(const camera::Capture& c, const RenderJob& job, cons
   } else {
     meta["transient"] = nullptr;
   }
+  if (c.noise_report) {
+    const render::NoiseTargetSettings& t = *job.noise_target;
+    const render::NoiseTargetReport& r = *c.noise_report;
+    nlohmann::json passes = nlohmann::json::array();
+    for (const render::NoisePass& p : r.passes)
+      passes.push_back({{"spp", p.spp},
+                        {"noise", std::isfinite(p.noise) ? nlohmann::json(p.noise) : nlohmann::json(nullptr)},
+                        {"windows_counted", p.counted},
+                        {"seconds", job.record_timing ? nlohmann::json(p.seconds) : nlohmann::json(nullptr)}});
+    meta["noise_target"] = {{"relative_noise", t.relative_noise},
+                            {"channel", r.channel},
+                            {"window_bins", t.window_bins},
+                            {"percentile", t.percentile},
+                            {"max_spp", t.max_spp},
+                            {"max_seconds", t.max_seconds},
+                            {"reached", r.reached},
+                            {"noise", std::isfinite(r.noise) ? nlohmann::json(r.noise) : nlohmann::json(nullptr)},
+                            {"spp", r.spp},
+                            {"stop", r.stop},
+                            {"passes", passes},
+                            {"estimator",
+                             "two independent halves (seeds seed and half_b_seed(seed)); frame noise of a window = "
+                             "RMS of (a - b) / 2 over the mean of (a + b) / 2 on its lit pixels; the percentile over "
+                             "windows with >= max(16, 1 % of the pixels) lit (docs/rendering.md, Noise target)"}};
+  } else {
+    meta["noise_target"] = nullptr;
+  }
   meta["spp"] = rs.spp;
   meta["seed"] = rs.seed;
   meta["max_bounces"] = rs.max_bounces;
@@ -460,6 +487,8 @@ RenderJobSummary render_into(const RenderJob& job, const render::ProgressFn& pro
   summary.width = c.render.width;
   summary.height = c.render.height;
   summary.saturated_fraction = c.saturation.pixel_fraction;
+  summary.spp = c.settings.spp;
+  if (c.noise_report) summary.noise_target_line = render::noise_target_summary(*job.noise_target, *c.noise_report);
 
   if (!made_folder) io::ensure_directory(out_dir);
   NpyWriter npy{out_dir, nlohmann::json()};

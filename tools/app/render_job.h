@@ -73,8 +73,10 @@ struct RenderJobSummary {
   // Sensor rigs: fraction of pixels with a saturated or clipped sample (saturation_mask.npy != 0),
   // also in meta.json "saturation"; a warning above kSaturationWarnFraction. -1: no sensor model.
   double saturated_fraction = -1;
-  double render_seconds = 0;  // the capture (render + sensor + estimates)
-  double draw_seconds = 0;    // the noise_draws - 1 further sensor draws
+  int spp = 0;                    // samples per pixel rendered (a noise target's final count)
+  std::string noise_target_line;  // render::noise_target_summary, with a noise target
+  double render_seconds = 0;      // the capture (render + sensor + estimates)
+  double draw_seconds = 0;        // the noise_draws - 1 further sensor draws
 };
 
 inline constexpr int kMaxNoiseDraws = 1000;

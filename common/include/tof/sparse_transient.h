@@ -62,6 +62,39 @@ struct SparseTransient {
     }
     return s;
   }
+  // wa a + wb b entry by entry (same channels, pixels and bins): the rows merged, a bin kept
+  // when either holds it. Sums in double, rounded to float once.
+  static SparseTransient weighted_sum(const SparseTransient& a, double wa, const SparseTransient& b, double wb) {
+    if (a.channels != b.channels || a.pixels != b.pixels || a.bins != b.bins)
+      throw std::invalid_argument("SparseTransient::weighted_sum: layouts differ");
+    SparseTransient s;
+    s.channels = a.channels;
+    s.pixels = a.pixels;
+    s.bins = a.bins;
+    if (a.empty() && b.empty()) return s;
+    const std::size_t C = static_cast<std::size_t>(a.channels);
+    s.offsets.assign(a.pixels + 1, 0);
+    s.bin.reserve(std::max(a.nnz(), b.nnz()));
+    s.values.reserve(std::max(a.nnz(), b.nnz()) * C);
+    for (std::size_t p = 0; p < a.pixels; ++p) {
+      std::uint64_t i = a.empty() ? 0 : a.begin(p), ie = a.empty() ? 0 : a.end(p);
+      std::uint64_t j = b.empty() ? 0 : b.begin(p), je = b.empty() ? 0 : b.end(p);
+      while (i < ie || j < je) {
+        const bool take_a = i < ie && (j >= je || a.bin[i] <= b.bin[j]);
+        const bool take_b = j < je && (i >= ie || b.bin[j] <= a.bin[i]);
+        s.bin.push_back(take_a ? a.bin[i] : b.bin[j]);
+        for (std::size_t c = 0; c < C; ++c) {
+          const double va = take_a ? static_cast<double>(a.values[i * C + c]) : 0.0;
+          const double vb = take_b ? static_cast<double>(b.values[j * C + c]) : 0.0;
+          s.values.push_back(static_cast<float>(wa * va + wb * vb));
+        }
+        i += take_a;
+        j += take_b;
+      }
+      s.offsets[p + 1] = s.bin.size();
+    }
+    return s;
+  }
   bool operator==(const SparseTransient& o) const {
     return channels == o.channels && pixels == o.pixels && bins == o.bins && offsets == o.offsets && bin == o.bin &&
            values == o.values;

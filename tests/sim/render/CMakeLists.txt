@@ -18,6 +18,7 @@ add_executable(render_tests
   sampler_test.cpp
   sobol_test.cpp
   convergence_test.cpp
+  noise_target_test.cpp
 )
 target_link_libraries(render_tests PRIVATE tof::render GTest::gtest_main tof_warnings)
 gtest_discover_tests(render_tests DISCOVERY_TIMEOUT 60)
