@@ -82,8 +82,9 @@ TEST(Video, UnwarpRemovesTheCameraLeg) {
   EXPECT_NEAR(v.value_at(0, 0, 1.25, 1.35), 1.0, 1e-6);
   EXPECT_NEAR(v.value_at(0, 0, 1.5, 1.6), 0.0, 1e-6);
   EXPECT_NEAR(v.value_at(0, 1, 1.7, 1.8), 2.0, 1e-6);
-  // Frame 0 starts at the earliest unwarped light: L(bin 5) - max d = 1.5 - 0.5.
-  EXPECT_NEAR(v.frame_time_s(0) * kSpeedOfLight, 1.0, 1e-12);
+  // Frame 0 starts at the earliest unwarped light: pixel (0,0)'s bin 5 minus its d, 1.5 - 0.25
+  // (pixel (0,1) starts at 2.2 - 0.5 = 1.7).
+  EXPECT_NEAR(v.frame_time_s(0) * kSpeedOfLight, 1.25, 1e-12);
   // A pixel without a surface (d = 0) shows nothing when unwarped.
   EXPECT_EQ(v.value_at(1, 1, 0.0, 10.0), 0.0f);
 }
@@ -157,7 +158,8 @@ TEST(Video, FrameShowsThePanelStripAtTheDocumentedOffset) {
   const video::VideoRenderer fixed(vol, s);
   EXPECT_NEAR(fixed.frame_path_length_m(3), RampRender::kStart + 7 * RampRender::kBin, 1e-12);
   const video::Rgb8Image strip = fixed.panels(3);
-  EXPECT_EQ(strip.at(0, 0)[0], std::lround(255 * (1 + std::log10(8.0 / 100) / 3)));  // gray: 255 y
+  const double D = s.tone.shape.decades;  // the default log map's decades
+  EXPECT_EQ(strip.at(0, 0)[0], std::lround(255 * (1 + std::log10(8.0 / 100) / D)));  // gray: 255 y
 }
 
 TEST(Video, TimeRangeEndsWhereTheEnergyFractionIsReached) {
@@ -213,10 +215,10 @@ TEST(Video, ExposureIsGlobalFixedOrPerFrame) {
   // Frame 7's pixel (0, 1) is its own exposure: white (log map, tone 1); globally also white.
   EXPECT_EQ(per.panels(7).at(2, 0)[0], 255);
   s.normalize_per_frame = false;
-  s.tone.exposure = 20;  // fixed: 2 is one decade below, tone 1 - 1/3
+  s.tone.exposure = 20;  // fixed: 2 is one decade below, tone 1 - 1/D
   const video::VideoRenderer fixed(vol, s);
   EXPECT_EQ(fixed.frame_exposure(7), 20.0);
-  EXPECT_EQ(fixed.panels(7).at(2, 0)[0], std::lround(255 * (1 - 1.0 / 3)));
+  EXPECT_EQ(fixed.panels(7).at(2, 0)[0], std::lround(255 * (1 - 1.0 / s.tone.shape.decades)));
   EXPECT_EQ(fixed.unit(), "W m^-2 sr^-1 per 334 ps");  // 0.1 m / c = 333.56 ps
 }
 

@@ -68,9 +68,13 @@ void add_tone_options(CLI::App* a, video::ToneSettings& t, CLI::Option*& exposur
 // "t = 1.234 .. 5.678 ns (L = ...), bins 12 .. 170 of 1024, 99.9 % of the total energy".
 void print_range(const video::TransientVolume& vol, const video::TimeRange& r, double L0, double L1,
                  const std::string& what, bool unwarp) {
-  std::printf("time range: t = %.4f .. %.4f ns (L = %.4f .. %.4f m%s), bins %zu .. %zu of %zu: %.4g %% of %s\n",
+  const std::string bins = unwarp ? std::string()
+                                  : ", bins " + std::to_string(r.first_bin) + " .. " +
+                                        std::to_string(r.end_bin == 0 ? 0 : r.end_bin - 1) + " of " +
+                                        std::to_string(vol.T);
+  std::printf("time range: t = %.4f .. %.4f ns (L = %.4f .. %.4f m%s)%s: %.4g %% of %s\n",
               path_length_to_delay(L0) * 1e9, path_length_to_delay(L1) * 1e9, L0, L1, unwarp ? ", unwarped" : "",
-              r.first_bin, r.end_bin == 0 ? 0 : r.end_bin - 1, vol.T, 100 * r.energy_kept, what.c_str());
+              bins.c_str(), 100 * r.energy_kept, what.c_str());
   if (!r.any_light) std::printf("note: %s holds no light: the whole (dark) time axis is shown\n", vol.dir.c_str());
 }
 

@@ -17,7 +17,7 @@ enum class ToneMap {
 
 struct ToneShape {
   double gamma = 2.2;  // g of ToneMap::Gamma
-  double decades = 3;  // D of ToneMap::Log
+  double decades = 4;  // D of ToneMap::Log: 4 keeps the late inter-reflection tail of a video visible (docs/videos.md)
 };
 
 // y of x; x <= 0 or not finite, and E not > 0, give 0. Clipped ends map to exactly 0 / 1.

@@ -117,13 +117,40 @@ double window_value(const TransientVolume& vol, int c, std::size_t y, std::size_
   return integrate(vol.pixel(static_cast<std::size_t>(c), y, x), vol.T, vol.start_m, vol.bin_width_m, L0 + d, L1 + d);
 }
 
-double TimeRange::start_m(const TransientVolume& vol) const {
-  return vol.start_m + static_cast<double>(first_bin) * vol.bin_width_m - d_max;
+double TimeRange::start_m(const TransientVolume&) const { return start; }
+
+double TimeRange::span_m(const TransientVolume&) const { return span; }
+
+namespace {
+
+// The bins [first, end) of a histogram of `lit` flags and first-channel `energy`: from the first
+// lit bin to the first bin at which the cumulative energy reaches the fraction (at least one
+// bin; fraction 1: the last lit bin). Returns false when nothing is lit.
+bool light_window(const std::vector<char>& lit, const std::vector<double>& energy, double energy_fraction,
+                  std::size_t& first, std::size_t& end) {
+  const std::size_t T = lit.size();
+  std::size_t lo = T, hi = 0;
+  for (std::size_t t = 0; t < T; ++t)
+    if (lit[t]) lo = std::min(lo, t), hi = t + 1;
+  if (hi <= lo) return false;
+  first = lo;
+  end = hi;
+  double total = 0;
+  for (double e : energy) total += e;
+  if (energy_fraction < 1 && total > 0) {
+    double sum = 0;
+    for (std::size_t t = 0; t < T; ++t) {
+      sum += energy[t];
+      if (sum >= energy_fraction * total) {
+        end = std::clamp(t + 1, lo + 1, hi);
+        break;
+      }
+    }
+  }
+  return true;
 }
 
-double TimeRange::span_m(const TransientVolume& vol) const {
-  return static_cast<double>(end_bin - first_bin) * vol.bin_width_m + (d_max - d_min);
-}
+}  // namespace
 
 TimeRange choose_time_range(const TransientVolume& vol, const std::vector<int>& channels, std::size_t row0,
                             std::size_t row1, bool crop, double energy_fraction, bool unwarp) {
@@ -131,45 +158,7 @@ TimeRange choose_time_range(const TransientVolume& vol, const std::vector<int>& 
     throw std::invalid_argument(vol.dir + ": --unwarp needs distance_gt.npy (camera-to-surface distances)");
   TimeRange r;
   const std::size_t T = vol.T;
-  // Per bin: does any channel hold light, and the first channel's energy (sum over pixels).
-  std::vector<char> lit(T, 0);
-  std::vector<double> energy(T, 0.0);
-  for (std::size_t k = 0; k < channels.size(); ++k)
-    for (std::size_t y = row0; y < row1; ++y)
-      for (std::size_t x = 0; x < vol.W; ++x) {
-        const float* h = vol.pixel(static_cast<std::size_t>(channels[k]), y, x);
-        for (std::size_t t = 0; t < T; ++t) {
-          if (h[t] != 0) lit[t] = 1;
-          if (k == 0 && h[t] > 0) energy[t] += h[t];
-        }
-      }
-  std::size_t lo = T, hi = 0;
-  for (std::size_t t = 0; t < T; ++t)
-    if (lit[t]) lo = std::min(lo, t), hi = t + 1;
-  r.any_light = hi > lo;
-  double total = 0;
-  for (double e : energy) total += e;
-  if (!crop || !r.any_light) {
-    r.first_bin = 0;
-    r.end_bin = T;
-  } else {
-    r.first_bin = lo;
-    r.end_bin = hi;
-    if (energy_fraction < 1 && total > 0) {
-      // The first bin at which the cumulative energy reaches the fraction (at least one bin).
-      double sum = 0;
-      for (std::size_t t = 0; t < T; ++t) {
-        sum += energy[t];
-        if (sum >= energy_fraction * total) {
-          r.end_bin = std::clamp(t + 1, lo + 1, hi);
-          break;
-        }
-      }
-    }
-  }
-  double kept = 0;
-  for (std::size_t t = r.first_bin; t < r.end_bin; ++t) kept += energy[t];
-  r.energy_kept = total > 0 ? kept / total : 1;
+  const double w = vol.bin_width_m;
   if (unwarp) {
     bool any = false;
     for (std::size_t y = row0; y < row1; ++y)
@@ -181,6 +170,80 @@ TimeRange choose_time_range(const TransientVolume& vol, const std::vector<int>& 
         any = true;
       }
   }
+  // Per bin of the camera axis (unwarp: of the unwarped axis from U0, wide enough for every
+  // pixel's shifted histogram): does any channel hold light, and the first channel's
+  // energy (sum over pixels). A shifted bin's weight is split over the two unwarped bins it
+  // overlaps, as window_value integrates it.
+  // The unwarped grid starts at the earliest unwarped light, so that a range starts exactly there.
+  double U0 = vol.start_m - r.d_max;
+  if (unwarp) {
+    bool found = false;
+    for (int c : channels)
+      for (std::size_t y = row0; y < row1; ++y)
+        for (std::size_t x = 0; x < vol.W; ++x) {
+          const double d = vol.distance_gt[y * vol.W + x];
+          const float* h = vol.pixel(static_cast<std::size_t>(c), y, x);
+          std::size_t t = 0;
+          while (t < T && h[t] == 0) ++t;
+          if (!(d > 0) || t == T) continue;
+          const double u = vol.start_m + static_cast<double>(t) * w - d;
+          U0 = found ? std::min(U0, u) : u;
+          found = true;
+        }
+  }
+  const std::size_t NU = unwarp ? T + static_cast<std::size_t>(std::ceil((r.d_max - r.d_min) / w)) + 2 : T;
+  std::vector<char> lit(T, 0), ulit(unwarp ? NU : 0, 0);
+  std::vector<double> energy(T, 0.0), uenergy(unwarp ? NU : 0, 0.0);
+  for (std::size_t k = 0; k < channels.size(); ++k)
+    for (std::size_t y = row0; y < row1; ++y)
+      for (std::size_t x = 0; x < vol.W; ++x) {
+        const float* h = vol.pixel(static_cast<std::size_t>(channels[k]), y, x);
+        const double d = unwarp ? vol.distance_gt[y * vol.W + x] : 0.0;
+        const double shift = (vol.start_m - d - U0) / w;  // unwarped bin position of camera bin 0
+        for (std::size_t t = 0; t < T; ++t) {
+          if (h[t] == 0) continue;
+          lit[t] = 1;
+          if (k == 0 && h[t] > 0) energy[t] += h[t];
+          if (!unwarp || !(d > 0)) continue;
+          const double pos = shift + static_cast<double>(t);
+          const auto u = static_cast<std::size_t>(std::max(0.0, std::floor(pos)));
+          const double f = pos - std::floor(pos);
+          if (u >= NU) continue;
+          ulit[u] = 1;
+          if (f > 0 && u + 1 < NU) ulit[u + 1] = 1;
+          if (k == 0 && h[t] > 0) {
+            uenergy[u] += (1 - f) * h[t];
+            if (u + 1 < NU) uenergy[u + 1] += f * h[t];
+          }
+        }
+      }
+  std::size_t first = 0, end = T;
+  r.any_light = light_window(lit, energy, energy_fraction, first, end);
+  if (!crop || !r.any_light) first = 0, end = T;
+  r.first_bin = first;
+  r.end_bin = end;
+  double total = 0, kept = 0;
+  for (std::size_t t = 0; t < T; ++t) total += energy[t], kept += t >= first && t < end ? energy[t] : 0.0;
+  r.start = vol.start_m + static_cast<double>(first) * w;
+  r.span = static_cast<double>(end - first) * w;
+  if (unwarp) {
+    std::size_t ufirst = 0, uend = NU;
+    const bool ulight = light_window(ulit, uenergy, energy_fraction, ufirst, uend);
+    if (!crop || !ulight) {
+      // The whole axis, shifted by every distance: [L(0) - d_max, L(T) - d_min).
+      r.start = vol.start_m - r.d_max;
+      r.span = static_cast<double>(T) * w + (r.d_max - r.d_min);
+      kept = total;
+    } else {
+      r.start = U0 + static_cast<double>(ufirst) * w;
+      r.span = static_cast<double>(uend - ufirst) * w;
+      double utotal = 0;
+      kept = 0;
+      for (std::size_t u = 0; u < NU; ++u) utotal += uenergy[u], kept += u >= ufirst && u < uend ? uenergy[u] : 0.0;
+      total = utotal;
+    }
+  }
+  r.energy_kept = total > 0 ? kept / total : 1;
   return r;
 }
 

@@ -46,9 +46,11 @@ struct TimeRange {
   double energy_kept = 1;                  // share of the first channel's energy in those bins
   bool any_light = false;                  // false: no light at all, the whole axis is shown
   double d_min = 0, d_max = 0;             // with unwarp: the range of the pixels' distances, m
-  // Unwarped path length of the range's start: L(first_bin) - d_max (d_max = 0 without unwarp).
+  // The range's (unwarped) path lengths [start, start + span), m. Without unwarp: the bins
+  // [first_bin, end_bin). With unwarp the range is chosen the same way on the unwarped path
+  // lengths L - d of each pixel (first_bin, end_bin stay the camera axis' bins holding the light).
+  double start = 0, span = 0;
   double start_m(const TransientVolume& vol) const;
-  // Path length the range spans, widened by d_max - d_min when unwarping.
   double span_m(const TransientVolume& vol) const;
 };
 
@@ -56,7 +58,9 @@ struct TimeRange {
 // the whole axis; otherwise from the first bin holding light in any of the channels to the
 // first bin at which the cumulative energy (sum over the rows' pixels) of channels[0] reaches
 // `energy_fraction` of its total; energy_fraction = 1 keeps every bin holding light in any
-// channel. With `unwarp`, d_min / d_max are those of the rows' pixels with a surface.
+// channel. With `unwarp` the same rule runs on the unwarped path lengths L - d of the rows'
+// pixels with a surface (d_min / d_max their distances), so the range starts with the first
+// light to reach a surface, not d_max - d_min earlier.
 TimeRange choose_time_range(const TransientVolume& vol, const std::vector<int>& channels, std::size_t row0,
                             std::size_t row1, bool crop, double energy_fraction, bool unwarp);
 
