@@ -203,11 +203,10 @@ RenderResult render_to_noise_target(const scene::Scene& scene, const scene::Came
       s.transient.bins = ra.axis.bins;
       sa.transient = s.transient;
     }
+    accumulate(A, half, std::move(ra), add);  // before half B renders: one pass result held at a time
     RenderSettings sb = sa;
     sb.seed = half_b_seed(s.seed);
-    RenderResult rb = render_with(scene, embree, camera, emitter, sb, progress);
-    accumulate(A, half, std::move(ra), add);
-    accumulate(B, half, std::move(rb), add);
+    accumulate(B, half, render_with(scene, embree, camera, emitter, sb, progress), add);
     half += add;
 
     const FrameNoise fn =

@@ -158,7 +158,7 @@ TEST(Video, FrameShowsThePanelStripAtTheDocumentedOffset) {
   const video::VideoRenderer fixed(vol, s);
   EXPECT_NEAR(fixed.frame_path_length_m(3), RampRender::kStart + 7 * RampRender::kBin, 1e-12);
   const video::Rgb8Image strip = fixed.panels(3);
-  const double D = s.tone.shape.decades;  // the default log map's decades
+  const double D = s.tone.shape.decades;                                             // the default log map's decades
   EXPECT_EQ(strip.at(0, 0)[0], std::lround(255 * (1 + std::log10(8.0 / 100) / D)));  // gray: 255 y
 }
 
@@ -325,4 +325,24 @@ TEST(Video, BadInputNamesTheProblemAndLeavesNothing) {
   for (const auto& e : fs::directory_iterator(ok.dir))
     entries += e.path().filename().string().find(".tmp") != std::string::npos;
   EXPECT_EQ(entries, 0u);
+}
+
+TEST(Video, DefaultPanelsLeaveOutChannelsWithoutLight) {
+  // total and direct hold light, subsurface (a scene without media) none: the default panels
+  // are total and direct, and subsurface is reported; asked for by name it is shown.
+  const fs::path dir = tof_test::fresh_dir("dark");
+  std::vector<float> t(3 * 1 * 1 * 4, 0.0f);
+  t[1] = 1;      // total, bin 1
+  t[4 + 1] = 1;  // direct, bin 1
+  tof_test::write_render(dir, 1, 1, 4, 0.0, 0.1, {"total", "direct", "subsurface"}, t, {1.0f});
+  const auto vol = video::read_transient(dir.string());
+  video::VideoSettings s;
+  const video::VideoRenderer v(vol, s);
+  EXPECT_EQ(v.channels(), (std::vector<std::string>{"total", "direct"}));
+  EXPECT_EQ(v.dark_channels(), (std::vector<std::string>{"subsurface"}));
+  s.channels = {"total", "subsurface"};
+  const video::VideoRenderer named(vol, s);
+  EXPECT_EQ(named.channels(), s.channels);
+  EXPECT_TRUE(named.dark_channels().empty());
+  fs::remove_all(dir);
 }

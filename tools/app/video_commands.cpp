@@ -145,6 +145,8 @@ void add_video_commands(CLI::App& app) {
     }
     print_range(vol, r.range(), r.frame_path_length_m(0), r.frame_path_length_m(r.frames()),
                 "the " + first + " panel's energy", vo->s.unwarp);
+    for (const std::string& n : r.dark_channels())
+      std::printf("note: channel %s holds no light: no panel (name it in --channels to show it)\n", n.c_str());
   });
 
   auto so = std::make_shared<StreakOptions>();

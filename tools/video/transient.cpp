@@ -81,10 +81,20 @@ TransientVolume read_transient(const std::string& dir) {
   return v;
 }
 
-std::vector<int> resolve_channels(const TransientVolume& vol, std::vector<std::string>& names) {
+std::vector<int> resolve_channels(const TransientVolume& vol, std::vector<std::string>& names,
+                                  std::vector<std::string>* dark) {
   if (names.empty())
-    for (const char* n : {"total", "direct", "inter_reflection", "subsurface", "fluorescence"})
-      if (vol.channel_index(n) >= 0) names.emplace_back(n);
+    for (const char* n : {"total", "direct", "inter_reflection", "subsurface", "fluorescence"}) {
+      const int c = vol.channel_index(n);
+      if (c < 0) continue;
+      // A path class without any light (subsurface in a scene without media) is no panel.
+      const float* h = vol.pixel(static_cast<std::size_t>(c), 0, 0);
+      const bool any = std::any_of(h, h + vol.H * vol.W * vol.T, [](float v) { return v != 0; });
+      if (any || std::string(n) == "total")
+        names.emplace_back(n);
+      else if (dark)
+        dark->emplace_back(n);
+    }
   std::vector<int> out;
   for (const std::string& n : names) {
     const int c = vol.channel_index(n);

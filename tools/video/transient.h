@@ -28,9 +28,11 @@ struct TransientVolume {
 TransientVolume read_transient(const std::string& dir);
 
 // The channel indices of `names`; empty `names`: total, then direct, inter_reflection,
-// subsurface, fluorescence, whichever the render has. Throws std::invalid_argument naming a
+// subsurface, fluorescence, whichever the render has and holds any light (the ones left out for
+// holding none are appended to `dark`, when given). Throws std::invalid_argument naming a
 // missing channel and the render's channels.
-std::vector<int> resolve_channels(const TransientVolume& vol, std::vector<std::string>& names);
+std::vector<int> resolve_channels(const TransientVolume& vol, std::vector<std::string>& names,
+                                  std::vector<std::string>* dark = nullptr);
 
 // Integral over [a, b) of the piecewise-constant path-length density whose bin t holds h[t]
 // (the weight of start + t w <= L < start + (t + 1) w): exact fractional bin overlap.

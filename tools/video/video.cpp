@@ -74,7 +74,7 @@ void SheetSettings::validate() const {
 VideoRenderer::VideoRenderer(const TransientVolume& vol, const VideoSettings& s) : vol_(vol), s_(s) {
   s_.validate();
   names_ = s_.channels;
-  panels_ = resolve_channels(vol, names_);
+  panels_ = resolve_channels(vol, names_, &dark_);
   if (s_.unwarp && vol.distance_gt.empty())
     throw std::invalid_argument(vol.dir + ": --unwarp needs distance_gt.npy (camera-to-surface distances)");
   range_ = choose_time_range(vol, panels_, 0, vol.H, s_.crop, s_.energy_fraction, s_.unwarp);

@@ -52,6 +52,8 @@ class VideoRenderer {
   double frame_time_s(int i) const;  // start of frame i (unwarped time with `unwarp`)
   const TimeRange& range() const { return range_; }
   const std::vector<std::string>& channels() const { return names_; }
+  // Default panels left out because their channel holds no light (the caller says so).
+  const std::vector<std::string>& dark_channels() const { return dark_; }
   const VideoSettings& settings() const { return s_; }
   double fps() const { return s_.fps; }
 
@@ -71,7 +73,7 @@ class VideoRenderer {
   const TransientVolume& vol_;
   VideoSettings s_;
   std::vector<int> panels_;  // channel indices
-  std::vector<std::string> names_;
+  std::vector<std::string> names_, dark_;
   TimeRange range_;
   double L_start_ = 0;  // path length of frame 0, m
   int frames_ = 0;
