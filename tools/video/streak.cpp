@@ -148,11 +148,12 @@ Rgb8Image streak_image(const Streak& st, const StreakSettings& s) {
   for (const auto& [row, label] :
        vertical_ticks(path_length_to_delay(st.start_m) * 1e9, path_length_to_delay(span_m) * 1e9, top, ph)) {
     fill(img, {left - 1 - kStreakTick, row, left - 1, row + 1}, white);
-    draw_text(img, left - kStreakTick - 4, std::max(row - 7, top - 6), label, Align::Right, left_margin);
+    if (row - 7 >= top - 4)  // a label higher up would run into the axis name
+      draw_text(img, left - kStreakTick - 4, row - 7, label, Align::Right, left_margin);
   }
   for (const auto& [row, label] : vertical_ticks(st.start_m, span_m, top, ph)) {
     fill(img, {right + 1, row, right + 1 + kStreakTick, row + 1}, white);
-    draw_text(img, right + kStreakTick + 4, std::max(row - 7, top - 6), label, Align::Left, right_margin);
+    if (row - 7 >= top - 4) draw_text(img, right + kStreakTick + 4, row - 7, label, Align::Left, right_margin);
   }
   // Pixel columns: about W / 5 apart, wider when the labels would not fit.
   const int step = static_cast<int>(
