@@ -84,6 +84,38 @@ void NoiseTargetSettings::validate() const {
     throw std::invalid_argument("noise target: max_seconds must be >= 0, got " + str(max_seconds));
 }
 
+SparseTransient window_sums(const SparseTransient& t, int channel, int window_bins) {
+  SparseTransient w;
+  w.channels = 1;
+  w.pixels = t.pixels;
+  w.bins = (t.bins + window_bins - 1) / window_bins;
+  if (t.empty()) return w;
+  const std::size_t C = static_cast<std::size_t>(t.channels);
+  const auto K = static_cast<std::uint32_t>(window_bins);
+  w.offsets.assign(t.pixels + 1, 0);
+  for (std::size_t p = 0; p < t.pixels; ++p) {
+    double sum = 0;
+    bool open = false;
+    std::uint32_t win = 0;
+    for (std::uint64_t i = t.begin(p); i < t.end(p); ++i) {
+      if (open && t.bin[i] / K != win) {
+        w.bin.push_back(win);
+        w.values.push_back(static_cast<float>(sum));
+        sum = 0;
+      }
+      win = t.bin[i] / K;
+      open = true;
+      sum += t.values[i * C + static_cast<std::size_t>(channel)];
+    }
+    if (open) {
+      w.bin.push_back(win);
+      w.values.push_back(static_cast<float>(sum));
+    }
+    w.offsets[p + 1] = w.bin.size();
+  }
+  return w;
+}
+
 int min_lit_pixels(std::size_t pixels) {
   return std::max(16, static_cast<int>(std::ceil(0.01 * static_cast<double>(pixels))));
 }
@@ -187,7 +219,10 @@ RenderResult render_to_noise_target(const scene::Scene& scene, const scene::Came
   const auto t0 = std::chrono::steady_clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
 
-  RenderResult A, B;
+  // The mean of all samples of both halves, and per half only the window sums of the noise
+  // channel: the halves' full histograms are never held.
+  RenderResult M;
+  SparseTransient WA, WB;
   int half = 0;                            // samples per pixel of each half so far
   int add = std::max(1, (s.spp + 1) / 2);  // samples per half of the next pass
   for (;;) {
@@ -203,14 +238,22 @@ RenderResult render_to_noise_target(const scene::Scene& scene, const scene::Came
       s.transient.bins = ra.axis.bins;
       sa.transient = s.transient;
     }
-    accumulate(A, half, std::move(ra), add);  // before half B renders: one pass result held at a time
+    // Window sums of a half: the mean over its samples so far, like the arrays.
+    const double w_old = static_cast<double>(half) / (half + add);
+    auto merge = [&](SparseTransient& acc, const SparseTransient& t) {
+      SparseTransient w = window_sums(t, channel, target.window_bins);
+      acc = half == 0 ? std::move(w) : SparseTransient::weighted_sum(acc, w_old, w, 1 - w_old);
+    };
+    merge(WA, ra.transient);
+    accumulate(M, 2.0 * half, std::move(ra), add);  // before half B renders: one pass result held at a time
     RenderSettings sb = sa;
     sb.seed = half_b_seed(s.seed);
-    accumulate(B, half, render_with(scene, embree, camera, emitter, sb, progress), add);
+    RenderResult rb = render_with(scene, embree, camera, emitter, sb, progress);
+    merge(WB, rb.transient);
+    accumulate(M, 2.0 * half + add, std::move(rb), add);
     half += add;
 
-    const FrameNoise fn =
-        frame_noise(A.transient, B.transient, channel, target.window_bins, target.percentile, target.energy_fraction);
+    const FrameNoise fn = frame_noise(WA, WB, 0, 1, target.percentile, target.energy_fraction);
     NoisePass pass;
     pass.spp = 2 * half;
     pass.noise = fn.noise;
@@ -245,11 +288,8 @@ RenderResult render_to_noise_target(const scene::Scene& scene, const scene::Came
     }
     add = next_half - half;
   }
-  A.stats.seconds += B.stats.seconds;
-  B.stats.seconds = 0;
-  accumulate(A, 1, std::move(B), 1);
-  A.stats.seconds = elapsed();
-  return A;
+  M.stats.seconds = elapsed();
+  return M;
 }
 
 }  // namespace tof::render

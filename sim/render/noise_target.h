@@ -52,6 +52,10 @@ struct FrameNoise {
   double noise = 0;                // the energy-weighted percentile of r_j over the counted windows; NaN when none
 };
 
+// Channel `channel` of `t` summed over windows of `window_bins` bins: a one-channel histogram
+// whose bin j is window j (bins [j K, (j + 1) K)), entries only where the channel's bins have one.
+SparseTransient window_sums(const SparseTransient& t, int channel, int window_bins);
+
 // The frame noise of channel `channel` from the halves' histograms (same layout). Pure.
 FrameNoise frame_noise(const SparseTransient& a, const SparseTransient& b, int channel, int window_bins,
                        double percentile, double energy_fraction = 1.0);
@@ -84,7 +88,8 @@ using NoisePassFn = std::function<void(const NoisePass&, const NoiseTargetSettin
 // sequences (settings.first_sample) up to the total the N^-1/2 law predicts for the target
 // (times 1.1, at least +50 %, at most 4x), until the noise meets the target or a cap. The
 // histogram axis is the first pass's (as a render at settings.spp would choose it). Phasors,
-// steady image and histogram are the spp-weighted means of all passes; ground truth and
+// steady image and histogram are the sample-weighted means of all passes of both halves (only
+// the noise channel's window sums are kept per half); ground truth and
 // warnings are the first pass's; stats are summed. Deterministic for a seed whatever the thread
 // count, unless max_seconds stops it (the report says so). Throws as render() does, and
 // std::invalid_argument for bad target settings or a channel the layout lacks.

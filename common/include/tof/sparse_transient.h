@@ -73,9 +73,22 @@ struct SparseTransient {
     s.bins = a.bins;
     if (a.empty() && b.empty()) return s;
     const std::size_t C = static_cast<std::size_t>(a.channels);
+    // The union's size first, so that the arrays are allocated once, exactly.
+    std::size_t n = 0;
+    for (std::size_t p = 0; p < a.pixels; ++p) {
+      std::uint64_t i = a.empty() ? 0 : a.begin(p), ie = a.empty() ? 0 : a.end(p);
+      std::uint64_t j = b.empty() ? 0 : b.begin(p), je = b.empty() ? 0 : b.end(p);
+      while (i < ie || j < je) {
+        const bool take_a = i < ie && (j >= je || a.bin[i] <= b.bin[j]);
+        const bool take_b = j < je && (i >= ie || b.bin[j] <= a.bin[i]);
+        i += take_a;
+        j += take_b;
+        ++n;
+      }
+    }
     s.offsets.assign(a.pixels + 1, 0);
-    s.bin.reserve(std::max(a.nnz(), b.nnz()));
-    s.values.reserve(std::max(a.nnz(), b.nnz()) * C);
+    s.bin.reserve(n);
+    s.values.reserve(n * C);
     for (std::size_t p = 0; p < a.pixels; ++p) {
       std::uint64_t i = a.empty() ? 0 : a.begin(p), ie = a.empty() ? 0 : a.end(p);
       std::uint64_t j = b.empty() ? 0 : b.begin(p), je = b.empty() ? 0 : b.end(p);

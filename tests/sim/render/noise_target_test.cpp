@@ -67,6 +67,23 @@ TEST(NoiseTarget, PercentileIsWeightedByTheWindowsEnergy) {
   EXPECT_NEAR(head.noise, 0.1, 1e-6);
 }
 
+TEST(NoiseTarget, WindowSumsAddTheChannelsBinsOfEachWindow) {
+  // 2 channels, 2 pixels, 5 bins; windows of 2 bins: [0, 1], [2, 3], [4].
+  const float d[] = {1, 2, 0, 4, 5, /* pixel 1 */ 0, 0, 3, 0, 0,
+                     // channel 1
+                     9, 9, 9, 9, 9, 0, 7, 0, 0, 0};
+  const auto t = SparseTransient::from_dense(2, 2, 5, d);
+  const SparseTransient w = window_sums(t, 0, 2);
+  w.check("window_sums");
+  EXPECT_EQ(w.bins, 3);
+  const std::vector<float> dense = w.dense();
+  const std::vector<float> want{3, 4, 5, 0, 3, 0};
+  EXPECT_EQ(dense, want);
+  // Pixel 1's bin 1 holds light only in channel 1: window 0 gets an entry of 0 in channel 0.
+  const SparseTransient w1 = window_sums(t, 1, 2);
+  EXPECT_EQ(w1.dense(), (std::vector<float>{18, 18, 9, 7, 0, 0}));
+}
+
 TEST(NoiseTarget, WeightedSumMergesRowsBinForBin) {
   const float da[] = {1, 0, 2, 0, 0, 3};  // 2 pixels x 3 bins
   const float db[] = {0, 4, 2, 5, 0, 0};
