@@ -135,7 +135,6 @@ FrameNoise frame_noise(const SparseTransient& a, const SparseTransient& b, int c
   const std::size_t C = static_cast<std::size_t>(a.channels);
   const auto wb = static_cast<std::uint32_t>(window_bins);
   for (std::size_t p = 0; p < a.pixels && !a.empty() && !b.empty(); ++p) {
-    std::uint64_t i = a.begin(p), ie = a.end(p), k = b.begin(p), ke = b.end(p);
     std::size_t w = 0;
     double sa = 0, sb = 0;
     bool open = false;
@@ -148,18 +147,15 @@ FrameNoise frame_noise(const SparseTransient& a, const SparseTransient& b, int c
       }
       sa = sb = 0;
     };
-    while (i < ie || k < ke) {
-      const bool from_a = i < ie && (k >= ke || a.bin[i] <= b.bin[k]);
-      const std::uint32_t bin = from_a ? a.bin[i] : b.bin[k];
-      const std::size_t win = bin / wb;
+    const auto c = static_cast<std::size_t>(channel);
+    SparseTransient::for_union(a, b, p, [&](std::uint64_t i, std::uint64_t k, bool take_a, bool take_b) {
+      const std::size_t win = (take_a ? a.bin[i] : b.bin[k]) / wb;
       if (open && win != w) flush();
       w = win;
       open = true;
-      if (from_a)
-        sa += a.values[i++ * C + static_cast<std::size_t>(channel)];
-      else
-        sb += b.values[k++ * C + static_cast<std::size_t>(channel)];
-    }
+      if (take_a) sa += a.values[i * C + c];
+      if (take_b) sb += b.values[k * C + c];
+    });
     if (open) flush();
   }
   const int need = min_lit_pixels(a.pixels);

@@ -75,38 +75,38 @@ struct SparseTransient {
     const std::size_t C = static_cast<std::size_t>(a.channels);
     // The union's size first, so that the arrays are allocated once, exactly.
     std::size_t n = 0;
-    for (std::size_t p = 0; p < a.pixels; ++p) {
-      std::uint64_t i = a.empty() ? 0 : a.begin(p), ie = a.empty() ? 0 : a.end(p);
-      std::uint64_t j = b.empty() ? 0 : b.begin(p), je = b.empty() ? 0 : b.end(p);
-      while (i < ie || j < je) {
-        const bool take_a = i < ie && (j >= je || a.bin[i] <= b.bin[j]);
-        const bool take_b = j < je && (i >= ie || b.bin[j] <= a.bin[i]);
-        i += take_a;
-        j += take_b;
-        ++n;
-      }
-    }
+    for (std::size_t p = 0; p < a.pixels; ++p)
+      for_union(a, b, p, [&](std::uint64_t, std::uint64_t, bool, bool) { ++n; });
     s.offsets.assign(a.pixels + 1, 0);
     s.bin.reserve(n);
     s.values.reserve(n * C);
     for (std::size_t p = 0; p < a.pixels; ++p) {
-      std::uint64_t i = a.empty() ? 0 : a.begin(p), ie = a.empty() ? 0 : a.end(p);
-      std::uint64_t j = b.empty() ? 0 : b.begin(p), je = b.empty() ? 0 : b.end(p);
-      while (i < ie || j < je) {
-        const bool take_a = i < ie && (j >= je || a.bin[i] <= b.bin[j]);
-        const bool take_b = j < je && (i >= ie || b.bin[j] <= a.bin[i]);
+      for_union(a, b, p, [&](std::uint64_t i, std::uint64_t j, bool take_a, bool take_b) {
         s.bin.push_back(take_a ? a.bin[i] : b.bin[j]);
         for (std::size_t c = 0; c < C; ++c) {
           const double va = take_a ? static_cast<double>(a.values[i * C + c]) : 0.0;
           const double vb = take_b ? static_cast<double>(b.values[j * C + c]) : 0.0;
           s.values.push_back(static_cast<float>(wa * va + wb * vb));
         }
-        i += take_a;
-        j += take_b;
-      }
+      });
       s.offsets[p + 1] = s.bin.size();
     }
     return s;
+  }
+  // Walks the union of pixel p's rows in a and b in ascending bin order: f(i, j, take_a, take_b)
+  // once per bin, take_a / take_b saying whether a's entry i / b's entry j holds that bin. Either
+  // may be empty (no offsets).
+  template <class F>
+  static void for_union(const SparseTransient& a, const SparseTransient& b, std::size_t p, F&& f) {
+    std::uint64_t i = a.empty() ? 0 : a.begin(p), ie = a.empty() ? 0 : a.end(p);
+    std::uint64_t j = b.empty() ? 0 : b.begin(p), je = b.empty() ? 0 : b.end(p);
+    while (i < ie || j < je) {
+      const bool take_a = i < ie && (j >= je || a.bin[i] <= b.bin[j]);
+      const bool take_b = j < je && (i >= ie || b.bin[j] <= a.bin[i]);
+      f(i, j, take_a, take_b);
+      i += take_a;
+      j += take_b;
+    }
   }
   bool operator==(const SparseTransient& o) const {
     return channels == o.channels && pixels == o.pixels && bins == o.bins && offsets == o.offsets && bin == o.bin &&
